@@ -44,6 +44,7 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
 add_subdirectory(compiler)
 add_subdirectory(runtime)
+add_subdirectory(extractor)
 add_subdirectory(driver)
 
 if(SPLITGRAM_WITH_TESTS)

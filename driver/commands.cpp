@@ -17,6 +17,7 @@
 #include "compiler/parse/parse.h"
 #include "driver/lots.h"
 #include "driver/lsp/server.h"
+#include "extractor/extract.h"
 #include "runtime/export/export.h"
 #include "runtime/interp/assets.h"
 #include "runtime/interp/derive.h"
@@ -275,8 +276,13 @@ bool BuildStarts(const DeriveArgs& a, const ir::Program& p, std::vector<StartSha
   }
   if (!a.lots_file.empty() && !LoadGeoJsonLots(a.lots_file, p, starts, error)) return false;
   if (starts.empty()) {
-    StartShape s = a.grammar.scope.empty() ? DefaultLot() : StartShape{};
-    if (!a.grammar.scope.empty() && !ParseScope(a.grammar.scope, s.box, error)) return false;
+    StartShape s = a.grammar.scope.empty() && !p.start_scope ? DefaultLot() : StartShape{};
+    if (!a.grammar.scope.empty()) {
+      if (!ParseScope(a.grammar.scope, s.box, error)) return false;
+    } else if (p.start_scope) {
+      // The grammar records its start shape (`@StartScope`, written by `extract`).
+      s.box = {(*p.start_scope)[0], (*p.start_scope)[1], (*p.start_scope)[2]};
+    }
     starts.push_back(std::move(s));
   }
   for (StartShape& s : starts) {
@@ -433,6 +439,108 @@ int RunRender(const DeriveArgs& a, const RenderArgs& ra, Console& con) {
   return kExitOk;
 }
 
+struct ExtractArgs {
+  std::string model;
+  std::string out_dir;
+  std::vector<std::string> params;
+  std::string up = "auto";
+  bool explain = false;
+  std::string report_dir;
+  std::vector<std::string> classes;
+  bool list_params = false;
+  bool json = false;
+  DeriveLimits limits;
+};
+
+int RunExtract(const ExtractArgs& a, Console& con) {
+  if (a.list_params) {
+    con.out << extract::ParamTable();
+    return kExitOk;
+  }
+  if (a.model.empty() || a.out_dir.empty()) {
+    con.err << "splitgram extract: error: give a model and `-o DIR`\n";
+    return kExitUsage;
+  }
+  extract::ExtractOptions o;
+  o.load.up = a.up;
+  o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
+  std::string error;
+  for (const std::string& p : a.params) {
+    if (!o.params.Set(p, error)) {
+      con.err << "splitgram extract: error: --param " << error << "\n";
+      return kExitUsage;
+    }
+  }
+  extract::Extraction e;
+  if (!extract::Extract(a.model, a.out_dir, o, e, error)) {
+    con.err << "splitgram extract: error: " << error << "\n";
+    return kExitUsage;
+  }
+  double total = 0;
+  for (const extract::StageTime& s : e.stages) {
+    con.err << fmt::format("{:<9} {:>7.3f} s  {}\n", s.stage, s.seconds, s.summary);
+    total += s.seconds;
+  }
+  con.err << fmt::format("{:<9} {:>7.3f} s\n", "total", total);
+  if (a.json) {
+    con.out << extract::ValuesJson(e.values) << "\n";
+  } else {
+    con.out << fmt::format("Γ: {}\n", extract::FormatValues(e.values));
+  }
+  if (a.explain || !a.report_dir.empty() || !a.classes.empty()) {
+    std::string table = extract::ExplainLabels(e);
+    std::string classes;
+    if (!a.classes.empty()) classes = extract::FormatClassReport(extract::ReportClasses(e, a.classes));
+    if (a.explain) con.err << table << classes;
+    if (!a.report_dir.empty()) {
+      std::error_code ec;
+      std::filesystem::create_directories(a.report_dir, ec);
+      std::string stem = std::filesystem::path(a.model).stem().string();
+      std::string why;
+      if (!WriteFileAtomic((std::filesystem::path(a.report_dir) / (stem + "_labels.txt")).string(),
+                           table + (classes.empty() ? "" : "\n" + classes), why)) {
+        con.err << "splitgram extract: error: " << why << "\n";
+        return kExitUsage;
+      }
+      Mesh labelled = extract::LabelledMesh(e);
+      for (const char* view : {"iso", "front"}) {
+        RenderOptions ro;
+        ro.view = std::string(view) == "iso" ? View::Iso : View::Front;
+        ro.color_by = ColorBy::Rule;
+        Image image;
+        std::string png = (std::filesystem::path(a.report_dir) / fmt::format("{}_labels_{}.png", stem, view)).string();
+        if (!Render(labelled, ro, image, why) || !WritePng(image, png, why)) {
+          con.err << "splitgram extract: error: " << why << "\n";
+          return kExitUsage;
+        }
+        con.err << "wrote " << png << "\n";
+      }
+    }
+  }
+  return kExitOk;
+}
+
+int RunStats(const std::string& file, bool json, Console& con) {
+  extract::GrammarValues g;
+  std::string error;
+  if (!std::filesystem::exists(file)) {
+    con.err << fmt::format("splitgram stats: error: cannot read `{}`: no such file\n", file);
+    return kExitUsage;
+  }
+  if (!extract::EvaluateFile(file, g, error)) {
+    con.err << "splitgram stats: error: " << error << (error.empty() || error.back() == '\n' ? "" : "\n");
+    return kExitGrammar;
+  }
+  if (json) {
+    con.out << extract::ValuesJson(g) << "\n";
+  } else {
+    con.out << fmt::format("alphabet      |Σ| {}\nnonterminals  |N| {}\nrepetitions       {:.4g}\ncomponents    |C| {}\n"
+                           "rules reached     {}\npatterns applied  {}\nterminal instances {}\n",
+                           g.alphabet, g.nonterminals, g.repetitions, g.components, g.rules, g.patterns, g.components);
+  }
+  return kExitOk;
+}
+
 // Start shapes, attrs, seed, threads and limits: shared by derive and render.
 void AddDeriveOptions(CLI::App* cmd, DeriveArgs& d) {
   cmd->add_option("--lot", d.lots, "Footprint polygon \"x,z x,z ...\" (repeatable; coordinates may use attrs)");
@@ -489,6 +597,33 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddDeriveOptions(render, rd);
 
 
+  ExtractArgs ea;
+  CLI::App* extract_cmd =
+      app.add_subcommand("extract", "Turn a mesh (OBJ, PLY, OFF, STL, glTF/GLB) into a grammar and its assets");
+  extract_cmd->add_option("model", ea.model, "Mesh file");
+  extract_cmd->add_option("-o,--output", ea.out_dir, "Output folder: DIR/<model>.sg and DIR/assets/<model>/");
+  extract_cmd->add_option("--param", ea.params, "Set a parameter of Θ: NAME=VALUE (repeatable; see --list-params)");
+  extract_cmd->add_option("--up", ea.up, "The file's up axis (auto: z for OFF, PLY and STL, else y)")
+      ->check(CLI::IsMember({"auto", "y", "z"}))
+      ->capture_default_str();
+  extract_cmd->add_flag("--explain", ea.explain, "Print which components went to which rule");
+  extract_cmd->add_option("--report", ea.report_dir, "Write the label table and PNGs coloured by label into DIR");
+  extract_cmd->add_option("--class", ea.classes,
+                          "A ground-truth class word in the input's part names (repeatable): labels and purity per class");
+  extract_cmd->add_flag("--list-params", ea.list_params, "Print the parameters with their defaults and ranges");
+  extract_cmd->add_flag("--json", ea.json, "Print Γ as JSON");
+  extract_cmd->add_option("--max-mesh-bytes", ea.limits.max_mesh_bytes, "Largest mesh file read")->capture_default_str();
+  extract_cmd->add_option("--max-mesh-vertices", ea.limits.max_mesh_vertices, "Most vertices in a mesh read")
+      ->capture_default_str();
+  extract_cmd->add_option("--max-mesh-seconds", ea.limits.max_mesh_seconds, "Longest the mesh reader may take")
+      ->capture_default_str();
+
+  std::string stats_file;
+  bool stats_json = false;
+  CLI::App* stats_cmd = app.add_subcommand("stats", "Print a grammar's values Γ (alphabet, non-terminals, repetitions, components)");
+  stats_cmd->add_option("file", stats_file, "Grammar file")->required();
+  stats_cmd->add_flag("--json", stats_json, "Print JSON");
+
   std::vector<std::string> fmt_files;
   bool fmt_check = false;
   CLI::App* fmt_cmd = app.add_subcommand("fmt", "Rewrite grammar files in the canonical style (comments kept)");
@@ -532,6 +667,12 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   if (render->parsed()) {
     con.json = rd.grammar.diagnostics == "json";
     return RunRender(rd, ra, con);
+  }
+  if (extract_cmd->parsed()) {
+    return RunExtract(ea, con);
+  }
+  if (stats_cmd->parsed()) {
+    return RunStats(stats_file, stats_json, con);
   }
   if (dump->parsed()) {
     if (!dump_ast && !dump_ir) {

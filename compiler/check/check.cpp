@@ -42,7 +42,7 @@ const std::set<std::string>& QuietAnnotations() {
   static const std::set<std::string> names = {
       "Hidden", "Group", "Order", "Handle", "Color", "File", "Directory", "Angle", "Percent", "Distance",
       "Location", "Macro", "InPorts", "OutPorts", "Static", "Dynamic", "Description", "Enum", "Range",
-      "StartRule", "Grammar", "Rename", "Tooltip", "Location", "CompressedName", "Internal"};
+      "StartRule", "Grammar", "Rename", "Tooltip", "Location", "CompressedName", "Internal", "StartScope", "Extracted"};
   return names;
 }
 
@@ -1295,6 +1295,54 @@ class Checker {
       }
     }
     p_->start_rule = static_cast<uint32_t>(std::max(marked, 0));
+    ReadStartAnnotations(*rule_decls_[p_->start_rule].first);
+  }
+
+  // `@StartScope(x=, y=, z=)` on the start rule records the start shape (the
+  // extractor writes it, so that a grammar reproduces its model with no
+  // flags); `@Extracted(name=value, ...)` records the parameters it came from.
+  void ReadStartAnnotations(const ast::Decl& d) {
+    for (const ast::Annotation& an : d.annotations) {
+      if (an.name != "StartScope" && an.name != "Extracted") continue;
+      std::array<double, 3> scope{0, 0, 0};
+      bool ok = true;
+      for (size_t k = 0; k < an.args.size(); ++k) {
+        const ast::AnnotationArg& arg = an.args[k];
+        double v = 0;
+        const ast::Expr* e = arg.value.get();
+        bool neg = false;
+        if (e && e->kind == ast::ExprKind::Unary && e->op == ast::Op::Neg && !e->args.empty()) {
+          neg = true;
+          e = e->args[0].get();
+        }
+        if (e && e->kind == ast::ExprKind::String && an.name == "Extracted") {
+          if (arg.key == "source") p_->extracted_source = e->text;
+          continue;
+        }
+        if (!e || e->kind != ast::ExprKind::Number) {
+          diags_.Emit(DiagKind::BadAnnotation, arg.span, fmt::format("`@{}` takes numbers", an.name));
+          ok = false;
+          continue;
+        }
+        v = neg ? -e->number : e->number;
+        if (an.name == "Extracted") {
+          p_->extracted_params.push_back({arg.key, v});
+          continue;
+        }
+        int axis = arg.key == "x" ? 0 : arg.key == "y" ? 1 : arg.key == "z" ? 2 : arg.key.empty() && k < 3 ? int(k) : -1;
+        if (axis < 0) {
+          diags_.Emit(DiagKind::BadAnnotation, arg.span, "`@StartScope` takes x=, y= and z=");
+          ok = false;
+        } else if (!(v >= 0) || v > 1e9) {
+          diags_.Emit(DiagKind::BadAnnotation, arg.span,
+                      fmt::format("`@StartScope` sizes are between 0 and 1e9, not {}", v));
+          ok = false;
+        } else {
+          scope[static_cast<size_t>(axis)] = v;
+        }
+      }
+      if (an.name == "StartScope" && ok) p_->start_scope = scope;
+    }
   }
 
   void AnalyseRuleGraph() {

@@ -4,6 +4,7 @@
 // in a stable text form (`splitgram dump --ir`).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -262,6 +263,12 @@ struct Program {
   // Directory of each source file, for assets named relative to the grammar.
   std::vector<std::string> file_dirs;
   std::string main_file;
+  // `@StartScope(x=, y=, z=)` on the start rule: the start shape's size when
+  // no lot or scope is given.
+  std::optional<std::array<double, 3>> start_scope;
+  // `@Extracted(...)` on the start rule: the extractor's parameters and input.
+  std::vector<std::pair<std::string, double>> extracted_params;
+  std::string extracted_source;
 
   int FindAttr(const std::string& name) const;
   int FindRule(const std::string& name) const;

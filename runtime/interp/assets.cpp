@@ -9,10 +9,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 
 #include <fmt/format.h>
 
@@ -20,10 +22,56 @@ namespace sg {
 
 namespace {
 
-// The reader proper, run in the child process.
-bool ReadWithAssimp(const std::string& path, geo::Geometry& out, std::string& error, const MeshLimits& limits) {
+void Accumulate(const aiNode* node, const aiMatrix4x4& parent, const std::string& path, const aiScene* scene,
+                IndexedMesh& out, std::string& error, bool& ok) {
+  aiMatrix4x4 m = parent * node->mTransformation;
+  std::string name = node->mName.length > 0 ? std::string(node->mName.C_Str()) : std::string();
+  std::string here = path.empty() ? name : (name.empty() ? path : path + "/" + name);
+  for (unsigned k = 0; k < node->mNumMeshes && ok; ++k) {
+    unsigned mi = node->mMeshes[k];
+    if (mi >= scene->mNumMeshes) continue;
+    const aiMesh* mesh = scene->mMeshes[mi];
+    std::string part = here;
+    // The mesh's own name only where the node has none (glTF meshes of IFC
+    // files are called `Meshes12`; the node says what the element is).
+    if (part.empty() && mesh->mName.length > 0) part = mesh->mName.C_Str();
+    uint32_t part_index = static_cast<uint32_t>(out.part_names.size());
+    out.part_names.push_back(part);
+    uint32_t base = static_cast<uint32_t>(out.positions.size());
+    for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+      aiVector3D p = m * mesh->mVertices[v];
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+        error = "a vertex coordinate is not a finite number";
+        ok = false;
+        return;
+      }
+      out.positions.push_back({p.x, p.y, p.z});
+    }
+    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
+      const aiFace& face = mesh->mFaces[f];
+      if (face.mNumIndices < 3) continue;
+      out.face_first.push_back(static_cast<uint32_t>(out.face_indices.size()));
+      for (unsigned i = 0; i < face.mNumIndices; ++i) {
+        unsigned idx = face.mIndices[i];
+        if (idx >= mesh->mNumVertices) {
+          error = "a face refers to a vertex that does not exist";
+          ok = false;
+          return;
+        }
+        out.face_indices.push_back(base + idx);
+      }
+      out.face_part.push_back(part_index);
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren && ok; ++c) Accumulate(node->mChildren[c], m, here, scene, out, error, ok);
+}
+
+// The reader proper, run in the child process. Node transforms are applied
+// here (what aiProcess_PreTransformVertices would do) so that each face keeps
+// the path of the node it came from.
+bool ReadWithAssimp(const std::string& path, IndexedMesh& out, std::string& error, const MeshLimits& limits) {
   Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(path, aiProcess_PreTransformVertices | aiProcess_JoinIdenticalVertices);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_JoinIdenticalVertices);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     error = importer.GetErrorString();
     if (error.empty()) error = "the file could not be read as a mesh";
@@ -36,63 +84,67 @@ bool ReadWithAssimp(const std::string& path, geo::Geometry& out, std::string& er
                         vertices, limits.max_vertices);
     return false;
   }
-  std::vector<geo::Vec3> pts;
-  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
-      const aiFace& face = mesh->mFaces[f];
-      if (face.mNumIndices < 3) continue;
-      pts.clear();
-      for (unsigned i = 0; i < face.mNumIndices; ++i) {
-        unsigned idx = face.mIndices[i];
-        if (idx >= mesh->mNumVertices) {
-          error = "a face refers to a vertex that does not exist";
-          return false;
-        }
-        const aiVector3D& v = mesh->mVertices[idx];
-        if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z)) {
-          error = "a vertex coordinate is not a finite number";
-          return false;
-        }
-        pts.push_back({v.x, v.y, v.z});
-      }
-      out.AddFace(pts.data(), static_cast<uint32_t>(pts.size()));
-    }
-  }
-  if (out.empty()) {
+  bool ok = true;
+  aiMatrix4x4 identity;
+  Accumulate(scene->mRootNode, identity, "", scene, out, error, ok);
+  if (!ok) return false;
+  if (out.face_first.empty()) {
     error = "the file has no faces";
     return false;
   }
   return true;
 }
 
-// The child's answer on the pipe: ok flag, then the error text or the
-// geometry (vertices, then faces as first/count pairs).
-void SendResult(int fd, bool ok, const geo::Geometry& g, const std::string& error) {
+// The child's answer on the pipe: ok flag, then the error text or the mesh
+// as length-prefixed arrays.
+struct Writer {
   std::string msg;
-  auto put = [&](const void* p, size_t n) { msg.append(static_cast<const char*>(p), n); };
+  void Put(const void* p, size_t n) { msg.append(static_cast<const char*>(p), n); }
+  template <typename T>
+  void Array(const std::vector<T>& v) {
+    uint64_t n = v.size();
+    Put(&n, 8);
+    Put(v.data(), n * sizeof(T));
+  }
+};
+
+struct Reader {
+  const std::string& msg;
+  size_t pos = 1;
+  template <typename T>
+  bool Array(std::vector<T>& v) {
+    uint64_t n = 0;
+    if (msg.size() - pos < 8) return false;
+    std::memcpy(&n, msg.data() + pos, 8);
+    pos += 8;
+    if (n > (msg.size() - pos) / sizeof(T)) return false;
+    v.resize(n);
+    std::memcpy(static_cast<void*>(v.data()), msg.data() + pos, n * sizeof(T));
+    pos += n * sizeof(T);
+    return true;
+  }
+};
+
+std::string EncodeResult(bool ok, const IndexedMesh& m, const std::string& error) {
+  Writer w;
   uint8_t flag = ok ? 1 : 0;
-  put(&flag, 1);
+  w.Put(&flag, 1);
   if (!ok) {
-    put(error.data(), error.size());
-  } else {
-    uint64_t nv = g.verts.size(), nf = g.faces.size();
-    put(&nv, 8);
-    put(&nf, 8);
-    put(g.verts.data(), nv * sizeof(geo::Vec3));
-    for (const geo::Face& f : g.faces) {
-      put(&f.first, 4);
-      put(&f.count, 4);
-    }
+    w.Put(error.data(), error.size());
+    return w.msg;
   }
-  for (size_t off = 0; off < msg.size();) {
-    ssize_t n = ::write(fd, msg.data() + off, msg.size() - off);
-    if (n <= 0) break;
-    off += static_cast<size_t>(n);
-  }
+  w.Array(m.positions);
+  w.Array(m.face_first);
+  w.Array(m.face_indices);
+  w.Array(m.face_part);
+  std::string names;
+  for (const std::string& n : m.part_names) names += n + '\n';
+  std::vector<char> chars(names.begin(), names.end());
+  w.Array(chars);
+  return w.msg;
 }
 
-bool ReceiveResult(const std::string& msg, geo::Geometry& out, std::string& error) {
+bool DecodeResult(const std::string& msg, IndexedMesh& out, std::string& error) {
   if (msg.empty()) {
     error = "the mesh reader stopped without an answer";
     return false;
@@ -101,49 +153,51 @@ bool ReceiveResult(const std::string& msg, geo::Geometry& out, std::string& erro
     error = msg.substr(1);
     return false;
   }
-  uint64_t nv = 0, nf = 0;
-  if (msg.size() < 17) {
+  Reader r{msg};
+  std::vector<char> chars;
+  if (!r.Array(out.positions) || !r.Array(out.face_first) || !r.Array(out.face_indices) || !r.Array(out.face_part) ||
+      !r.Array(chars) || r.pos != msg.size()) {
     error = "the mesh reader's answer was cut short";
     return false;
   }
-  std::memcpy(&nv, msg.data() + 1, 8);
-  std::memcpy(&nf, msg.data() + 9, 8);
-  if (msg.size() != 17 + nv * sizeof(geo::Vec3) + nf * 8) {
-    error = "the mesh reader's answer was cut short";
-    return false;
+  std::string names(chars.begin(), chars.end());
+  for (size_t p = 0; p < names.size();) {
+    size_t e = names.find('\n', p);
+    if (e == std::string::npos) break;
+    out.part_names.push_back(names.substr(p, e - p));
+    p = e + 1;
   }
-  const char* p = msg.data() + 17;
-  out.verts.resize(static_cast<uint32_t>(nv));
-  std::memcpy(static_cast<void*>(out.verts.data()), p, nv * sizeof(geo::Vec3));
-  p += nv * sizeof(geo::Vec3);
-  for (uint64_t i = 0; i < nf; ++i) {
-    geo::Face f;
-    std::memcpy(&f.first, p, 4);
-    std::memcpy(&f.count, p + 4, 4);
-    p += 8;
-    if (static_cast<uint64_t>(f.first) + f.count > nv) {
+  // The child is trusted to be consistent, but check: a bad index here would be a crash later.
+  for (size_t f = 0; f < out.face_first.size(); ++f) {
+    uint32_t end = f + 1 < out.face_first.size() ? out.face_first[f + 1] : static_cast<uint32_t>(out.face_indices.size());
+    if (out.face_first[f] > end || end > out.face_indices.size() || out.face_part[f] >= out.part_names.size() ||
+        out.face_part.size() != out.face_first.size()) {
       error = "the mesh reader's answer is inconsistent";
       return false;
     }
-    out.faces.push_back(f);
+  }
+  for (uint32_t i : out.face_indices) {
+    if (i >= out.positions.size()) {
+      error = "the mesh reader's answer is inconsistent";
+      return false;
+    }
   }
   return true;
 }
 
 }  // namespace
 
-bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& error, const MeshLimits& limits) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) {
-    error = std::filesystem::exists(path, ec) ? "it is not a regular file" : "no such file";
-    return false;
-  }
-  uint64_t bytes = std::filesystem::file_size(path, ec);
-  if (bytes > limits.max_bytes) {
-    error = fmt::format("it is {} bytes, more than the limit of {} (raise it with `--max-mesh-bytes`)", bytes,
-                        limits.max_bytes);
-    return false;
-  }
+uint32_t IndexedMesh::FaceSize(size_t f) const {
+  uint32_t end = f + 1 < face_first.size() ? face_first[f + 1] : static_cast<uint32_t>(face_indices.size());
+  return end - face_first[f];
+}
+
+namespace {
+
+// Runs `work` in a child process and collects what it returns, within
+// `seconds`: a reader that hangs, crashes or exhausts memory becomes an
+// error here, not a hung or crashed pipeline.
+bool RunIsolated(const std::function<std::string()>& work, double seconds, std::string& msg, std::string& error) {
   int fds[2];
   if (::pipe(fds) != 0) {
     error = "cannot start the mesh reader (pipe)";
@@ -158,17 +212,18 @@ bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& erro
   }
   if (pid == 0) {
     ::close(fds[0]);
-    geo::Geometry g;
-    std::string why;
-    bool ok = ReadWithAssimp(path, g, why, limits);
-    SendResult(fds[1], ok, g, why);
+    std::string out = work();
+    for (size_t off = 0; off < out.size();) {
+      ssize_t n = ::write(fds[1], out.data() + off, out.size() - off);
+      if (n <= 0) break;
+      off += static_cast<size_t>(n);
+    }
     ::close(fds[1]);
     ::_exit(0);
   }
   ::close(fds[1]);
-  // Collect the answer until the child closes the pipe or time runs out.
-  std::string msg;
-  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(limits.max_seconds);
+  msg.clear();
+  auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   bool timed_out = false;
   char buf[1 << 16];
   for (;;) {
@@ -191,14 +246,152 @@ bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& erro
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (timed_out) {
-    error = fmt::format("reading it took longer than {} s (raise it with `--max-mesh-seconds`)", limits.max_seconds);
+    error = fmt::format("reading it took longer than {} s (raise it with `--max-mesh-seconds`)", seconds);
     return false;
   }
   if (WIFSIGNALED(status)) {
     error = fmt::format("the mesh reader crashed on it (signal {})", WTERMSIG(status));
     return false;
   }
-  return ReceiveResult(msg, out, error);
+  return true;
+}
+
+// Checks done before a file goes to the reader.
+bool Admissible(const std::string& path, const MeshLimits& limits, std::string& error) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    error = std::filesystem::exists(path, ec) ? "it is not a regular file" : "no such file";
+    return false;
+  }
+  uint64_t bytes = std::filesystem::file_size(path, ec);
+  if (bytes > limits.max_bytes) {
+    error = fmt::format("it is {} bytes, more than the limit of {} (raise it with `--max-mesh-bytes`)", bytes,
+                        limits.max_bytes);
+    return false;
+  }
+  if (bytes == 0) {
+    error = "the file is empty";
+    return false;
+  }
+  return true;
+}
+
+std::string ReadEncoded(const std::string& path, const MeshLimits& limits) {
+  IndexedMesh m;
+  std::string why;
+  bool ok = ReadWithAssimp(path, m, why, limits);
+  return EncodeResult(ok, m, why);
+}
+
+}  // namespace
+
+bool LoadIndexedMesh(const std::string& path, IndexedMesh& out, std::string& error, const MeshLimits& limits) {
+  out = IndexedMesh();
+  if (!Admissible(path, limits, error)) return false;
+  std::string msg;
+  if (!RunIsolated([&] { return ReadEncoded(path, limits); }, limits.max_seconds, msg, error)) return false;
+  return DecodeResult(msg, out, error);
+}
+
+std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::vector<IndexedMesh>& out,
+                                    std::vector<std::string>& errors, const MeshLimits& limits) {
+  out.assign(paths.size(), IndexedMesh());
+  errors.assign(paths.size(), "");
+  std::vector<bool> done(paths.size(), false), ok(paths.size(), false);
+  std::vector<size_t> todo;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (Admissible(paths[i], limits, errors[i])) {
+      todo.push_back(i);
+    } else {
+      done[i] = true;
+    }
+  }
+  if (todo.size() > 1) {
+    // One reader for all: answers as (length, answer) pairs in order.
+    std::string msg, error;
+    bool ran = RunIsolated(
+        [&] {
+          std::string all;
+          for (size_t i : todo) {
+            std::string one = ReadEncoded(paths[i], limits);
+            uint64_t n = one.size();
+            all.append(reinterpret_cast<const char*>(&n), 8);
+            all += one;
+          }
+          return all;
+        },
+        limits.max_seconds, msg, error);
+    if (ran) {
+      size_t pos = 0;
+      for (size_t i : todo) {
+        uint64_t n = 0;
+        if (msg.size() - pos < 8) break;
+        std::memcpy(&n, msg.data() + pos, 8);
+        pos += 8;
+        if (n > msg.size() - pos) break;
+        ok[i] = DecodeResult(msg.substr(pos, n), out[i], errors[i]);
+        done[i] = true;
+        pos += n;
+      }
+    }
+  }
+  // Whatever the batch did not answer (a reader that hung or crashed on one
+  // file) is read on its own, so that the error names the right file.
+  for (size_t i : todo) {
+    if (!done[i]) ok[i] = LoadIndexedMesh(paths[i], out[i], errors[i], limits);
+  }
+  return ok;
+}
+
+bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& error, const MeshLimits& limits) {
+  IndexedMesh m;
+  if (!LoadIndexedMesh(path, m, error, limits)) return false;
+  std::vector<geo::Vec3> pts;
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    pts.clear();
+    uint32_t n = m.FaceSize(f);
+    for (uint32_t i = 0; i < n; ++i) pts.push_back(m.positions[m.face_indices[m.face_first[f] + i]]);
+    out.AddFace(pts.data(), n);
+  }
+  return true;
+}
+
+namespace {
+std::shared_ptr<Asset> MakeAsset(const IndexedMesh& m) {
+  auto asset = std::make_shared<Asset>();
+  std::vector<geo::Vec3> pts;
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    pts.clear();
+    uint32_t n = m.FaceSize(f);
+    for (uint32_t i = 0; i < n; ++i) pts.push_back(m.positions[m.face_indices[m.face_first[f] + i]]);
+    asset->geometry.AddFace(pts.data(), n);
+  }
+  geo::Bounds b = geo::BoundsOf(asset->geometry);
+  geo::Translate(asset->geometry, -b.min);
+  asset->size = b.max - b.min;
+  return asset;
+}
+}  // namespace
+
+void AssetCache::Preload(const std::vector<std::string>& paths) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<std::string> todo;
+  for (const std::string& p : paths) {
+    if (!entries_.count(p) && std::find(todo.begin(), todo.end(), p) == todo.end()) todo.push_back(p);
+  }
+  if (todo.size() < 2) return;
+  std::vector<IndexedMesh> meshes;
+  std::vector<std::string> errors;
+  std::vector<bool> ok = LoadIndexedMeshes(todo, meshes, errors, limits_);
+  for (size_t i = 0; i < todo.size(); ++i) {
+    Entry e;
+    if (ok[i]) {
+      e.asset = MakeAsset(meshes[i]);
+    } else {
+      e.error = errors[i];
+    }
+    entries_.emplace(todo[i], std::move(e));
+  }
 }
 
 std::shared_ptr<const Asset> AssetCache::Get(const std::string& path, std::string& error) {
@@ -206,13 +399,8 @@ std::shared_ptr<const Asset> AssetCache::Get(const std::string& path, std::strin
   auto it = entries_.find(path);
   if (it == entries_.end()) {
     Entry e;
-    auto asset = std::make_shared<Asset>();
-    if (LoadMeshFile(path, asset->geometry, e.error, limits_)) {
-      geo::Bounds b = geo::BoundsOf(asset->geometry);
-      geo::Translate(asset->geometry, -b.min);
-      asset->size = b.max - b.min;
-      e.asset = std::move(asset);
-    }
+    IndexedMesh m;
+    if (LoadIndexedMesh(path, m, e.error, limits_)) e.asset = MakeAsset(m);
     it = entries_.emplace(path, std::move(e)).first;
   }
   error = it->second.error;

@@ -6,6 +6,7 @@
 #include <mutex>
 #include <string>
 #include <unordered_map>
+#include <vector>
 
 #include "runtime/geometry/geometry.h"
 
@@ -25,6 +26,29 @@ struct MeshLimits {
   double max_seconds = 60;
 };
 
+// A mesh file as read: shared vertices (welded per mesh of the file, as the
+// file has them), polygon faces, and for each face the path of the node it
+// came from (`IfcBuilding/.../IfcWindow_3`, or an OBJ group name).
+struct IndexedMesh {
+  std::vector<geo::Vec3> positions;
+  // Face f has FaceSize(f) vertex indices starting at face_indices[face_first[f]].
+  std::vector<uint32_t> face_first;
+  std::vector<uint32_t> face_indices;
+  std::vector<uint32_t> face_part;
+  std::vector<std::string> part_names;
+  uint32_t FaceSize(size_t f) const;
+};
+
+// Reads a mesh file with its node names; false with a reason on failure. The
+// same isolation and limits as LoadMeshFile.
+bool LoadIndexedMesh(const std::string& path, IndexedMesh& out, std::string& error, const MeshLimits& limits = {});
+
+// Reads several files in one reader process (what a grammar's assets need:
+// one process start instead of one per file); a file the batch reader hangs
+// or crashes on is retried on its own. True per file read.
+std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::vector<IndexedMesh>& out,
+                                    std::vector<std::string>& errors, const MeshLimits& limits = {});
+
 // Reads a mesh file into polygons; false with a reason on failure (missing,
 // not a mesh, over a limit, a coordinate that is not finite, a bad index).
 // The reader (assimp) runs in a child process: a malformed file that makes it
@@ -34,6 +58,9 @@ bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& erro
 class AssetCache {
  public:
   explicit AssetCache(MeshLimits limits = {}) : limits_(limits) {}
+
+  // Reads these paths (those not read yet) in one reader process.
+  void Preload(const std::vector<std::string>& paths);
 
   // The asset at an absolute path, or null with a reason.
   std::shared_ptr<const Asset> Get(const std::string& path, std::string& error);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <memory>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -85,6 +86,8 @@ struct Chunk {
   std::vector<MeshMaterial> materials;
   std::vector<uint64_t> symbol_instances;
   std::vector<std::string> log;
+  // Repeat constructs applied by this chunk, by construct.
+  std::map<const void*, PatternTally> patterns;
   std::vector<std::unique_ptr<Chunk>> children;
 };
 
@@ -169,6 +172,12 @@ class Worker {
   }
 
   Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s);
+  void Tally(const void* construct, Span span, uint64_t copies) {
+    PatternTally& t = out_.patterns[construct];
+    t.span = span;
+    ++t.applications;
+    t.copies += copies;
+  }
   double Rand01(EvalCtx& ctx) {
     uint64_t bits = SplitMix(ctx.shape->seed ^ SplitMix(0x5eedull + (*ctx.rand_counter)++));
     return static_cast<double>(bits >> 11) * (1.0 / 9007199254740992.0);
@@ -498,13 +507,15 @@ struct Slot {
 
 class SplitLayout {
  public:
-  explicit SplitLayout(std::function<double(const ir::Expr&)> eval) : eval_(std::move(eval)) {}
+  using OnGroup = std::function<void(const void* construct, Span span, uint64_t copies)>;
+  SplitLayout(std::function<double(const ir::Expr&)> eval, OnGroup on_group)
+      : eval_(std::move(eval)), on_group_(std::move(on_group)) {}
 
   bool Lay(const std::vector<ir::SplitPart>& parts, bool repeat_all, double total, std::vector<Slot>& out,
            uint64_t max_parts, std::string& error) {
     max_parts_ = max_parts;
     if (repeat_all) {
-      return LayGroup(parts, total, total, 0, out, error);
+      return LayGroup(parts, total, total, 0, out, error, &parts, Span{});
     }
     double fixed = 0, floats = 0;
     int groups = 0;
@@ -531,7 +542,7 @@ class SplitLayout {
     for (size_t i = 0; i < parts.size(); ++i) {
       const ir::SplitPart& p = parts[i];
       if (p.group) {
-        if (!LayGroup(p.parts, per_group, total, pos, out, error)) return false;
+        if (!LayGroup(p.parts, per_group, total, pos, out, error, &p, p.span)) return false;
         pos += per_group;
         continue;
       }
@@ -564,7 +575,7 @@ class SplitLayout {
   }
 
   bool LayGroup(const std::vector<ir::SplitPart>& parts, double length, double total, double start,
-                std::vector<Slot>& out, std::string& error) {
+                std::vector<Slot>& out, std::string& error, const void* construct, Span span) {
     double fixed = 0, floats = 0;
     std::vector<double> sizes(parts.size(), 0);
     for (size_t i = 0; i < parts.size(); ++i) {
@@ -592,6 +603,7 @@ class SplitLayout {
     }
     double pos = start;
     double end = start + length;
+    if (on_group_) on_group_(construct, span, static_cast<uint64_t>(n));
     for (uint64_t r = 0; r < static_cast<uint64_t>(n); ++r) {
       for (size_t i = 0; i < parts.size(); ++i) {
         if (parts[i].group || sizes[i] <= 0) continue;
@@ -604,6 +616,7 @@ class SplitLayout {
   }
 
   std::function<double(const ir::Expr&)> eval_;
+  OnGroup on_group_;
   uint64_t max_parts_ = 0;
 };
 
@@ -613,7 +626,10 @@ void Worker::Split(const ir::Instr& in, ShapeState& cur, Task& task, std::vector
   double total = cur.scope.size[k];
   std::vector<Slot> slots;
   std::string error;
-  SplitLayout layout([&](const ir::Expr& e) { return Num(e, ctx); });
+  SplitLayout layout([&](const ir::Expr& e) { return Num(e, ctx); },
+                     [&](const void* construct, Span span, uint64_t copies) {
+                       Tally(construct, span.valid() ? span : in.span, copies);
+                     });
   if (!layout.Lay(in.parts, in.repeat_all, total, slots, s_.options.limits.max_shapes, error)) {
     s_.Fail(DiagKind::LimitReached, in.span, error);
     return;
@@ -661,6 +677,7 @@ void Worker::Repeat(const ir::Instr& in, ShapeState& cur, Task& task, std::vecto
                         s_.options.limits.max_repeat));
     return;
   }
+  if (count >= 1) Tally(&in, in.span, static_cast<uint64_t>(count));
   for (int64_t i = 0; i < static_cast<int64_t>(count); ++i) {
     double lo = static_cast<double>(i) * step;
     ShapeState child;
@@ -1226,7 +1243,9 @@ void RunChunk(Shared& shared, std::vector<Task> stack, Chunk* chunk, int thread)
 }
 
 // Flattens the chunk tree in order into one mesh.
-void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& log) {
+void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& log,
+             std::vector<PatternTally>& patterns) {
+  std::map<const void*, PatternTally> tallies;
   const ir::Program& program = shared.program;
   std::vector<Chunk*> order;
   std::vector<Chunk*> work = {&root};
@@ -1272,7 +1291,18 @@ void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& 
     }
     for (size_t i = 0; i < c->symbol_instances.size(); ++i) mesh.symbol_instances[i] += c->symbol_instances[i];
     log.insert(log.end(), c->log.begin(), c->log.end());
+    for (const auto& [key, t] : c->patterns) {
+      PatternTally& sum = tallies[key];
+      sum.span = t.span;
+      sum.applications += t.applications;
+      sum.copies += t.copies;
+    }
   }
+  for (const auto& [key, t] : tallies) patterns.push_back(t);
+  std::sort(patterns.begin(), patterns.end(), [](const PatternTally& a, const PatternTally& b) {
+    if (a.span.file != b.span.file) return a.span.file < b.span.file;
+    return a.span.begin < b.span.begin;
+  });
   shared.arenas.clear();
   for (const ir::Symbol& s : program.symbols) {
     MeshSymbol ms;
@@ -1438,6 +1468,37 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
   if (program.rules.empty()) {
     return result;
   }
+  // Assets named by constant paths are read up front, in one reader process.
+  {
+    std::vector<std::string> paths;
+    std::function<void(const ir::Body*)> walk = [&](const ir::Body* b) {
+      if (b == nullptr) return;
+      for (const ir::Instr& in : b->instrs) {
+        if (in.kind == ir::InstrKind::Operation && in.op == ir::OpKind::Insert && !in.args.empty() &&
+            in.args[0].value && in.args[0].value->op == ir::ExprOp::Const &&
+            in.args[0].value->constant.type == ir::Type::String) {
+          std::filesystem::path path(in.args[0].value->constant.text());
+          if (path.is_relative()) {
+            uint32_t file = in.span.file < program.file_dirs.size() ? in.span.file : 0;
+            path = std::filesystem::path(program.file_dirs.empty() ? "" : program.file_dirs[file]) / path;
+          }
+          paths.push_back(path.lexically_normal().string());
+        }
+        std::function<void(const std::vector<ir::SplitPart>&)> parts = [&](const std::vector<ir::SplitPart>& ps) {
+          for (const ir::SplitPart& p : ps) {
+            walk(p.body.get());
+            parts(p.parts);
+          }
+        };
+        parts(in.parts);
+        for (const ir::SelectorCase& c : in.cases) walk(c.body.get());
+      }
+      for (const ir::Branch& br : b->branches) walk(br.body.get());
+      walk(b->otherwise.get());
+    };
+    for (const ir::Rule& r : program.rules) walk(r.body.get());
+    shared.assets.Preload(paths);
+  }
   // Lots run in parallel as separate chunks; the first in stack order is lot 0.
   std::reverse(roots.begin(), roots.end());
   Chunk root;
@@ -1458,7 +1519,7 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
     result.diagnostics.push_back(shared.errors.front());
     return result;
   }
-  Collect(root, shared, result.mesh, result.log);
+  Collect(root, shared, result.mesh, result.log, result.patterns);
   return result;
 }
 

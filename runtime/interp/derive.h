@@ -55,8 +55,19 @@ struct DeriveOptions {
   std::atomic<uint64_t>* progress = nullptr;
 };
 
+// How often one repeat construct (a `{ ... }*` group or a repeat()) was
+// applied and how many copies it made in all: the grammar's patterns, for
+// the grammar values of `splitgram stats`.
+struct PatternTally {
+  Span span;
+  uint64_t applications = 0;
+  uint64_t copies = 0;
+};
+
 struct DeriveResult {
   Mesh mesh;
+  // Repeat constructs that were applied, in source order.
+  std::vector<PatternTally> patterns;
   // Runtime errors and warnings, with the span of the operation that failed.
   std::vector<Diagnostic> diagnostics;
   // Lines written by print().

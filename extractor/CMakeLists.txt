@@ -1,0 +1,11 @@
+# The extractor (guided proceduralization, Demir & Aliaga 2018): S, D and E.
+add_library(sg_extractor STATIC
+  params.cpp
+  model.cpp
+  segment.cpp
+  discover.cpp
+  emit.cpp
+  evaluate.cpp
+  extract.cpp)
+target_include_directories(sg_extractor PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sg_extractor PUBLIC sg_runtime fmt::fmt PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,648 @@
+#include "extractor/discover.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <set>
+
+namespace sg::extract {
+
+using geo::Vec3;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+double Wrap(double deg) {
+  deg = std::fmod(deg, 360.0);
+  if (deg <= -180) deg += 360;
+  if (deg > 180) deg -= 360;
+  return deg;
+}
+
+// Rotates a vector of a child frame (yaw relative to the parent) into the parent's frame.
+Vec3 Turn(const Vec3& v, double yaw) {
+  double c = std::cos(yaw * kDeg), s = std::sin(yaw * kDeg);
+  return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
+}
+
+Vec3 Center(const Placement& p) { return p.origin + Turn(p.size * 0.5, p.yaw); }
+
+// Half a child's extent along axis k of its parent.
+double HalfExtentIn(const Placement& p, int k) {
+  double c = std::fabs(std::cos(p.yaw * kDeg)), s = std::fabs(std::sin(p.yaw * kDeg));
+  if (k == 1) return 0.5 * p.size.y;
+  return k == 0 ? 0.5 * (c * p.size.x + s * p.size.z) : 0.5 * (s * p.size.x + c * p.size.z);
+}
+
+double Volume(const geo::Bounds& b) {
+  Vec3 e = b.max - b.min;
+  return e.x + e.y + e.z;
+}
+
+bool Inside(const geo::Bounds& in, const geo::Bounds& out, double tol) {
+  for (int k = 0; k < 3; ++k) {
+    if (in.min[k] < out.min[k] - tol || in.max[k] > out.max[k] + tol) return false;
+  }
+  return true;
+}
+
+Placement Place(const Discovery& d, int child) {
+  const Node& c = d.nodes[static_cast<size_t>(child)];
+  const Node& p = d.nodes[static_cast<size_t>(c.parent)];
+  Placement pl;
+  pl.node = child;
+  pl.origin = p.frame.ToLocal(c.frame.origin);
+  pl.yaw = Wrap(c.frame.yaw - p.frame.yaw);
+  if (std::fabs(pl.yaw) < 1e-9) pl.yaw = 0;
+  pl.size = c.frame.size;
+  return pl;
+}
+
+// Sorted child labels of a node.
+std::vector<int> ChildLabels(const Discovery& d, int n) {
+  std::vector<int> out;
+  for (int c : d.nodes[static_cast<size_t>(n)].children) out.push_back(d.nodes[static_cast<size_t>(c)].label);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+double MultisetDifference(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.empty() && b.empty()) return 0;
+  size_t i = 0, j = 0, common = 0;
+  while (i < a.size() && j < b.size()) {
+    if (a[i] == b[j]) {
+      ++common;
+      ++i;
+      ++j;
+    } else if (a[i] < b[j]) {
+      ++i;
+    } else {
+      ++j;
+    }
+  }
+  return 1.0 - static_cast<double>(common) / static_cast<double>(std::max(a.size(), b.size()));
+}
+
+// Are two nodes of one label alike as subtrees (θ_sub, θ_sym, θ_ele, θ_box)?
+bool SimilarSubtrees(const Discovery& d, const Segmentation& seg, int a, int b, const Params& params) {
+  const Node& na = d.nodes[static_cast<size_t>(a)];
+  const Node& nb = d.nodes[static_cast<size_t>(b)];
+  Vec3 ea = na.frame.size, eb = nb.frame.size;
+  double s = std::max({ea.x, ea.y, ea.z, eb.x, eb.y, eb.z, 1e-12});
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(ea[k] - eb[k]) / s > params[ParamId::Box]) return false;
+  }
+  double ta = static_cast<double>(seg.components[static_cast<size_t>(na.component)].triangles.size());
+  double tb = static_cast<double>(seg.components[static_cast<size_t>(nb.component)].triangles.size());
+  if (params[ParamId::Ele] < 1 && std::fabs(ta - tb) / std::max(ta, tb) > params[ParamId::Ele]) return false;
+  std::vector<int> la = ChildLabels(d, a), lb = ChildLabels(d, b);
+  if (MultisetDifference(la, lb) > params[ParamId::Sub]) return false;
+  if (la.empty() && lb.empty()) return true;
+  // Children in the same places: the fraction of each node's children with a
+  // child of the other, of the same label, within θ_sym of the parent's size.
+  auto matched = [&](int x, int y) {
+    const Node& nx = d.nodes[static_cast<size_t>(x)];
+    const Node& ny = d.nodes[static_cast<size_t>(y)];
+    size_t hits = 0;
+    for (int cx : nx.children) {
+      Vec3 px = Center(Place(d, cx));
+      int lx = d.nodes[static_cast<size_t>(cx)].label;
+      for (int cy : ny.children) {
+        if (d.nodes[static_cast<size_t>(cy)].label != lx) continue;
+        Vec3 py = Center(Place(d, cy));
+        if (std::fabs(px.x - py.x) <= params[ParamId::Sym] * s && std::fabs(px.y - py.y) <= params[ParamId::Sym] * s &&
+            std::fabs(px.z - py.z) <= params[ParamId::Sym] * s) {
+          ++hits;
+          break;
+        }
+      }
+    }
+    return nx.children.empty() ? 1.0 : static_cast<double>(hits) / static_cast<double>(nx.children.size());
+  };
+  return matched(a, b) >= 1 - params[ParamId::Sub] && matched(b, a) >= 1 - params[ParamId::Sub];
+}
+
+// Values along one axis grouped with tolerance `tol`: cluster means and members.
+struct Clusters {
+  std::vector<double> means;
+  std::vector<int> of;  // cluster of each input
+};
+
+Clusters Cluster(const std::vector<double>& v, double tol) {
+  std::vector<size_t> order(v.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+  Clusters c;
+  c.of.assign(v.size(), -1);
+  std::vector<double> sum;
+  std::vector<int> n;
+  double last = 0;
+  for (size_t i : order) {
+    if (c.means.empty() || v[i] - last > tol) {
+      c.means.push_back(0);
+      sum.push_back(0);
+      n.push_back(0);
+    }
+    sum.back() += v[i];
+    ++n.back();
+    last = v[i];
+    c.of[i] = static_cast<int>(c.means.size()) - 1;
+  }
+  for (size_t k = 0; k < c.means.size(); ++k) c.means[k] = sum[k] / n[k];
+  return c;
+}
+
+bool EvenlySpaced(const std::vector<double>& means, double tol, double& step) {
+  if (means.size() < 2) return false;
+  step = (means.back() - means.front()) / static_cast<double>(means.size() - 1);
+  if (step <= tol) return false;
+  for (size_t i = 0; i + 1 < means.size(); ++i) {
+    if (std::fabs(means[i + 1] - means[i] - step) > tol) return false;
+  }
+  return true;
+}
+
+// Patterns among placements of one label and one yaw; what is left goes to `singles`.
+void FindPatterns(std::vector<Placement> pls, int label, const Params& params, std::vector<Pattern>& patterns,
+                  std::vector<Placement>& singles, int depth = 0) {
+  const int min_count = static_cast<int>(params[ParamId::Pat]);
+  if (static_cast<int>(pls.size()) < min_count) {
+    singles.insert(singles.end(), pls.begin(), pls.end());
+    return;
+  }
+  double extent = 0;
+  for (const Placement& p : pls) extent = std::max({extent, p.size.x, p.size.y, p.size.z});
+  // Tolerance per axis: a fraction of the instances' extent along it (a
+  // rafter is long but thin across its row).
+  double tols[3];
+  for (int k = 0; k < 3; ++k) {
+    double e = 0;
+    for (const Placement& p : pls) e += 2 * HalfExtentIn(p, k);
+    e /= static_cast<double>(pls.size());
+    tols[k] = std::max(params[ParamId::Ins] * std::max(e, 0.05 * extent), 1e-9);
+  }
+  Clusters cl[3];
+  std::vector<int> varying;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> v;
+    for (const Placement& p : pls) v.push_back(Center(p)[k]);
+    cl[k] = Cluster(v, tols[k]);
+    if (cl[k].means.size() > 1) varying.push_back(k);
+  }
+  auto make = [&](int dims, int a, int b) {
+    Pattern pat;
+    pat.label = label;
+    pat.dims = dims;
+    pat.axis[0] = a;
+    pat.axis[1] = b;
+    pat.count[0] = static_cast<int>(cl[a].means.size());
+    pat.count[1] = dims == 2 ? static_cast<int>(cl[b].means.size()) : 1;
+    EvenlySpaced(cl[a].means, tols[a], pat.step[0]);
+    if (dims == 2) EvenlySpaced(cl[b].means, tols[b], pat.step[1]);
+    // The first instance: lowest cell; its placement is the average of all
+    // members moved back to the first cell (the paper's averaged rule).
+    Placement first;
+    first.node = -1;
+    Vec3 sum_origin, sum_size;
+    size_t first_index = 0;
+    for (size_t i = 0; i < pls.size(); ++i) {
+      int ia = cl[a].of[i], ib = dims == 2 ? cl[b].of[i] : 0;
+      Vec3 o = pls[i].origin;
+      o[a] -= ia * pat.step[0];
+      if (dims == 2) o[b] -= ib * pat.step[1];
+      sum_origin += o;
+      sum_size += pls[i].size;
+      if (ia == 0 && ib == 0) first_index = i;
+      pat.members.push_back(pls[i].node);
+    }
+    double n = static_cast<double>(pls.size());
+    first.origin = sum_origin * (1.0 / n);
+    first.size = sum_size * (1.0 / n);
+    first.yaw = pls[first_index].yaw;
+    first.node = pls[first_index].node;
+    pat.first = first;
+    patterns.push_back(std::move(pat));
+  };
+  double step = 0;
+  if (varying.size() == 1) {
+    int a = varying[0];
+    const std::vector<double>& v = cl[a].means;
+    if (v.size() == pls.size() && static_cast<int>(pls.size()) >= min_count && EvenlySpaced(v, tols[a], step)) {
+      make(1, a, a);
+      return;
+    }
+    // Not one regular row: the longest regular run among them (a row of
+    // rafters with an extra one at each end) becomes a pattern, and the rest
+    // is searched again.
+    if (v.size() == pls.size() && v.size() <= 512) {
+      std::vector<size_t> best;
+      for (size_t i = 0; i < v.size(); ++i) {
+        for (size_t j = i + 1; j < v.size(); ++j) {
+          double d = v[j] - v[i];
+          const double tol = tols[a];
+          if (d <= tol) continue;
+          if (!best.empty() && (v.back() - v[i]) / d + 1.5 < static_cast<double>(best.size())) break;
+          std::vector<size_t> chain = {i, j};
+          size_t k = j + 1;
+          while (k < v.size()) {
+            double want = v[chain.back()] + d;
+            while (k < v.size() && v[k] < want - tol) ++k;
+            if (k < v.size() && std::fabs(v[k] - want) <= tol) {
+              chain.push_back(k);
+              ++k;
+            } else {
+              break;
+            }
+          }
+          if (chain.size() > best.size()) best = std::move(chain);
+        }
+      }
+      if (best.size() >= 3 && static_cast<int>(best.size()) >= min_count) {
+        std::vector<Placement> run, rest;
+        std::vector<bool> in_run(v.size(), false);
+        for (size_t c : best) in_run[c] = true;
+        for (size_t i = 0; i < pls.size(); ++i) {
+          (in_run[static_cast<size_t>(cl[a].of[i])] ? run : rest).push_back(pls[i]);
+        }
+        FindPatterns(std::move(run), label, params, patterns, singles, depth + 1);
+        FindPatterns(std::move(rest), label, params, patterns, singles, depth + 1);
+        return;
+      }
+    }
+  }
+  if (varying.size() == 2) {
+    // Outer axis: up (rows are floors) when it varies, else the second one.
+    int b = varying[0] == 1 || varying[1] == 1 ? 1 : varying[1];
+    int a = varying[0] == b ? varying[1] : varying[0];
+    size_t na = cl[a].means.size(), nb = cl[b].means.size();
+    double sa = 0, sb = 0;
+    if (na * nb == pls.size() && static_cast<int>(na) >= min_count && static_cast<int>(nb) >= min_count &&
+        EvenlySpaced(cl[a].means, tols[a], sa) && EvenlySpaced(cl[b].means, tols[b], sb)) {
+      std::set<std::pair<int, int>> cells;
+      for (size_t i = 0; i < pls.size(); ++i) cells.insert({cl[a].of[i], cl[b].of[i]});
+      if (cells.size() == pls.size()) {
+        make(2, a, b);
+        return;
+      }
+    }
+  }
+  if (varying.size() >= 2 && depth < 3) {
+    // Partition along one axis (rows along y, columns along x, facades along
+    // z) and search each part; keep the partition that explains the
+    // placements with the fewest patterns and single placements.
+    size_t best_cost = pls.size() + 1;
+    std::vector<Pattern> best_patterns;
+    std::vector<Placement> best_singles;
+    for (int r : {1, 0, 2}) {
+      if (std::find(varying.begin(), varying.end(), r) == varying.end()) continue;
+      std::map<int, std::vector<Placement>> rows;
+      for (size_t i = 0; i < pls.size(); ++i) rows[cl[r].of[i]].push_back(pls[i]);
+      if (rows.size() == pls.size()) continue;
+      std::vector<Pattern> ps;
+      std::vector<Placement> ss;
+      for (auto& [_, row] : rows) FindPatterns(std::move(row), label, params, ps, ss, depth + 1);
+      size_t cost = ps.size() + ss.size();
+      if (cost < best_cost) {
+        best_cost = cost;
+        best_patterns = std::move(ps);
+        best_singles = std::move(ss);
+      }
+    }
+    if (best_cost <= pls.size()) {
+      for (Pattern& p : best_patterns) patterns.push_back(std::move(p));
+      singles.insert(singles.end(), best_singles.begin(), best_singles.end());
+      return;
+    }
+  }
+  singles.insert(singles.end(), pls.begin(), pls.end());
+}
+
+// A row that turns: one varying axis, a constant yaw step, each instance the
+// first turned about its own slab's centre (what repeat(..., rx, ry, rz) does).
+bool FindTurningRow(const std::vector<Placement>& pls, int label, const Vec3& parent_size, const Params& params,
+                    Pattern& out) {
+  const int min_count = static_cast<int>(params[ParamId::Pat]);
+  if (static_cast<int>(pls.size()) < std::max(3, min_count)) return false;
+  double extent = 0;
+  for (const Placement& p : pls) extent = std::max({extent, p.size.x, p.size.y, p.size.z});
+  double tol = std::max(params[ParamId::Ins] * extent, 1e-9);
+  int axis = -1;
+  Clusters cl;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> v;
+    for (const Placement& p : pls) v.push_back(Center(p)[k]);
+    Clusters c = Cluster(v, tol);
+    if (c.means.size() == 1) continue;
+    if (axis >= 0) return false;
+    axis = k;
+    cl = c;
+  }
+  if (axis < 0 || cl.means.size() != pls.size()) return false;
+  double step = 0;
+  if (!EvenlySpaced(cl.means, tol, step)) return false;
+  std::vector<Placement> sorted(pls.size());
+  for (size_t i = 0; i < pls.size(); ++i) sorted[static_cast<size_t>(cl.of[i])] = pls[i];
+  // Frames of near-square parts are defined up to quarter turns; unwrap by them.
+  const Vec3& s0 = sorted[0].size;
+  double period = std::fabs(s0.x - s0.z) < 0.02 * std::max(s0.x, s0.z) ? 90.0 : 180.0;
+  std::vector<double> yaw(sorted.size());
+  yaw[0] = sorted[0].yaw;
+  double guess = Wrap(sorted[1].yaw - sorted[0].yaw);
+  guess -= period * std::round(guess / period);
+  for (size_t i = 1; i < sorted.size(); ++i) {
+    double want = yaw[i - 1] + guess;
+    double y = sorted[i].yaw;
+    y += period * std::round((want - y) / period);
+    yaw[i] = y;
+  }
+  double ystep = (yaw.back() - yaw.front()) / static_cast<double>(yaw.size() - 1);
+  double ytol = params[ParamId::Ins] * 90.0;
+  if (std::fabs(ystep) < 1e-6) return false;
+  for (size_t i = 0; i < yaw.size(); ++i) {
+    if (std::fabs(yaw[i] - (yaw[0] + ystep * static_cast<double>(i))) > ytol) return false;
+  }
+  // Each instance must be the first turned about the slab centre.
+  Vec3 pivot = parent_size * 0.5;
+  Vec3 c0 = Center(sorted[0]);
+  for (size_t i = 0; i < sorted.size(); ++i) {
+    Vec3 p = pivot;
+    p[axis] = c0[axis];
+    Vec3 predicted = Turn(c0 - p, ystep * static_cast<double>(i)) + p;
+    predicted[axis] += step * static_cast<double>(i);
+    Vec3 got = Center(sorted[i]);
+    for (int k = 0; k < 3; ++k) {
+      if (std::fabs(predicted[k] - got[k]) > tol) return false;
+    }
+  }
+  out = Pattern();
+  out.label = label;
+  out.dims = 1;
+  out.axis[0] = out.axis[1] = axis;
+  out.count[0] = static_cast<int>(sorted.size());
+  out.step[0] = step;
+  out.yaw_step = ystep;
+  out.first = sorted[0];
+  Vec3 size_sum;
+  for (const Placement& p : sorted) {
+    size_sum += p.size;
+    out.members.push_back(p.node);
+  }
+  out.first.size = size_sum * (1.0 / static_cast<double>(sorted.size()));
+  // Keep the first instance's centre where it is with the averaged size.
+  out.first.origin = c0 - Turn(out.first.size * 0.5, out.first.yaw);
+  return true;
+}
+
+// A rule name from the input's part names: the deepest path segment that is
+// not a container (`$Rel...`, IfcMappedItem), its type word for IFC names
+// (`IfcWindow_Fenster_..` -> Window), else without trailing numbers
+// (`window_frame_3` -> WindowFrame).
+std::string NameToken(const std::string& path) {
+  std::vector<std::string> segs;
+  size_t p = 0;
+  while (p <= path.size()) {
+    size_t e = path.find('/', p);
+    if (e == std::string::npos) e = path.size();
+    if (e > p) segs.push_back(path.substr(p, e - p));
+    p = e + 1;
+  }
+  static const std::set<std::string> kGeneric = {"mappeditem", "meshes", "mesh", "node", "defaultobject", "object", "default",
+                                                 "root", "scene", "rootnode", "group", "model", "geometry"};
+  for (auto it = segs.rbegin(); it != segs.rend(); ++it) {
+    std::string s = *it;
+    if (s.empty() || s[0] == '$') continue;
+    // Words split at _ - space and .
+    std::vector<std::string> words;
+    std::string w;
+    for (char ch : s) {
+      if (ch == '_' || ch == '-' || ch == ' ' || ch == '.') {
+        if (!w.empty()) words.push_back(w);
+        w.clear();
+      } else {
+        w += ch;
+      }
+    }
+    if (!w.empty()) words.push_back(w);
+    if (words.empty()) continue;
+    if (words[0].rfind("Ifc", 0) == 0 && words[0].size() > 3) words = {words[0].substr(3)};
+    // Trailing numbers, and the `_lineN` splitgram's own exports add.
+    auto numeric = [](const std::string& x) {
+      std::string t = x.rfind("line", 0) == 0 ? x.substr(4) : x;
+      return !t.empty() && std::all_of(t.begin(), t.end(), [](char ch) { return std::isdigit(static_cast<unsigned char>(ch)) != 0; });
+    };
+    while (words.size() > 1 && numeric(words.back())) {
+      words.pop_back();
+    }
+    if (words.empty()) continue;
+    std::string lower;
+    for (const std::string& x : words) {
+      for (char ch : x) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    }
+    if (kGeneric.count(lower) || (lower.rfind("obj", 0) == 0 && words.size() == 1 && s.find(".obj") != std::string::npos)) continue;
+    std::string name;
+    for (const std::string& x : words) {
+      bool start = true;
+      for (char ch : x) {
+        if (!std::isalnum(static_cast<unsigned char>(ch))) continue;
+        name += start ? static_cast<char>(std::toupper(static_cast<unsigned char>(ch))) : ch;
+        start = false;
+      }
+    }
+    if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) continue;
+    if (name.size() > 40) name.resize(40);
+    return name;
+  }
+  return "";
+}
+
+std::string ShapeName(const Descriptor& d, bool has_children) {
+  const Vec3& e = d.extent;
+  double big = std::max({e.x, e.y, e.z, 1e-12});
+  bool flat_z = e.z < 0.02 * big, flat_y = e.y < 0.02 * big;
+  if (flat_y) return has_children ? "Deck" : "Slab";
+  if (flat_z) return has_children ? "Facade" : "Panel";
+  if (e.y > 3 * e.x && e.y > 3 * e.z) return "Post";
+  if (e.x > 3 * e.y && e.x > 3 * e.z) return "Beam";
+  return has_children ? "Block" : "Element";
+}
+
+}  // namespace
+
+std::vector<int> ReachableLabels(const Discovery& d) {
+  std::vector<int> out = {d.root_label};
+  std::vector<bool> seen(d.rules.size(), false);
+  seen[static_cast<size_t>(d.root_label)] = true;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const LabelRule& r = d.rules[static_cast<size_t>(out[i])];
+    auto visit = [&](int l) {
+      if (!seen[static_cast<size_t>(l)]) {
+        seen[static_cast<size_t>(l)] = true;
+        out.push_back(l);
+      }
+    };
+    for (const Pattern& p : r.patterns) visit(p.label);
+    for (const Placement& p : r.singles) visit(d.nodes[static_cast<size_t>(p.node)].label);
+  }
+  return out;
+}
+
+Discovery Discover(const Model& model, const Segmentation& seg, const Params& params) {
+  Discovery d;
+  d.labels_before = seg.labels;
+  // The root: the model's box in the world's axes.
+  Node root;
+  root.box = model.bounds;
+  root.frame.origin = model.bounds.min;
+  root.frame.size = model.bounds.max - model.bounds.min;
+  d.nodes.push_back(root);
+  // Components by decreasing size, each under the tightest node that contains it.
+  std::vector<size_t> order(seg.components.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    return Volume(seg.components[a].box) > Volume(seg.components[b].box);
+  });
+  const double tol = params[ParamId::Con] * model.diagonal;
+  for (size_t ci : order) {
+    const Component& c = seg.components[ci];
+    Node n;
+    n.component = static_cast<int>(ci);
+    n.label = c.label;
+    n.frame = c.frame;
+    n.box = c.box;
+    int best = 0;
+    double best_size = 1e300;
+    for (size_t j = 1; j < d.nodes.size(); ++j) {
+      const Node& cand = d.nodes[j];
+      double sz = Volume(cand.box);
+      if (sz < best_size && Inside(c.box, cand.box, tol)) {
+        best_size = sz;
+        best = static_cast<int>(j);
+      }
+    }
+    n.parent = best;
+    d.nodes.push_back(n);
+    d.nodes[static_cast<size_t>(best)].children.push_back(static_cast<int>(d.nodes.size()) - 1);
+  }
+  // Subtree similarity: split labels whose nodes differ as subtrees, until stable.
+  int next_label = seg.labels;
+  for (int round = 0; round < 16; ++round) {
+    std::map<int, std::vector<int>> by_label;
+    for (size_t i = 1; i < d.nodes.size(); ++i) by_label[d.nodes[i].label].push_back(static_cast<int>(i));
+    bool changed = false;
+    for (auto& [label, members] : by_label) {
+      std::vector<int> leaders = {members[0]};
+      std::vector<int> leader_label = {label};
+      for (size_t m = 1; m < members.size(); ++m) {
+        int n = members[m];
+        int chosen = -1;
+        for (size_t l = 0; l < leaders.size(); ++l) {
+          if (SimilarSubtrees(d, seg, leaders[l], n, params)) {
+            chosen = static_cast<int>(l);
+            break;
+          }
+        }
+        if (chosen < 0) {
+          leaders.push_back(n);
+          leader_label.push_back(next_label++);
+          chosen = static_cast<int>(leaders.size()) - 1;
+        }
+        if (d.nodes[static_cast<size_t>(n)].label != leader_label[static_cast<size_t>(chosen)]) {
+          d.nodes[static_cast<size_t>(n)].label = leader_label[static_cast<size_t>(chosen)];
+          changed = true;
+          ++d.relabelled;
+        }
+      }
+    }
+    if (!changed) break;
+  }
+  // Compact labels to 0..L-1 in order of first node; the root gets the last.
+  std::map<int, int> remap;
+  for (size_t i = 1; i < d.nodes.size(); ++i) {
+    remap.emplace(d.nodes[i].label, static_cast<int>(remap.size()));
+  }
+  for (size_t i = 1; i < d.nodes.size(); ++i) d.nodes[i].label = remap[d.nodes[i].label];
+  d.root_label = static_cast<int>(remap.size());
+  d.nodes[0].label = d.root_label;
+  d.rules.resize(remap.size() + 1);
+  // Representatives: the member whose size is nearest the label's mean.
+  std::vector<std::vector<int>> members(d.rules.size());
+  for (size_t i = 0; i < d.nodes.size(); ++i) members[static_cast<size_t>(d.nodes[i].label)].push_back(static_cast<int>(i));
+  for (size_t l = 0; l < d.rules.size(); ++l) {
+    LabelRule& r = d.rules[l];
+    r.label = static_cast<int>(l);
+    r.instances = static_cast<int>(members[l].size());
+    Vec3 sum;
+    for (int n : members[l]) sum += d.nodes[static_cast<size_t>(n)].frame.size;
+    r.mean_size = sum * (1.0 / std::max<size_t>(1, members[l].size()));
+    double best = 1e300;
+    for (int n : members[l]) {
+      double dist = geo::Length(d.nodes[static_cast<size_t>(n)].frame.size - r.mean_size);
+      if (dist < best - 1e-12) {
+        best = dist;
+        r.representative = n;
+      }
+    }
+  }
+  // Patterns under each representative.
+  for (LabelRule& r : d.rules) {
+    const Node& rep = d.nodes[static_cast<size_t>(r.representative)];
+    std::map<int, std::vector<Placement>> by_label;
+    for (int c : rep.children) by_label[d.nodes[static_cast<size_t>(c)].label].push_back(Place(d, c));
+    for (auto& [label, pls] : by_label) {
+      Pattern turning;
+      if (FindTurningRow(pls, label, rep.frame.size, params, turning)) {
+        r.patterns.push_back(std::move(turning));
+        continue;
+      }
+      // Same yaw (within θ_ins quarter turns) first.
+      double ytol = params[ParamId::Ins] * 90.0;
+      std::vector<std::vector<Placement>> groups;
+      std::vector<double> group_yaw;
+      for (const Placement& p : pls) {
+        size_t g = 0;
+        while (g < groups.size() && std::fabs(Wrap(p.yaw - group_yaw[g])) > ytol) ++g;
+        if (g == groups.size()) {
+          groups.emplace_back();
+          group_yaw.push_back(p.yaw);
+        }
+        groups[g].push_back(p);
+      }
+      for (auto& g : groups) FindPatterns(std::move(g), label, params, r.patterns, r.singles);
+    }
+    std::sort(r.singles.begin(), r.singles.end(), [](const Placement& a, const Placement& b) { return a.node < b.node; });
+  }
+  // Names: the input's word for most members, else a word for the shape.
+  std::map<std::string, int> used;
+  for (LabelRule& r : d.rules) {
+    std::string name;
+    if (r.label == d.root_label) {
+      name = "Building";
+    } else {
+      std::map<std::string, int> votes;
+      for (int n : members[static_cast<size_t>(r.label)]) {
+        const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
+        ++votes[NameToken(model.part_names[c.main_part])];
+      }
+      int best = 0;
+      for (const auto& [tok, n] : votes) {
+        if (!tok.empty() && n > best && 2 * n >= r.instances) {
+          best = n;
+          name = tok;
+        }
+      }
+      if (name.empty() || name == "Building") {
+        const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(r.representative)].component)];
+        name = ShapeName(c.desc, !r.terminal());
+      }
+    }
+    std::string unique = name;
+    for (int n = 2; used.count(unique); ++n) unique = name + std::to_string(n);
+    used[unique] = 1;
+    r.name = unique;
+  }
+  return d;
+}
+
+}  // namespace sg::extract

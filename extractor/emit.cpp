@@ -1,0 +1,557 @@
+#include "extractor/emit.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "compiler/ast/ast_print.h"
+#include "runtime/export/export.h"
+
+namespace sg::extract {
+
+namespace fs = std::filesystem;
+using geo::Vec3;
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+std::string Snake(const std::string& camel) {
+  std::string out;
+  for (size_t i = 0; i < camel.size(); ++i) {
+    char c = camel[i];
+    if (std::isupper(static_cast<unsigned char>(c))) {
+      if (i > 0 && !std::isdigit(static_cast<unsigned char>(camel[i - 1]))) out += '_';
+      out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+const char* kAxisName[3] = {"x", "y", "z"};
+const char* kSizeName[3] = {"width", "height", "depth"};
+
+class Builder {
+ public:
+  Builder(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params, std::string stem)
+      : m_(m), seg_(seg), d_(d), params_(params), stem_(std::move(stem)) {
+    double q = m.diagonal > 0 ? m.diagonal * 1e-6 : 1e-6;
+    decimals_ = std::clamp(static_cast<int>(-std::floor(std::log10(q))), 0, 12);
+  }
+
+  EmitResult Run() {
+    EmitResult out;
+    std::vector<int> labels = ReachableLabels(d_);
+    // Sizes of every placed label become attrs.
+    for (int l : labels) {
+      if (l == d_.root_label) continue;
+      const LabelRule& r = d_.rules[static_cast<size_t>(l)];
+      for (int k = 0; k < 3; ++k) {
+        if (r.mean_size[k] > Tiny()) {
+          size_attr_[{l, k}] = AddAttr(Snake(r.name) + "_" + kSizeName[k], r.mean_size[k],
+                                       fmt::format("{} of {} (mean of {} instances)", kSizeName[k], r.name, r.instances));
+        }
+      }
+    }
+    for (int l : labels) rules_.push_back(RuleDecl(d_.rules[static_cast<size_t>(l)]));
+    ast::File file;
+    for (ast::Decl& a : attrs_) file.decls.push_back(std::move(a));
+    for (ast::Decl& r : rules_) file.decls.push_back(std::move(r));
+    SourceFile empty(stem_ + ".sg", "");
+    out.text = ast::Print(file, empty);
+    out.assets = std::move(assets_);
+    out.attrs = file.decls.size() - labels.size();
+    return out;
+  }
+
+ private:
+  double Tiny() const { return std::pow(10.0, -decimals_); }
+
+  double Round(double v) const {
+    double q = Tiny();
+    double r = std::round(v / q) * q;
+    return r == 0 ? 0.0 : r;  // no -0
+  }
+
+  ast::ExprPtr Num(double v) const {
+    v = Round(v);
+    std::string text = fmt::format("{:.{}f}", v, decimals_);
+    if (text.find('.') != std::string::npos) {
+      while (text.back() == '0') text.pop_back();
+      if (text.back() == '.') text.pop_back();
+    }
+    if (text == "-0") text = "0";
+    if (text[0] == '-') {
+      auto e = std::make_unique<ast::Expr>();
+      e->kind = ast::ExprKind::Unary;
+      e->op = ast::Op::Neg;
+      auto n = ast::MakeNumber(-v);
+      n->text = text.substr(1);
+      e->args.push_back(std::move(n));
+      return e;
+    }
+    auto e = ast::MakeNumber(v);
+    e->text = text;
+    return e;
+  }
+
+  static ast::ExprPtr Name(const std::string& n) { return ast::MakeName(n); }
+  static ast::ExprPtr Str(const std::string& s) {
+    auto e = std::make_unique<ast::Expr>();
+    e->kind = ast::ExprKind::String;
+    e->text = s;
+    return e;
+  }
+  static ast::ExprPtr Bin(ast::Op op, ast::ExprPtr a, ast::ExprPtr b) {
+    auto e = std::make_unique<ast::Expr>();
+    e->kind = ast::ExprKind::Binary;
+    e->op = op;
+    e->args.push_back(std::move(a));
+    e->args.push_back(std::move(b));
+    return e;
+  }
+
+  static ast::Element Op(const std::string& name, std::vector<ast::ExprPtr> args) {
+    ast::Element el;
+    el.kind = ast::ElementKind::Call;
+    el.name = name;
+    el.has_parens = true;
+    for (ast::ExprPtr& a : args) {
+      ast::Arg arg;
+      arg.value = std::move(a);
+      el.args.push_back(std::move(arg));
+    }
+    return el;
+  }
+  static ast::Element Successor(const std::string& name, bool leaf = false) {
+    ast::Element el;
+    el.kind = ast::ElementKind::Call;
+    el.name = name;
+    el.leaf = leaf;
+    return el;
+  }
+  static ast::Element Nil() {
+    ast::Element el;
+    el.kind = ast::ElementKind::Nil;
+    return el;
+  }
+  static ast::Element Push(std::vector<ast::Element> children) {
+    ast::Element el;
+    el.kind = ast::ElementKind::Push;
+    el.children = std::move(children);
+    return el;
+  }
+  static ast::BodyPtr Seq(std::vector<ast::Element> els) {
+    auto b = std::make_unique<ast::Body>();
+    b->kind = ast::Body::Kind::Sequence;
+    b->elements = std::move(els);
+    return b;
+  }
+  static ast::Part Sized(ast::SizeKind kind, ast::ExprPtr size, std::vector<ast::Element> body) {
+    ast::Part p;
+    p.kind = ast::Part::Kind::Sized;
+    p.size_kind = kind;
+    p.key = std::move(size);
+    p.body = Seq(std::move(body));
+    return p;
+  }
+
+  std::string UniqueAttrName(std::string base) {
+    std::string name = base;
+    for (int i = 2; attr_names_.count(name); ++i) name = base + "_" + std::to_string(i);
+    attr_names_.insert(name);
+    return name;
+  }
+
+  // An attr for a discovered dimension; one already made for the same
+  // quantity with the same value is reused.
+  std::string AddAttr(const std::string& base, double value, const std::string& description, bool integer = false) {
+    auto key = std::make_pair(base, Round(value));
+    auto found = attr_by_value_.find(key);
+    if (found != attr_by_value_.end()) return found->second;
+    std::string name = UniqueAttrName(base);
+    attr_by_value_[key] = name;
+    ast::Decl d;
+    d.kind = ast::DeclKind::Attr;
+    d.name = name;
+    d.value = Num(value);
+    ast::Annotation desc;
+    desc.name = "Description";
+    desc.has_parens = true;
+    desc.args.push_back({"", Str(description), {}});
+    ast::Annotation range;
+    range.name = "Range";
+    range.has_parens = true;
+    double v = Round(value);
+    double lo = integer ? 1 : Round(v * 0.5), hi = integer ? std::max(4 * v, v + 4) : Round(v * 2);
+    range.args.push_back({"min", Num(lo), {}});
+    range.args.push_back({"max", Num(hi), {}});
+    d.annotations.push_back(std::move(desc));
+    d.annotations.push_back(std::move(range));
+    attrs_.push_back(std::move(d));
+    return name;
+  }
+
+  ast::ExprPtr SizeExpr(int label, int k, double fallback) {
+    auto it = size_attr_.find({label, k});
+    if (it != size_attr_.end()) return Name(it->second);
+    return Num(fallback);
+  }
+
+  // t(o) r(0, yaw, 0) s(size) Child: a child placed in its parent's (or tile's) scope.
+  void Place(std::vector<ast::Element>& out, int label, const Vec3& origin, double yaw, std::vector<ast::ExprPtr> t) {
+    if (t.empty()) {
+      for (int k = 0; k < 3; ++k) t.push_back(Num(origin[k]));
+    }
+    bool moved = false;
+    for (const ast::ExprPtr& e : t) moved |= !(e->kind == ast::ExprKind::Number && e->number == 0);
+    if (moved) out.push_back(Op("t", std::move(t)));
+    if (std::fabs(Round(yaw)) > 0) {
+      std::vector<ast::ExprPtr> r;
+      r.push_back(Num(0));
+      r.push_back(Num(yaw));
+      r.push_back(Num(0));
+      out.push_back(Op("r", std::move(r)));
+    }
+    const LabelRule& rule = d_.rules[static_cast<size_t>(label)];
+    std::vector<ast::ExprPtr> s;
+    for (int k = 0; k < 3; ++k) s.push_back(SizeExpr(label, k, rule.mean_size[k]));
+    out.push_back(Op("s", std::move(s)));
+    out.push_back(Successor(rule.name));
+  }
+
+  // Half the extent along parent axis k of a child turned by yaw.
+  static double HalfExtent(const Vec3& size, double yaw, int k) {
+    double c = std::fabs(std::cos(yaw * kDeg)), s = std::fabs(std::sin(yaw * kDeg));
+    if (k == 1) return size.y * 0.5;
+    return k == 0 ? 0.5 * (c * size.x + s * size.z) : 0.5 * (s * size.x + c * size.z);
+  }
+
+  static Vec3 Centre(const Placement& p) {
+    double c = std::cos(p.yaw * kDeg), s = std::sin(p.yaw * kDeg);
+    Vec3 h = p.size * 0.5;
+    return p.origin + Vec3{c * h.x + s * h.z, h.y, -s * h.x + c * h.z};
+  }
+
+  // The body placing the first instance of a pattern in its innermost tile,
+  // whose start (per axis) is `tile_start`. Along a tiled axis where the
+  // instance sits in the middle of its tile, its offset is written as
+  // `scope.sx / 2 - ...` so that stretched tiles keep it centred.
+  std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3]) {
+    const Placement& f = p.first;
+    Vec3 c = Centre(f);
+    std::vector<ast::ExprPtr> t;
+    for (int k = 0; k < 3; ++k) {
+      double o = f.origin[k] - tile_start[k];
+      double tol = params_[ParamId::Ins] * std::max({f.size.x, f.size.y, f.size.z});
+      if (tiled[k] && std::fabs(c[k] - tile_start[k] - step[k] / 2) <= tol) {
+        double back = c[k] - f.origin[k];
+        auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
+        t.push_back(std::fabs(Round(back)) > 0 ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
+                                               : std::move(half));
+      } else {
+        t.push_back(Num(o));
+      }
+    }
+    std::vector<ast::Element> body;
+    Place(body, p.label, f.origin, f.yaw, std::move(t));
+    return body;
+  }
+
+  // split(k, noAdjust) { start : NIL | { ~step : inner }* | rest : NIL }, or
+  // false when the tiles would not fit the parent's scope.
+  bool TileSplit(int k, double length, double start, int count, double step, const std::string& step_attr,
+                 std::vector<ast::Element> inner, ast::Element& out) {
+    double rest = length - start - count * step;
+    double tol = std::max(Tiny(), params_[ParamId::Ins] * step);
+    if (start < -tol || rest < -tol) return false;
+    ast::Element split = Op("split", {});
+    ast::Arg axis;
+    axis.value = Name(kAxisName[k]);
+    split.args.push_back(std::move(axis));
+    ast::Arg keep;
+    keep.value = Name("noAdjust");
+    split.args.push_back(std::move(keep));
+    split.has_block = true;
+    ast::Part tile = Sized(ast::SizeKind::Floating, Name(step_attr), std::move(inner));
+    if (Round(start) <= 0 && Round(rest) <= 0) {
+      split.parts.push_back(std::move(tile));
+      split.repeat = true;
+    } else {
+      if (Round(start) > 0) {
+        std::vector<ast::Element> nil;
+        nil.push_back(Nil());
+        split.parts.push_back(Sized(ast::SizeKind::Absolute, Num(start), std::move(nil)));
+      }
+      ast::Part group;
+      group.kind = ast::Part::Kind::Group;
+      group.group.push_back(std::move(tile));
+      split.parts.push_back(std::move(group));
+      if (Round(rest) > 0) {
+        std::vector<ast::Element> nil;
+        nil.push_back(Nil());
+        split.parts.push_back(Sized(ast::SizeKind::Absolute, Num(rest), std::move(nil)));
+      }
+    }
+    out = std::move(split);
+    return true;
+  }
+
+  // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
+  // or rows whose tiles would not fit the scope.
+  ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr) {
+    int k = p.axis[0];
+    Vec3 c = Centre(p.first);
+    double start = c[k] - p.step[0] / 2;
+    Vec3 tile_start;
+    tile_start[k] = start;
+    std::vector<ast::Element> push;
+    if (std::fabs(Round(start)) > 0) {
+      std::vector<ast::ExprPtr> t;
+      for (int a = 0; a < 3; ++a) t.push_back(Num(a == k ? start : 0));
+      push.push_back(Op("t", std::move(t)));
+    }
+    std::vector<ast::ExprPtr> args;
+    args.push_back(Name(kAxisName[k]));
+    args.push_back(Name(count_attr));
+    args.push_back(Name(step_attr));
+    if (std::fabs(Round(p.yaw_step)) > 0) {
+      args.push_back(Num(0));
+      args.push_back(Num(p.yaw_step));
+      args.push_back(Num(0));
+    }
+    ast::Element rep = Op("repeat", std::move(args));
+    rep.has_block = true;
+    bool tiled[3] = {false, false, false};
+    double step[3] = {0, 0, 0};
+    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step)));
+    push.push_back(std::move(rep));
+    return Push(std::move(push));
+  }
+
+  void EmitPattern(const LabelRule& parent, const Pattern& p, std::vector<ast::Element>& out) {
+    const LabelRule& child = d_.rules[static_cast<size_t>(p.label)];
+    std::string base = Snake(child.name);
+    const Vec3& L = parent.label == d_.root_label ? d_.nodes[0].frame.size : parent.mean_size;
+    const char* what[3] = {"spacing along x", "spacing up (floor height)", "spacing along z"};
+    std::string step_attr[2];
+    for (int i = 0; i < p.dims; ++i) {
+      step_attr[i] = AddAttr(base + "_spacing_" + kAxisName[p.axis[i]], p.step[i],
+                             fmt::format("{} {} of the {} {} in {}", child.name, what[p.axis[i]], p.count[i],
+                                         p.dims == 2 ? (i == 0 ? "columns" : "rows") : "instances", parent.name));
+    }
+    ++patterns_written_;
+    if (p.dims == 1 && std::fabs(Round(p.yaw_step)) == 0) {
+      int k = p.axis[0];
+      Vec3 c = Centre(p.first);
+      double start = std::clamp(c[k] - p.step[0] / 2, 0.0, std::max(0.0, L[k] - p.count[0] * p.step[0]));
+      Vec3 tile_start;
+      tile_start[k] = start;
+      bool tiled[3] = {false, false, false};
+      double step[3] = {0, 0, 0};
+      tiled[k] = true;
+      step[k] = p.step[0];
+      ast::Element split;
+      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step), split)) {
+        out.push_back(Push(Vec(std::move(split))));
+        return;
+      }
+    } else if (p.dims == 2) {
+      int a = p.axis[0], b = p.axis[1];
+      Vec3 c = Centre(p.first);
+      double sa = std::clamp(c[a] - p.step[0] / 2, 0.0, std::max(0.0, L[a] - p.count[0] * p.step[0]));
+      double sb = std::clamp(c[b] - p.step[1] / 2, 0.0, std::max(0.0, L[b] - p.count[1] * p.step[1]));
+      Vec3 tile_start;
+      tile_start[a] = sa;
+      tile_start[b] = sb;
+      bool tiled[3] = {false, false, false};
+      double step[3] = {0, 0, 0};
+      tiled[a] = tiled[b] = true;
+      step[a] = p.step[0];
+      step[b] = p.step[1];
+      ast::Element inner, outer;
+      // The inner split runs in a row tile, whose origin along a is the parent's.
+      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step), inner) &&
+          TileSplit(b, L[b], sb, p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
+        out.push_back(Push(Vec(std::move(outer))));
+        return;
+      }
+      // Tiles do not fit: one repeat per row.
+      for (int row = 0; row < p.count[1]; ++row) {
+        Pattern r = p;
+        r.dims = 1;
+        r.first.origin[b] += row * p.step[1];
+        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true)));
+      }
+      return;
+    }
+    std::string count_attr =
+        AddAttr(base + "_count", p.count[0], fmt::format("number of {} in {}", child.name, parent.name), true);
+    out.push_back(RepeatRow(p, step_attr[0], count_attr));
+  }
+
+  static std::vector<ast::Element> Vec(ast::Element e) {
+    std::vector<ast::Element> v;
+    v.push_back(std::move(e));
+    return v;
+  }
+
+  ast::Decl RuleDecl(const LabelRule& r) {
+    ast::Decl d;
+    d.kind = ast::DeclKind::Rule;
+    d.name = r.name;
+    std::vector<ast::Element> body;
+    if (r.label == d_.root_label) {
+      ast::Annotation start;
+      start.name = "StartRule";
+      d.annotations.push_back(std::move(start));
+      ast::Annotation scope;
+      scope.name = "StartScope";
+      scope.has_parens = true;
+      const Vec3& size = d_.nodes[0].frame.size;
+      for (int k = 0; k < 3; ++k) scope.args.push_back({kAxisName[k], Num(size[k]), {}});
+      d.annotations.push_back(std::move(scope));
+      ast::Annotation ex;
+      ex.name = "Extracted";
+      ex.has_parens = true;
+      ex.args.push_back({"source", Str(fs::path(m_.path).filename().string()), {}});
+      for (int i = 0; i < kParamCount; ++i) {
+        auto n = ast::MakeNumber(params_.values[static_cast<size_t>(i)]);
+        n->text = fmt::format("{}", params_.values[static_cast<size_t>(i)]);
+        ex.args.push_back({InfoOf(static_cast<ParamId>(i)).name, std::move(n), {}});
+      }
+      d.annotations.push_back(std::move(ex));
+      // The start scope is a box at the origin; a z-up file is turned back.
+      if (m_.up == UpAxis::Z) body.push_back(Op("r", Nums(90, 0, 0)));
+      const Vec3& o = d_.nodes[0].frame.origin;
+      if (geo::Length(o) > 0) body.push_back(Op("t", Nums(o.x, o.y, o.z)));
+    } else {
+      std::string asset = WriteAsset(r);
+      if (r.terminal()) {
+        body.push_back(Op("i", Strs(asset)));
+      } else {
+        std::vector<ast::Element> own;
+        own.push_back(Op("i", Strs(asset)));
+        own.push_back(Successor(r.name, true));
+        body.push_back(Push(std::move(own)));
+      }
+    }
+    for (const Pattern& p : r.patterns) EmitPattern(r, p, body);
+    for (const Placement& s : r.singles) {
+      std::vector<ast::Element> push;
+      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, {});
+      body.push_back(Push(std::move(push)));
+    }
+    if (body.empty()) body.push_back(Nil());
+    d.body = Seq(std::move(body));
+    return d;
+  }
+
+  std::vector<ast::ExprPtr> Nums(double a, double b, double c) const {
+    std::vector<ast::ExprPtr> v;
+    v.push_back(Num(a));
+    v.push_back(Num(b));
+    v.push_back(Num(c));
+    return v;
+  }
+  static std::vector<ast::ExprPtr> Strs(const std::string& s) {
+    std::vector<ast::ExprPtr> v;
+    v.push_back(Str(s));
+    return v;
+  }
+
+  // The representative's triangles in its own frame, as an OBJ asset.
+  std::string WriteAsset(const LabelRule& r) {
+    const Node& n = d_.nodes[static_cast<size_t>(r.representative)];
+    const Component& c = seg_.components[static_cast<size_t>(n.component)];
+    AssetOut a;
+    a.path = fmt::format("assets/{}/{}.obj", stem_, r.name);
+    Mesh& mesh = a.mesh;
+    mesh.materials.push_back(MeshMaterial{{0.8f, 0.8f, 0.8f}, Snake(r.name)});
+    mesh.symbols.push_back(MeshSymbol{r.name, r.name, "", 0});
+    mesh.symbol_instances.push_back(1);
+    mesh.groups.push_back(MeshGroup{0, 0});
+    for (uint32_t t : c.triangles) {
+      Vec3 p[3];
+      for (int k = 0; k < 3; ++k) p[k] = n.frame.ToLocal(m_.positions[m_.triangles[t][k]]);
+      Vec3 nrm = geo::Normalized(geo::Cross(p[1] - p[0], p[2] - p[0]));
+      uint32_t base = static_cast<uint32_t>(mesh.positions.size() / 3);
+      for (int k = 0; k < 3; ++k) {
+        for (int j = 0; j < 3; ++j) {
+          mesh.positions.push_back(static_cast<float>(p[k][j]));
+          mesh.normals.push_back(static_cast<float>(nrm[j]));
+        }
+        mesh.indices.push_back(base + static_cast<uint32_t>(k));
+      }
+      mesh.triangle_group.push_back(0);
+    }
+    assets_.push_back(std::move(a));
+    return assets_.back().path;
+  }
+
+  const Model& m_;
+  const Segmentation& seg_;
+  const Discovery& d_;
+  const Params& params_;
+  std::string stem_;
+  int decimals_ = 6;
+  std::vector<ast::Decl> attrs_;
+  std::vector<ast::Decl> rules_;
+  std::set<std::string> attr_names_;
+  std::map<std::pair<std::string, double>, std::string> attr_by_value_;
+  std::map<std::pair<int, int>, std::string> size_attr_;
+  std::vector<AssetOut> assets_;
+  int patterns_written_ = 0;
+};
+
+}  // namespace
+
+EmitResult Emit(const Model& model, const Segmentation& seg, const Discovery& d, const Params& params,
+                const std::string& stem) {
+  return Builder(model, seg, d, params, stem).Run();
+}
+
+bool WriteGrammar(const EmitResult& e, const std::string& dir, const std::string& stem, std::string& error) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) {
+    error = fmt::format("cannot create `{}`: {}", dir, ec.message());
+    return false;
+  }
+  fs::path staging = fs::path(dir) / fmt::format(".{}.partial-{}", stem, ::getpid());
+  fs::remove_all(staging, ec);
+  auto fail = [&](const std::string& why) {
+    error = why;
+    std::error_code ignore;
+    fs::remove_all(staging, ignore);
+    return false;
+  };
+  fs::create_directories(staging / "assets" / stem, ec);
+  if (ec) return fail(fmt::format("cannot create `{}`: {}", (staging / "assets" / stem).string(), ec.message()));
+  for (const AssetOut& a : e.assets) {
+    std::string why;
+    if (!WriteMesh(a.mesh, (staging / a.path).string(), MeshFormat::Obj, why)) return fail(why);
+  }
+  std::string why;
+  if (!WriteFileAtomic((staging / (stem + ".sg")).string(), e.text, why)) return fail(why);
+  // Move into place: the assets folder of this model, then the grammar.
+  fs::path assets = fs::path(dir) / "assets" / stem;
+  fs::create_directories(fs::path(dir) / "assets", ec);
+  fs::remove_all(assets, ec);
+  fs::rename(staging / "assets" / stem, assets, ec);
+  if (ec) return fail(fmt::format("cannot move the assets into `{}`: {}", assets.string(), ec.message()));
+  fs::rename(staging / (stem + ".sg"), fs::path(dir) / (stem + ".sg"), ec);
+  if (ec) return fail(fmt::format("cannot write `{}`: {}", (fs::path(dir) / (stem + ".sg")).string(), ec.message()));
+  fs::remove_all(staging, ec);
+  return true;
+}
+
+}  // namespace sg::extract

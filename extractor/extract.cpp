@@ -1,0 +1,234 @@
+#include "extractor/extract.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "compiler/check/check.h"
+
+namespace sg::extract {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// The label of every component after subtree similarity (-1 for none).
+std::vector<int> ComponentLabels(const Extraction& e) {
+  std::vector<int> out(e.segmentation.components.size(), -1);
+  for (const Node& n : e.discovery.nodes) {
+    if (n.component >= 0) out[static_cast<size_t>(n.component)] = n.label;
+  }
+  return out;
+}
+
+}  // namespace
+
+bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& error, DeriveResult* derived) {
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(path, diags);
+  if (c.program == nullptr || diags.has_errors()) {
+    for (const Diagnostic& d : diags.diagnostics()) {
+      if (d.severity == Severity::Error) {
+        error = RenderText(d, c.sources, false);
+        break;
+      }
+    }
+    if (error.empty()) error = fmt::format("`{}` does not compile", path);
+    return false;
+  }
+  StartShape start;
+  if (c.program->start_scope) {
+    const auto& s = *c.program->start_scope;
+    start.box = {s[0], s[1], s[2]};
+  } else {
+    start.footprint = {{0, 0, 0}, {10, 0, 0}, {10, 0, -10}, {0, 0, -10}};
+  }
+  DeriveOptions opts;
+  DeriveResult r = Derive(*c.program, {start}, opts);
+  if (!r.ok()) {
+    for (const Diagnostic& d : r.diagnostics) {
+      if (d.severity == Severity::Error) {
+        error = RenderText(d, c.sources, false);
+        break;
+      }
+    }
+    return false;
+  }
+  out = Evaluate(*c.program, r);
+  if (derived) *derived = std::move(r);
+  return true;
+}
+
+bool Extract(const std::string& model_path, const std::string& out_dir, const ExtractOptions& options,
+             Extraction& e, std::string& error) {
+  auto t0 = std::chrono::steady_clock::now();
+  if (!LoadModel(model_path, options.load, e.model, error)) {
+    error = fmt::format("cannot read `{}`: {}", model_path, error);
+    return false;
+  }
+  const Model& m = e.model;
+  e.stages.push_back({"read", Since(t0),
+                      fmt::format("{} triangles ({} degenerate and {} duplicate dropped), {} parts, {}-up, diagonal {:.4g}",
+                                  m.triangles.size(), m.dropped_degenerate, m.dropped_duplicate, m.part_names.size(),
+                                  m.up == UpAxis::Z ? "z" : "y", m.diagonal)});
+  t0 = std::chrono::steady_clock::now();
+  e.segmentation = Segment(m, options.params);
+  e.stages.push_back({"segment", Since(t0),
+                      fmt::format("{} connected parts ({} grown into regions), {} components, {} labels",
+                                  e.segmentation.connected_parts, e.segmentation.grown_parts,
+                                  e.segmentation.components.size(), e.segmentation.labels)});
+  t0 = std::chrono::steady_clock::now();
+  e.discovery = Discover(m, e.segmentation, options.params);
+  size_t patterns = 0, singles = 0, depth = 0;
+  std::vector<int> reach = ReachableLabels(e.discovery);
+  for (int l : reach) {
+    patterns += e.discovery.rules[static_cast<size_t>(l)].patterns.size();
+    singles += e.discovery.rules[static_cast<size_t>(l)].singles.size();
+  }
+  for (const Node& n : e.discovery.nodes) {
+    size_t dd = 0;
+    for (int p = n.parent; p >= 0; p = e.discovery.nodes[static_cast<size_t>(p)].parent) ++dd;
+    depth = std::max(depth, dd);
+  }
+  e.stages.push_back({"discover", Since(t0),
+                      fmt::format("instance tree of {} nodes, depth {}; {} labels after subtree similarity ({} nodes "
+                                  "relabelled); {} rules, {} patterns, {} single placements",
+                                  e.discovery.nodes.size(), depth, e.discovery.rules.size() - 1,
+                                  e.discovery.relabelled, reach.size(), patterns, singles)});
+  t0 = std::chrono::steady_clock::now();
+  std::string stem = options.stem.empty() ? fs::path(model_path).stem().string() : options.stem;
+  for (char& ch : stem) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+  }
+  e.emitted = Emit(m, e.segmentation, e.discovery, options.params, stem);
+  if (!WriteGrammar(e.emitted, out_dir, stem, error)) return false;
+  std::string grammar = (fs::path(out_dir) / (stem + ".sg")).string();
+  e.stages.push_back({"write", Since(t0),
+                      fmt::format("{}: {} bytes, {} attrs, {} assets", grammar, e.emitted.text.size(), e.emitted.attrs,
+                                  e.emitted.assets.size())});
+  t0 = std::chrono::steady_clock::now();
+  std::string why;
+  if (!EvaluateFile(grammar, e.values, why)) {
+    error = fmt::format("the written grammar `{}` does not derive (a bug in the extractor): {}", grammar, why);
+    return false;
+  }
+  e.stages.push_back({"evaluate", Since(t0), FormatValues(e.values)});
+  return true;
+}
+
+std::string ExplainLabels(const Extraction& e) {
+  const Discovery& d = e.discovery;
+  std::vector<int> labels = ComponentLabels(e);
+  std::map<int, std::vector<int>> members;
+  for (size_t c = 0; c < labels.size(); ++c) members[labels[c]].push_back(static_cast<int>(c));
+  std::string out = fmt::format("{:<24} {:>9} {:>10} {:>6}  {}\n", "rule", "instances", "triangles", "kind", "from parts");
+  for (const auto& [label, comps] : members) {
+    const LabelRule& r = d.rules[static_cast<size_t>(label)];
+    size_t tris = 0;
+    std::map<std::string, int> parts;
+    for (int c : comps) {
+      const Component& comp = e.segmentation.components[static_cast<size_t>(c)];
+      tris += comp.triangles.size();
+      std::string part = e.model.part_names[comp.main_part];
+      size_t slash = part.rfind('/');
+      ++parts[slash == std::string::npos ? part : part.substr(slash + 1)];
+    }
+    std::vector<std::pair<int, std::string>> top;
+    for (const auto& [p, n] : parts) top.push_back({-n, p});
+    std::sort(top.begin(), top.end());
+    std::string from;
+    for (size_t i = 0; i < top.size() && i < 3; ++i) {
+      from += fmt::format("{}{} x{}", i ? ", " : "", top[i].second.empty() ? "(unnamed)" : top[i].second, -top[i].first);
+    }
+    if (top.size() > 3) from += fmt::format(", ... ({} parts)", top.size());
+    out += fmt::format("{:<24} {:>9} {:>10} {:>6}  {}\n", r.name, comps.size(), tris,
+                       r.terminal() ? "Σ" : "N", from);
+  }
+  return out;
+}
+
+Mesh LabelledMesh(const Extraction& e) {
+  Mesh mesh;
+  std::vector<int> labels = ComponentLabels(e);
+  const Discovery& d = e.discovery;
+  std::map<int, uint32_t> group_of;
+  for (size_t c = 0; c < labels.size(); ++c) {
+    int l = labels[c];
+    if (!group_of.count(l)) {
+      uint32_t g = static_cast<uint32_t>(mesh.groups.size());
+      group_of[l] = g;
+      const std::string& name = d.rules[static_cast<size_t>(l)].name;
+      mesh.symbols.push_back(MeshSymbol{name, name, "", 0});
+      mesh.symbol_instances.push_back(0);
+      mesh.materials.push_back(MeshMaterial{{0.8f, 0.8f, 0.8f}, name});
+      mesh.groups.push_back(MeshGroup{g, g});
+    }
+    uint32_t g = group_of[l];
+    ++mesh.symbol_instances[g];
+    for (uint32_t t : e.segmentation.components[c].triangles) {
+      const auto& tri = e.model.triangles[t];
+      geo::Vec3 p[3];
+      for (int k = 0; k < 3; ++k) p[k] = ToFileFrame(e.model.positions[tri[k]], e.model.up);
+      geo::Vec3 n = geo::Normalized(geo::Cross(p[1] - p[0], p[2] - p[0]));
+      uint32_t base = static_cast<uint32_t>(mesh.positions.size() / 3);
+      for (int k = 0; k < 3; ++k) {
+        for (int j = 0; j < 3; ++j) {
+          mesh.positions.push_back(static_cast<float>(p[k][j]));
+          mesh.normals.push_back(static_cast<float>(n[j]));
+        }
+        mesh.indices.push_back(base + static_cast<uint32_t>(k));
+      }
+      mesh.triangle_group.push_back(g);
+    }
+  }
+  return mesh;
+}
+
+std::vector<ClassReport> ReportClasses(const Extraction& e, const std::vector<std::string>& classes) {
+  std::vector<int> labels = ComponentLabels(e);
+  std::vector<ClassReport> out;
+  for (const std::string& cls : classes) {
+    ClassReport r;
+    r.cls = cls;
+    std::map<int, int> in_class;  // label -> members of the class
+    std::map<int, int> total;     // label -> all members
+    for (size_t c = 0; c < labels.size(); ++c) {
+      const std::string& part = e.model.part_names[e.segmentation.components[c].main_part];
+      ++total[labels[c]];
+      if (part.find(cls) != std::string::npos) {
+        ++in_class[labels[c]];
+        ++r.members;
+      }
+    }
+    r.labels = static_cast<int>(in_class.size());
+    int best = -1;
+    for (const auto& [l, n] : in_class) {
+      if (n > r.largest) {
+        r.largest = n;
+        best = l;
+      }
+    }
+    r.purity = best >= 0 ? static_cast<double>(r.largest) / total[best] : 0;
+    out.push_back(r);
+  }
+  return out;
+}
+
+std::string FormatClassReport(const std::vector<ClassReport>& rs) {
+  std::string out = fmt::format("{:<22} {:>8} {:>7} {:>14} {:>8}\n", "class", "members", "labels", "largest label",
+                                "purity");
+  for (const ClassReport& r : rs) {
+    out += fmt::format("{:<22} {:>8} {:>7} {:>14} {:>8.3f}\n", r.cls, r.members, r.labels, r.largest, r.purity);
+  }
+  return out;
+}
+
+}  // namespace sg::extract

@@ -1,0 +1,74 @@
+// The extractor's pipeline, P(Θ, M) = D(Θ_D, S(Θ_S, M)) followed by E: read
+// the model, segment and label it, build the instance tree and its patterns,
+// write the grammar and its assets, and evaluate the grammar's values Γ on
+// the written text (compiled and derived like any other grammar).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "extractor/discover.h"
+#include "extractor/emit.h"
+#include "extractor/evaluate.h"
+#include "extractor/model.h"
+#include "extractor/params.h"
+#include "extractor/segment.h"
+
+namespace sg::extract {
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0;
+  std::string summary;
+};
+
+struct Extraction {
+  Model model;
+  Segmentation segmentation;
+  Discovery discovery;
+  EmitResult emitted;
+  GrammarValues values;
+  std::vector<StageTime> stages;
+};
+
+struct ExtractOptions {
+  LoadOptions load;
+  Params params;
+  // The grammar's file name without `.sg` (default: the model's).
+  std::string stem;
+};
+
+// Runs the pipeline and writes DIR/<stem>.sg with DIR/assets/<stem>/; false
+// with a reason when the model cannot be read, the output cannot be written,
+// or the written grammar does not compile or derive (which would be a bug:
+// it is reported, never hidden).
+bool Extract(const std::string& model_path, const std::string& out_dir, const ExtractOptions& options,
+             Extraction& out, std::string& error);
+
+// Grammar values of a grammar file: compiled, derived on its recorded start
+// shape (`@StartScope`) or the default lot, evaluated. `derived` receives the
+// derivation when not null.
+bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& error, DeriveResult* derived = nullptr);
+
+// The per-label table of --explain: members, file parts they came from.
+std::string ExplainLabels(const Extraction& e);
+
+// The model's triangles grouped by rule (one group per label), for a PNG
+// coloured by label.
+Mesh LabelledMesh(const Extraction& e);
+
+// Per ground-truth class (a word in the input's part names, e.g. IfcWindow),
+// how many labels its members got and how pure those labels are.
+struct ClassReport {
+  std::string cls;
+  int members = 0;
+  int labels = 0;
+  // Fraction of the members of the class's most common label that belong to the class.
+  double purity = 0;
+  // Members in the class's most common label.
+  int largest = 0;
+};
+std::vector<ClassReport> ReportClasses(const Extraction& e, const std::vector<std::string>& classes);
+std::string FormatClassReport(const std::vector<ClassReport>& r);
+
+}  // namespace sg::extract

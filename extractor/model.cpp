@@ -1,0 +1,103 @@
+#include "extractor/model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <unordered_set>
+
+#include <fmt/format.h>
+
+namespace sg::extract {
+
+namespace {
+
+struct TriKey {
+  uint32_t a, b, c;
+  bool operator==(const TriKey& o) const { return a == o.a && b == o.b && c == o.c; }
+};
+struct TriKeyHash {
+  size_t operator()(const TriKey& k) const {
+    uint64_t h = k.a * 0x9E3779B97F4A7C15ull ^ (k.b + 0x632BE59BD9B4E019ull) * 0xC2B2AE3D27D4EB4Full ^ k.c;
+    return static_cast<size_t>(h ^ (h >> 29));
+  }
+};
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+geo::Vec3 ToFileFrame(const geo::Vec3& p, UpAxis up) { return up == UpAxis::Z ? geo::Vec3{p.x, -p.z, p.y} : p; }
+
+bool LoadModel(const std::string& path, const LoadOptions& options, Model& out, std::string& error) {
+  out = Model();
+  out.path = path;
+  std::string ext = Lower(std::filesystem::path(path).extension().string());
+  if (options.up == "y") {
+    out.up = UpAxis::Y;
+  } else if (options.up == "z") {
+    out.up = UpAxis::Z;
+  } else if (options.up == "auto") {
+    out.up = (ext == ".off" || ext == ".ply" || ext == ".stl") ? UpAxis::Z : UpAxis::Y;
+  } else {
+    error = fmt::format("`--up {}`: the up axis is y, z or auto", options.up);
+    return false;
+  }
+  IndexedMesh m;
+  if (!LoadIndexedMesh(path, m, error, options.limits)) return false;
+  for (geo::Vec3& p : m.positions) {
+    if (std::fabs(p.x) > 1e9 || std::fabs(p.y) > 1e9 || std::fabs(p.z) > 1e9) {
+      error = fmt::format("a vertex lies at ({}, {}, {}), beyond 1e9 units from the origin: not a building model "
+                          "splitgram can measure (are the units right?)",
+                          p.x, p.y, p.z);
+      return false;
+    }
+    if (out.up == UpAxis::Z) p = {p.x, p.z, -p.y};
+  }
+  out.positions = std::move(m.positions);
+  out.part_names = std::move(m.part_names);
+  for (const geo::Vec3& p : out.positions) out.bounds.Add(p);
+  geo::Vec3 ext3 = out.bounds.max - out.bounds.min;
+  double diag = geo::Length(ext3);
+  // Fan-triangulate; drop faces with no area and repeated faces (the same three vertices in any order).
+  double min_area = 1e-14 * diag * diag;
+  std::unordered_set<TriKey, TriKeyHash> seen;
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    uint32_t n = m.FaceSize(f);
+    const uint32_t* idx = m.face_indices.data() + m.face_first[f];
+    for (uint32_t i = 1; i + 1 < n; ++i) {
+      ++out.triangles_read;
+      std::array<uint32_t, 3> t{idx[0], idx[i], idx[i + 1]};
+      const geo::Vec3& a = out.positions[t[0]];
+      double area = 0.5 * geo::Length(geo::Cross(out.positions[t[1]] - a, out.positions[t[2]] - a));
+      if (!(area > min_area) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) {
+        ++out.dropped_degenerate;
+        continue;
+      }
+      std::array<uint32_t, 3> s = t;
+      std::sort(s.begin(), s.end());
+      if (!seen.insert({s[0], s[1], s[2]}).second) {
+        ++out.dropped_duplicate;
+        continue;
+      }
+      out.triangles.push_back(t);
+      out.triangle_part.push_back(m.face_part[f]);
+      out.area += area;
+    }
+  }
+  if (out.triangles.empty()) {
+    error = fmt::format("it has {} triangles, none with an area: there is no surface to extract", out.triangles_read);
+    return false;
+  }
+  // Bounds of what is left (isolated vertices do not count).
+  out.bounds = geo::Bounds();
+  for (const auto& t : out.triangles) {
+    for (uint32_t v : t) out.bounds.Add(out.positions[v]);
+  }
+  out.diagonal = geo::Length(out.bounds.max - out.bounds.min);
+  return true;
+}
+
+}  // namespace sg::extract

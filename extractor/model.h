@@ -1,0 +1,49 @@
+// The extractor's input: a triangle mesh read from a file (through assimp, in
+// the isolated reader of runtime/interp/assets.h), turned y-up, cleaned and
+// welded. Part names (glTF nodes, OBJ groups) travel with each triangle for
+// naming rules and for tests; they never decide the segmentation.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "runtime/geometry/geometry.h"
+#include "runtime/interp/assets.h"
+
+namespace sg::extract {
+
+enum class UpAxis { Y, Z };
+
+struct LoadOptions {
+  // Which axis of the file points up. glTF is y-up by definition; OBJ usually
+  // is; OFF, PLY and STL from scanners and CAD are usually z-up. "auto" picks
+  // by format on that basis.
+  std::string up = "auto";
+  MeshLimits limits;
+};
+
+struct Model {
+  std::string path;
+  UpAxis up = UpAxis::Y;
+  // y-up positions (a z-up file is turned by -90 degrees about x).
+  std::vector<geo::Vec3> positions;
+  std::vector<std::array<uint32_t, 3>> triangles;
+  std::vector<uint32_t> triangle_part;
+  std::vector<std::string> part_names;
+  geo::Bounds bounds;
+  double diagonal = 0;
+  double area = 0;
+  // Triangles read, and those dropped as degenerate (no area) or duplicate.
+  size_t triangles_read = 0, dropped_degenerate = 0, dropped_duplicate = 0;
+};
+
+// Reads and cleans a model; false with a reason (missing, not a mesh, no
+// triangles with area, coordinates beyond 1e9).
+bool LoadModel(const std::string& path, const LoadOptions& options, Model& out, std::string& error);
+
+// Turns a y-up point back into the file's frame.
+geo::Vec3 ToFileFrame(const geo::Vec3& p, UpAxis up);
+
+}  // namespace sg::extract

@@ -1,0 +1,516 @@
+#include "extractor/segment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <numeric>
+#include <unordered_map>
+
+namespace sg::extract {
+
+using geo::Vec3;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+struct UnionFind {
+  std::vector<uint32_t> parent;
+  explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0u); }
+  uint32_t Find(uint32_t x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  }
+  void Unite(uint32_t a, uint32_t b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+struct CellKey {
+  uint32_t part;
+  int64_t x, y, z;
+  bool operator==(const CellKey& o) const { return part == o.part && x == o.x && y == o.y && z == o.z; }
+};
+struct CellHash {
+  size_t operator()(const CellKey& k) const {
+    uint64_t h = k.part * 0x9E3779B97F4A7C15ull;
+    h ^= static_cast<uint64_t>(k.x) * 0xC2B2AE3D27D4EB4Full + (h << 6);
+    h ^= static_cast<uint64_t>(k.y) * 0x165667B19E3779F9ull + (h >> 3);
+    h ^= static_cast<uint64_t>(k.z) * 0x27D4EB2F165667C5ull + (h << 11);
+    return static_cast<size_t>(h ^ (h >> 31));
+  }
+};
+
+// Welded vertex id of each triangle corner: vertices of one file part that
+// fall in the same cell of size `cell` are one vertex.
+std::vector<uint32_t> Weld(const Model& m, double cell, std::vector<std::array<uint32_t, 3>>& tris) {
+  std::unordered_map<CellKey, uint32_t, CellHash> ids;
+  std::unordered_map<uint64_t, uint32_t> by_index;
+  std::vector<uint32_t> rep;  // a position index per welded id
+  tris.resize(m.triangles.size());
+  for (size_t t = 0; t < m.triangles.size(); ++t) {
+    uint32_t part = m.triangle_part[t];
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = m.triangles[t][k];
+      uint64_t key = (static_cast<uint64_t>(part) << 32) | v;
+      auto it = by_index.find(key);
+      if (it == by_index.end()) {
+        const Vec3& p = m.positions[v];
+        CellKey c{part, 0, 0, 0};
+        if (cell > 0) {
+          c.x = static_cast<int64_t>(std::llround(p.x / cell));
+          c.y = static_cast<int64_t>(std::llround(p.y / cell));
+          c.z = static_cast<int64_t>(std::llround(p.z / cell));
+        } else {
+          std::memcpy(&c.x, &p.x, 8);
+          std::memcpy(&c.y, &p.y, 8);
+          std::memcpy(&c.z, &p.z, 8);
+        }
+        auto [cit, fresh] = ids.emplace(c, static_cast<uint32_t>(rep.size()));
+        if (fresh) rep.push_back(v);
+        it = by_index.emplace(key, cit->second).first;
+      }
+      tris[t][k] = it->second;
+    }
+  }
+  return rep;
+}
+
+Vec3 TriNormal(const Model& m, uint32_t t, double* area = nullptr) {
+  const auto& tri = m.triangles[t];
+  Vec3 n = geo::Cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]);
+  double l = geo::Length(n);
+  if (area) *area = 0.5 * l;
+  return l > 0 ? n * (1.0 / l) : Vec3{0, 1, 0};
+}
+
+uint64_t EdgeKey(uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (static_cast<uint64_t>(a) << 32) | b;
+}
+
+// Region growing on one connected part: seeds in order of decreasing area,
+// neighbours across edges join while their normal is within `max_angle` of
+// the region's mean normal; regions smaller than `min_area` then merge into
+// the neighbour they share the longest border with.
+std::vector<std::vector<uint32_t>> GrowRegions(const Model& m, const std::vector<std::array<uint32_t, 3>>& welded,
+                                               const std::vector<uint32_t>& tris, double max_angle,
+                                               double min_area) {
+  std::unordered_map<uint64_t, std::vector<uint32_t>> edges;
+  edges.reserve(tris.size() * 3);
+  for (uint32_t i = 0; i < tris.size(); ++i) {
+    const auto& w = welded[tris[i]];
+    for (int k = 0; k < 3; ++k) edges[EdgeKey(w[k], w[(k + 1) % 3])].push_back(i);
+  }
+  std::vector<Vec3> normal(tris.size());
+  std::vector<double> area(tris.size());
+  for (uint32_t i = 0; i < tris.size(); ++i) normal[i] = TriNormal(m, tris[i], &area[i]);
+  std::vector<uint32_t> order(tris.size());
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return area[a] > area[b]; });
+  const double cos_max = std::cos(max_angle * kDeg);
+  std::vector<int> region(tris.size(), -1);
+  std::vector<double> region_area;
+  std::vector<uint32_t> queue;
+  for (uint32_t seed : order) {
+    if (region[seed] >= 0) continue;
+    int r = static_cast<int>(region_area.size());
+    region_area.push_back(0);
+    Vec3 sum = normal[seed] * area[seed];
+    Vec3 mean = normal[seed];
+    region[seed] = r;
+    region_area[r] = area[seed];
+    queue.assign(1, seed);
+    for (size_t q = 0; q < queue.size(); ++q) {
+      const auto& w = welded[tris[queue[q]]];
+      for (int k = 0; k < 3; ++k) {
+        for (uint32_t nb : edges[EdgeKey(w[k], w[(k + 1) % 3])]) {
+          if (region[nb] >= 0 || geo::Dot(normal[nb], mean) < cos_max) continue;
+          region[nb] = r;
+          region_area[r] += area[nb];
+          sum += normal[nb] * area[nb];
+          mean = geo::Normalized(sum);
+          queue.push_back(nb);
+        }
+      }
+    }
+  }
+  // Merge small regions, smallest first.
+  UnionFind uf(region_area.size());
+  std::vector<std::vector<uint32_t>> members(region_area.size());
+  for (uint32_t i = 0; i < tris.size(); ++i) members[static_cast<size_t>(region[i])].push_back(i);
+  std::vector<uint32_t> rorder(region_area.size());
+  std::iota(rorder.begin(), rorder.end(), 0u);
+  std::stable_sort(rorder.begin(), rorder.end(), [&](uint32_t a, uint32_t b) { return region_area[a] < region_area[b]; });
+  std::vector<double> merged_area = region_area;
+  for (uint32_t r : rorder) {
+    uint32_t root = uf.Find(r);
+    if (merged_area[root] >= min_area) continue;
+    std::unordered_map<uint32_t, double> border;
+    for (uint32_t i : members[root]) {
+      const auto& w = welded[tris[i]];
+      for (int k = 0; k < 3; ++k) {
+        for (uint32_t nb : edges[EdgeKey(w[k], w[(k + 1) % 3])]) {
+          uint32_t other = uf.Find(static_cast<uint32_t>(region[nb]));
+          if (other == root) continue;
+          border[other] += geo::Length(m.positions[m.triangles[tris[i]][k]] - m.positions[m.triangles[tris[i]][(k + 1) % 3]]);
+        }
+      }
+    }
+    if (border.empty()) continue;
+    uint32_t best = 0;
+    double best_len = -1;
+    for (const auto& [other, len] : border) {
+      if (len > best_len || (len == best_len && other < best)) {
+        best = other;
+        best_len = len;
+      }
+    }
+    uf.Unite(root, best);
+    uint32_t nr = uf.Find(root);
+    uint32_t gone = nr == root ? best : root;
+    merged_area[nr] = merged_area[root] + merged_area[best];
+    members[nr].insert(members[nr].end(), members[gone].begin(), members[gone].end());
+    members[gone].clear();
+  }
+  std::vector<std::vector<uint32_t>> out;
+  for (size_t r = 0; r < members.size(); ++r) {
+    if (uf.Find(static_cast<uint32_t>(r)) != r || members[r].empty()) continue;
+    std::vector<uint32_t> ts;
+    for (uint32_t i : members[r]) ts.push_back(tris[i]);
+    std::sort(ts.begin(), ts.end());
+    out.push_back(std::move(ts));
+  }
+  return out;
+}
+
+// 2-D convex hull (x, z) by Andrew's monotone chain.
+std::vector<std::pair<double, double>> Hull(std::vector<std::pair<double, double>> pts) {
+  std::sort(pts.begin(), pts.end());
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return pts;
+  auto cross = [](const std::pair<double, double>& o, const std::pair<double, double>& a,
+                  const std::pair<double, double>& b) {
+    return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first);
+  };
+  std::vector<std::pair<double, double>> h(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], pts[i - 1]) <= 0) --k;
+    h[k++] = pts[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+double NormalizeAngle(double deg) {
+  deg = std::fmod(deg, 360.0);
+  if (deg <= -180) deg += 360;
+  if (deg > 180) deg -= 360;
+  if (std::fabs(deg) < 1e-9) deg = 0;
+  return deg;
+}
+
+}  // namespace
+
+Vec3 Frame::Axis(int k) const {
+  double c = std::cos(yaw * kDeg), s = std::sin(yaw * kDeg);
+  if (k == 0) return {c, 0, -s};
+  if (k == 1) return {0, 1, 0};
+  return {s, 0, c};
+}
+Vec3 Frame::ToLocal(const Vec3& w) const {
+  Vec3 d = w - origin;
+  return {geo::Dot(d, Axis(0)), d.y, geo::Dot(d, Axis(2))};
+}
+Vec3 Frame::ToWorld(const Vec3& l) const { return origin + Axis(0) * l.x + Axis(1) * l.y + Axis(2) * l.z; }
+
+void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_of_corner) {
+  // Vertices of the component.
+  std::vector<uint32_t> verts;
+  for (uint32_t t : c.triangles) {
+    for (uint32_t v : m.triangles[t]) verts.push_back(v);
+  }
+  std::sort(verts.begin(), verts.end());
+  verts.erase(std::unique(verts.begin(), verts.end()), verts.end());
+  c.box = geo::Bounds();
+  for (uint32_t v : verts) c.box.Add(m.positions[v]);
+  // Yaw of the minimum-area footprint rectangle; ties prefer the world axes.
+  std::vector<std::pair<double, double>> pts;
+  pts.reserve(verts.size());
+  for (uint32_t v : verts) pts.push_back({m.positions[v].x, m.positions[v].z});
+  std::vector<std::pair<double, double>> hull = Hull(pts);
+  double best_yaw = 0, best_area = 1e300;
+  double scale = std::max(1e-12, geo::Length(c.box.max - c.box.min));
+  auto rect_area = [&](double yaw) {
+    double cs = std::cos(yaw * kDeg), sn = std::sin(yaw * kDeg);
+    double lo0 = 1e300, hi0 = -1e300, lo2 = 1e300, hi2 = -1e300;
+    for (const auto& p : hull) {
+      double u = p.first * cs - p.second * sn, w = p.first * sn + p.second * cs;
+      lo0 = std::min(lo0, u);
+      hi0 = std::max(hi0, u);
+      lo2 = std::min(lo2, w);
+      hi2 = std::max(hi2, w);
+    }
+    return (hi0 - lo0) * (hi2 - lo2);
+  };
+  if (hull.size() >= 2) {
+    best_area = rect_area(0);
+    for (size_t i = 0; i < hull.size(); ++i) {
+      const auto& a = hull[i];
+      const auto& b = hull[(i + 1) % hull.size()];
+      double dx = b.first - a.first, dz = b.second - a.second;
+      if (std::hypot(dx, dz) < 1e-9 * scale) continue;
+      double yaw = std::atan2(-dz, dx) / kDeg;
+      yaw = std::fmod(yaw + 360.0, 90.0);
+      double area = rect_area(yaw);
+      if (area < best_area - 1e-9 * scale * scale) {
+        best_area = area;
+        best_yaw = yaw;
+      }
+    }
+  }
+  // Candidate frames: the rectangle's four turns. Prefer x along the longer
+  // side, then z towards the mean normal (a panel faces +z), then towards the
+  // centroid, so that congruent parts get congruent frames.
+  double area_total = 0;
+  Vec3 normal_sum, centroid_sum;
+  for (uint32_t t : c.triangles) {
+    double a = 0;
+    Vec3 n = TriNormal(m, t, &a);
+    area_total += a;
+    normal_sum += n * a;
+    const auto& tri = m.triangles[t];
+    centroid_sum += (m.positions[tri[0]] + m.positions[tri[1]] + m.positions[tri[2]]) * (a / 3.0);
+  }
+  Vec3 centroid = area_total > 0 ? centroid_sum * (1.0 / area_total) : (c.box.min + c.box.max) * 0.5;
+  Vec3 mean_normal = area_total > 0 ? normal_sum * (1.0 / area_total) : Vec3{};
+  auto frame_for = [&](double yaw) {
+    Frame f;
+    f.yaw = NormalizeAngle(yaw);
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    Frame probe;
+    probe.yaw = f.yaw;
+    for (uint32_t v : verts) {
+      Vec3 l = probe.ToLocal(m.positions[v]);
+      for (int k = 0; k < 3; ++k) {
+        lo[k] = std::min(lo[k], l[k]);
+        hi[k] = std::max(hi[k], l[k]);
+      }
+    }
+    f.size = hi - lo;
+    f.origin = probe.ToWorld(lo);
+    return f;
+  };
+  Frame f = frame_for(best_yaw);
+  if (f.size.z > f.size.x * (1 + 1e-6) + 1e-12 * scale) f = frame_for(best_yaw + 90);
+  {
+    // Cues for which way z (and then x) points, each unchanged by where the
+    // part sits and how it is triangulated, each flipping sign when the frame
+    // turns half round: the mean normal (an open panel faces +z), the
+    // covariance with height (a roof plate descends towards +z), the third
+    // moment (the heavier side), the centroid's offset.
+    Vec3 mid = f.ToWorld(f.size * 0.5);
+    double cov_zy = 0, cov_xy = 0, skew_z = 0, skew_x = 0;
+    for (uint32_t t : c.triangles) {
+      double a = 0;
+      TriNormal(m, t, &a);
+      const auto& tri = m.triangles[t];
+      Vec3 q = (m.positions[tri[0]] + m.positions[tri[1]] + m.positions[tri[2]]) * (1.0 / 3.0) - mid;
+      double lx = geo::Dot(q, f.Axis(0)), ly = q.y, lz = geo::Dot(q, f.Axis(2));
+      cov_zy += a * lz * ly;
+      cov_xy += a * lx * ly;
+      skew_z += a * lz * lz * lz;
+      skew_x += a * lx * lx * lx;
+    }
+    double A = std::max(area_total, 1e-300);
+    double ex = std::max(f.size.x, 1e-12), ey = std::max(f.size.y, 1e-12), ez = std::max(f.size.z, 1e-12);
+    Vec3 off = centroid - mid;
+    double cues_z[] = {geo::Dot(mean_normal, f.Axis(2)) / 0.05, cov_zy / (A * ez * ey) / 1e-3,
+                       skew_z / (A * ez * ez * ez) / 1e-3, geo::Dot(off, f.Axis(2)) / (1e-4 * scale)};
+    double cues_x[] = {geo::Dot(mean_normal, f.Axis(0)) / 0.05, cov_xy / (A * ex * ey) / 1e-3,
+                       skew_x / (A * ex * ex * ex) / 1e-3, geo::Dot(off, f.Axis(0)) / (1e-4 * scale)};
+    bool flip = false, decided = false;
+    for (const double* cues : {cues_z, cues_x}) {
+      for (int i = 0; i < 4 && !decided; ++i) {
+        if (std::fabs(cues[i]) > 1) {
+          flip = cues[i] < 0;
+          decided = true;
+        }
+      }
+    }
+    if (flip) f = frame_for(f.yaw + 180);
+  }
+  c.frame = f;
+  // Descriptor in the frame.
+  Descriptor& d = c.desc;
+  d = Descriptor();
+  d.extent = f.size;
+  d.area = area_total;
+  double emax = std::max({f.size.x, f.size.y, f.size.z, 1e-12});
+  Vec3 mid = f.size * 0.5;
+  Vec3 mom;
+  for (uint32_t t : c.triangles) {
+    double a = 0;
+    Vec3 n = TriNormal(m, t, &a);
+    const auto& tri = m.triangles[t];
+    Vec3 p[3];
+    for (int k = 0; k < 3; ++k) p[k] = f.ToLocal(m.positions[tri[k]]) - mid;
+    for (int k = 0; k < 3; ++k) {
+      double s = p[0][k] * p[0][k] + p[1][k] * p[1][k] + p[2][k] * p[2][k] + p[0][k] * p[1][k] + p[1][k] * p[2][k] +
+                 p[2][k] * p[0][k];
+      mom[k] += a * s / 6.0;
+    }
+    Vec3 ln{geo::Dot(n, f.Axis(0)), n.y, geo::Dot(n, f.Axis(2))};
+    for (int k = 0; k < 3; ++k) d.normals[static_cast<size_t>(2 * k + (ln[k] < 0 ? 1 : 0))] += a * ln[k] * ln[k];
+  }
+  if (area_total > 0) {
+    for (int k = 0; k < 3; ++k) d.moment[k] = mom[k] / area_total / (emax * emax);
+    for (double& h : d.normals) h /= area_total;
+  }
+  // Topology on the welded vertices: Euler characteristic and boundary loops.
+  std::unordered_map<uint64_t, int> edge_use;
+  std::vector<uint32_t> wv;
+  for (uint32_t t : c.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = welded_of_corner[3 * t + k], b = welded_of_corner[3 * t + (k + 1) % 3];
+      ++edge_use[EdgeKey(a, b)];
+      wv.push_back(a);
+    }
+  }
+  std::sort(wv.begin(), wv.end());
+  wv.erase(std::unique(wv.begin(), wv.end()), wv.end());
+  d.euler = static_cast<int>(wv.size()) - static_cast<int>(edge_use.size()) + static_cast<int>(c.triangles.size());
+  std::unordered_map<uint32_t, uint32_t> bindex;
+  std::vector<std::pair<uint32_t, uint32_t>> bedges;
+  for (const auto& [key, n] : edge_use) {
+    if (n != 1) continue;
+    uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
+    bedges.push_back({a, b});
+    bindex.emplace(a, static_cast<uint32_t>(bindex.size()));
+    bindex.emplace(b, static_cast<uint32_t>(bindex.size()));
+  }
+  UnionFind uf(bindex.size());
+  for (const auto& [a, b] : bedges) uf.Unite(bindex[a], bindex[b]);
+  int loops = 0;
+  for (uint32_t i = 0; i < bindex.size(); ++i) loops += uf.Find(i) == i ? 1 : 0;
+  d.boundary_loops = loops;
+}
+
+double GeometricDistance(const Descriptor& a, const Descriptor& b) {
+  double s = std::max({a.extent.x, a.extent.y, a.extent.z, b.extent.x, b.extent.y, b.extent.z, 1e-12});
+  double d = 0;
+  for (int k = 0; k < 3; ++k) d = std::max(d, std::fabs(a.extent[k] - b.extent[k]) / s);
+  d = std::max(d, std::fabs(a.area - b.area) / std::max({a.area, b.area, 1e-300}));
+  for (int k = 0; k < 3; ++k) d = std::max(d, 12.0 * std::fabs(a.moment[k] - b.moment[k]));
+  double h = 0;
+  for (size_t k = 0; k < 6; ++k) h += std::fabs(a.normals[k] - b.normals[k]);
+  return std::max(d, 0.5 * h);
+}
+
+double TopologicalDistance(const Descriptor& a, const Descriptor& b) {
+  double diff = std::abs(a.euler - b.euler) + std::abs(a.boundary_loops - b.boundary_loops);
+  double mag = 0.5 * (std::abs(a.euler) + std::abs(b.euler) + a.boundary_loops + b.boundary_loops);
+  return diff / std::max(1.0, mag);
+}
+
+Segmentation Segment(const Model& m, const Params& params) {
+  Segmentation out;
+  std::vector<std::array<uint32_t, 3>> welded;
+  Weld(m, params[ParamId::Weld] * m.diagonal, welded);
+  std::vector<uint32_t> corner(3 * welded.size());
+  uint32_t max_id = 0;
+  for (size_t t = 0; t < welded.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      corner[3 * t + k] = welded[t][k];
+      max_id = std::max(max_id, welded[t][k]);
+    }
+  }
+  // Connected parts over shared welded vertices.
+  UnionFind uf(static_cast<size_t>(max_id) + 1);
+  for (const auto& w : welded) {
+    uf.Unite(w[0], w[1]);
+    uf.Unite(w[1], w[2]);
+  }
+  std::unordered_map<uint32_t, uint32_t> part_of_root;
+  std::vector<std::vector<uint32_t>> parts;
+  for (uint32_t t = 0; t < welded.size(); ++t) {
+    uint32_t r = uf.Find(welded[t][0]);
+    auto [it, fresh] = part_of_root.emplace(r, static_cast<uint32_t>(parts.size()));
+    if (fresh) parts.emplace_back();
+    parts[it->second].push_back(t);
+  }
+  out.connected_parts = parts.size();
+  const double grow_diag = params[ParamId::Num] * m.diagonal;
+  const double min_area = params[ParamId::Den] * m.area;
+  for (std::vector<uint32_t>& tris : parts) {
+    geo::Bounds b;
+    for (uint32_t t : tris) {
+      for (uint32_t v : m.triangles[t]) b.Add(m.positions[v]);
+    }
+    if (geo::Length(b.max - b.min) >= grow_diag && tris.size() > 1) {
+      ++out.grown_parts;
+      for (std::vector<uint32_t>& region : GrowRegions(m, welded, tris, params[ParamId::Dir], min_area)) {
+        Component c;
+        c.triangles = std::move(region);
+        c.grown = true;
+        out.components.push_back(std::move(c));
+      }
+    } else {
+      Component c;
+      c.triangles = std::move(tris);
+      out.components.push_back(std::move(c));
+    }
+  }
+  for (Component& c : out.components) {
+    Describe(m, c, corner);
+    std::unordered_map<uint32_t, size_t> votes;
+    for (uint32_t t : c.triangles) ++votes[m.triangle_part[t]];
+    size_t best = 0;
+    for (const auto& [p, n] : votes) {
+      if (n > best || (n == best && p < c.main_part)) {
+        best = n;
+        c.main_part = p;
+      }
+    }
+  }
+  // Larger components first, so that each label's leader is its largest member.
+  std::stable_sort(out.components.begin(), out.components.end(), [](const Component& a, const Component& b) {
+    if (a.desc.area != b.desc.area) return a.desc.area > b.desc.area;
+    return a.triangles.front() < b.triangles.front();
+  });
+  std::vector<size_t> leaders;
+  for (size_t i = 0; i < out.components.size(); ++i) {
+    Component& c = out.components[i];
+    double best = 1e300;
+    int label = -1;
+    for (size_t l = 0; l < leaders.size(); ++l) {
+      const Descriptor& d = out.components[leaders[l]].desc;
+      if (TopologicalDistance(c.desc, d) > params[ParamId::Top]) continue;
+      double g = GeometricDistance(c.desc, d);
+      if (g <= params[ParamId::Geo] && g < best) {
+        best = g;
+        label = static_cast<int>(l);
+      }
+    }
+    if (label < 0) {
+      label = static_cast<int>(leaders.size());
+      leaders.push_back(i);
+    }
+    c.label = label;
+  }
+  out.labels = static_cast<int>(leaders.size());
+  return out;
+}
+
+}  // namespace sg::extract

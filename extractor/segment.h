@@ -1,0 +1,70 @@
+// S(Θ_S, M) = C: segmentation and similarity labelling, together.
+//
+// Connected parts first (vertices welded within each mesh of the file, so a
+// triangle soup of separate objects stays separate); parts that span a large
+// share of the model (a scanned or merged surface) are split further by
+// region growing on normals. Each component gets a canonical frame (yaw about
+// the vertical from its minimum-area footprint rectangle) and a descriptor in
+// that frame that depends on neither where it sits, nor its yaw, nor its
+// triangulation; components whose descriptors are close share a label.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "extractor/model.h"
+#include "extractor/params.h"
+
+namespace sg::extract {
+
+// An oriented box turned about the vertical: origin is the box's minimum
+// corner in world coordinates, axes x = (cos yaw, 0, -sin yaw), y up,
+// z = (sin yaw, 0, cos yaw), as r(0, yaw, 0) turns a scope.
+struct Frame {
+  geo::Vec3 origin;
+  double yaw = 0;  // degrees
+  geo::Vec3 size;
+  geo::Vec3 Axis(int k) const;
+  geo::Vec3 ToLocal(const geo::Vec3& world) const;
+  geo::Vec3 ToWorld(const geo::Vec3& local) const;
+};
+
+struct Descriptor {
+  geo::Vec3 extent;
+  double area = 0;
+  // Area-weighted second moments about the box centre, over the largest extent squared.
+  geo::Vec3 moment;
+  // Area fraction facing +x, -x, +y, -y, +z, -z (weights n_k^2), in the frame.
+  std::array<double, 6> normals{};
+  int euler = 0;
+  int boundary_loops = 0;
+};
+
+struct Component {
+  std::vector<uint32_t> triangles;
+  Frame frame;
+  geo::Bounds box;  // world axis-aligned
+  Descriptor desc;
+  int label = -1;
+  // The file part most of its triangles came from.
+  uint32_t main_part = 0;
+  bool grown = false;  // made by region growing
+};
+
+struct Segmentation {
+  std::vector<Component> components;
+  int labels = 0;
+  size_t connected_parts = 0;
+  size_t grown_parts = 0;
+};
+
+Segmentation Segment(const Model& model, const Params& params);
+
+// Frame and descriptor of a set of triangles (exposed for tests).
+void Describe(const Model& model, Component& c, const std::vector<uint32_t>& welded);
+// The descriptor distance used for labelling, and the topological one.
+double GeometricDistance(const Descriptor& a, const Descriptor& b);
+double TopologicalDistance(const Descriptor& a, const Descriptor& b);
+
+}  // namespace sg::extract
