@@ -491,7 +491,8 @@ int RunExtract(const ExtractArgs& a, Console& con) {
     std::string table = extract::ExplainLabels(e);
     std::string classes;
     if (!a.classes.empty()) classes = extract::FormatClassReport(extract::ReportClasses(e, a.classes));
-    if (a.explain) con.err << table << classes;
+    if (a.explain) con.err << table;
+    con.out << classes;
     if (!a.report_dir.empty()) {
       std::error_code ec;
       std::filesystem::create_directories(a.report_dir, ec);

@@ -36,17 +36,28 @@ double HalfExtentIn(const Placement& p, int k) {
   return k == 0 ? 0.5 * (c * p.size.x + s * p.size.z) : 0.5 * (s * p.size.x + c * p.size.z);
 }
 
-double Volume(const geo::Bounds& b) {
-  Vec3 e = b.max - b.min;
-  return e.x + e.y + e.z;
-}
-
-bool Inside(const geo::Bounds& in, const geo::Bounds& out, double tol) {
-  for (int k = 0; k < 3; ++k) {
-    if (in.min[k] < out.min[k] - tol || in.max[k] > out.max[k] + tol) return false;
+// Is the oriented box `in` inside the oriented box `out` (within tol)? Both
+// turn only about the vertical, so this is the tight containment the paper's
+// bounding boxes mean, also for parts that are not axis-aligned.
+bool Inside(const Frame& in, const Frame& out, double con) {
+  // Per axis of the parent: a fraction of the child's extent (at least a
+  // quarter of its largest), so a thin slab may not stray far up or down.
+  double big = std::max({in.size.x, in.size.y, in.size.z});
+  Vec3 ext{std::fabs(geo::Dot(out.Axis(0), in.Axis(0))) * in.size.x + std::fabs(geo::Dot(out.Axis(0), in.Axis(2))) * in.size.z,
+           in.size.y,
+           std::fabs(geo::Dot(out.Axis(2), in.Axis(0))) * in.size.x + std::fabs(geo::Dot(out.Axis(2), in.Axis(2))) * in.size.z};
+  for (int corner = 0; corner < 8; ++corner) {
+    Vec3 local{(corner & 1) ? in.size.x : 0, (corner & 2) ? in.size.y : 0, (corner & 4) ? in.size.z : 0};
+    Vec3 p = out.ToLocal(in.ToWorld(local));
+    for (int k = 0; k < 3; ++k) {
+      double tol = con * std::max(ext[k], 0.25 * big) + 1e-9 * big;
+      if (p[k] < -tol || p[k] > out.size[k] + tol) return false;
+    }
   }
   return true;
 }
+
+double Volume(const Frame& f) { return f.size.x + f.size.y + f.size.z; }
 
 Placement Place(const Discovery& d, int child) {
   const Node& c = d.nodes[static_cast<size_t>(child)];
@@ -501,11 +512,11 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   std::vector<size_t> order(seg.components.size());
   std::iota(order.begin(), order.end(), size_t{0});
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return Volume(seg.components[a].box) > Volume(seg.components[b].box);
+    return Volume(seg.components[a].frame) > Volume(seg.components[b].frame);
   });
-  const double tol = params[ParamId::Con] * model.diagonal;
   for (size_t ci : order) {
     const Component& c = seg.components[ci];
+    const double tol = params[ParamId::Con];
     Node n;
     n.component = static_cast<int>(ci);
     n.label = c.label;
@@ -515,8 +526,8 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
     double best_size = 1e300;
     for (size_t j = 1; j < d.nodes.size(); ++j) {
       const Node& cand = d.nodes[j];
-      double sz = Volume(cand.box);
-      if (sz < best_size && Inside(c.box, cand.box, tol)) {
+      double sz = Volume(cand.frame);
+      if (sz < best_size && Inside(c.frame, cand.frame, tol)) {
         best_size = sz;
         best = static_cast<int>(j);
       }

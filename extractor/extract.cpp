@@ -4,6 +4,7 @@
 #include <chrono>
 #include <filesystem>
 #include <map>
+#include <regex>
 #include <set>
 
 #include <fmt/format.h>
@@ -198,15 +199,29 @@ std::vector<ClassReport> ReportClasses(const Extraction& e, const std::vector<st
   for (const std::string& cls : classes) {
     ClassReport r;
     r.cls = cls;
+    std::regex re;
+    try {
+      re = std::regex(cls);
+    } catch (const std::regex_error&) {
+      re = std::regex(std::regex_replace(cls, std::regex(R"([.^$|()\[\]{}*+?\\])"), R"(\$&)"));
+    }
     std::map<int, int> in_class;  // label -> members of the class
     std::map<int, int> total;     // label -> all members
+    // Element instances: the part path up to the segment that matched; each
+    // element's largest component stands for it.
+    std::map<std::string, std::pair<double, int>> elements;
     for (size_t c = 0; c < labels.size(); ++c) {
-      const std::string& part = e.model.part_names[e.segmentation.components[c].main_part];
+      const Component& comp = e.segmentation.components[c];
+      const std::string& part = e.model.part_names[comp.main_part];
       ++total[labels[c]];
-      if (part.find(cls) != std::string::npos) {
-        ++in_class[labels[c]];
-        ++r.members;
-      }
+      std::smatch m;
+      if (!std::regex_search(part, m, re)) continue;
+      ++in_class[labels[c]];
+      ++r.members;
+      size_t end = part.find('/', static_cast<size_t>(m.position(0) + m.length(0)));
+      std::string element = part.substr(0, end);
+      auto& best = elements[element];
+      if (comp.desc.area > best.first) best = {comp.desc.area, labels[c]};
     }
     r.labels = static_cast<int>(in_class.size());
     int best = -1;
@@ -217,16 +232,21 @@ std::vector<ClassReport> ReportClasses(const Extraction& e, const std::vector<st
       }
     }
     r.purity = best >= 0 ? static_cast<double>(r.largest) / total[best] : 0;
+    std::set<int> element_labels;
+    for (const auto& [name, v] : elements) element_labels.insert(v.second);
+    r.elements = static_cast<int>(elements.size());
+    r.element_labels = static_cast<int>(element_labels.size());
     out.push_back(r);
   }
   return out;
 }
 
 std::string FormatClassReport(const std::vector<ClassReport>& rs) {
-  std::string out = fmt::format("{:<22} {:>8} {:>7} {:>14} {:>8}\n", "class", "members", "labels", "largest label",
-                                "purity");
+  std::string out = fmt::format("{:<22} {:>10} {:>7} {:>14} {:>7} {:>9} {:>15}\n", "class", "components", "labels",
+                                "largest label", "purity", "elements", "element labels");
   for (const ClassReport& r : rs) {
-    out += fmt::format("{:<22} {:>8} {:>7} {:>14} {:>8.3f}\n", r.cls, r.members, r.labels, r.largest, r.purity);
+    out += fmt::format("{:<22} {:>10} {:>7} {:>14} {:>7.3f} {:>9} {:>15}\n", r.cls, r.members, r.labels, r.largest,
+                       r.purity, r.elements, r.element_labels);
   }
   return out;
 }

@@ -57,7 +57,8 @@ std::string ExplainLabels(const Extraction& e);
 // coloured by label.
 Mesh LabelledMesh(const Extraction& e);
 
-// Per ground-truth class (a word in the input's part names, e.g. IfcWindow),
+// Per ground-truth class (a regular expression searched in the input's part
+// names, e.g. IfcWindow or `pillar_[0-9]+$`),
 // how many labels its members got and how pure those labels are.
 struct ClassReport {
   std::string cls;
@@ -67,6 +68,11 @@ struct ClassReport {
   double purity = 0;
   // Members in the class's most common label.
   int largest = 0;
+  // Element instances of the class (the part path up to the matching node:
+  // one IfcWindow with its frame, sashes and panes) and how many labels their
+  // largest components got.
+  int elements = 0;
+  int element_labels = 0;
 };
 std::vector<ClassReport> ReportClasses(const Extraction& e, const std::vector<std::string>& classes);
 std::string FormatClassReport(const std::vector<ClassReport>& r);
