@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <numeric>
 #include <set>
@@ -421,9 +422,18 @@ std::string NameToken(const std::string& path) {
   }
   static const std::set<std::string> kGeneric = {"mappeditem", "meshes", "mesh", "node", "defaultobject", "object", "default",
                                                  "root", "scene", "rootnode", "group", "model", "geometry"};
+  auto is_file_name = [](std::string s) {
+    for (char& ch : s) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    for (const char* ext : {".obj", ".glb", ".gltf", ".ply", ".off", ".stl", ".dae", ".fbx", ".3ds", ".ifc"}) {
+      size_t n = std::strlen(ext);
+      if (s.size() > n && s.compare(s.size() - n, n, ext) == 0) return true;
+    }
+    return false;
+  };
   for (auto it = segs.rbegin(); it != segs.rend(); ++it) {
     std::string s = *it;
-    if (s.empty() || s[0] == '$') continue;
+    // Containers (`$RelAggregates`) and the file's own name (assimp names the root after it).
+    if (s.empty() || s[0] == '$' || is_file_name(s)) continue;
     // Words split at _ - space and .
     std::vector<std::string> words;
     std::string w;
@@ -451,7 +461,7 @@ std::string NameToken(const std::string& path) {
     for (const std::string& x : words) {
       for (char ch : x) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
     }
-    if (kGeneric.count(lower) || (lower.rfind("obj", 0) == 0 && words.size() == 1 && s.find(".obj") != std::string::npos)) continue;
+    if (kGeneric.count(lower)) continue;
     std::string name;
     for (const std::string& x : words) {
       bool start = true;

@@ -40,6 +40,7 @@ GrammarValues Evaluate(const ir::Program& program, const DeriveResult& derived) 
   std::set<std::string> nonterminal_names, terminal_names, leaf_names;
   for (size_t i = 0; i < queue.size(); ++i) {
     const ir::Rule& r = program.rules[queue[i]];
+    // A rule with successors (rules or leaves) has fanout: a non-terminal.
     bool calls = false;
     Walk(r.body.get(), [&](const ir::Instr& in) {
       if (in.kind == ir::InstrKind::Call) {
@@ -49,6 +50,7 @@ GrammarValues Evaluate(const ir::Program& program, const DeriveResult& derived) 
           queue.push_back(in.target);
         }
       } else if (in.kind == ir::InstrKind::Leaf && in.target < program.symbols.size()) {
+        calls = true;
         leaf_names.insert(program.symbols[in.target].name);
       }
     });

@@ -1,9 +1,11 @@
 // E(G) = Γ: the grammar values of any grammar, extracted or hand-written.
 //
 //   alphabet      |Σ|  terminal symbols: rules reachable from the start rule
-//                      that call no rule, and leaf names (`Glass.`) that are
-//                      not the name of a non-terminal rule;
-//   nonterminals  |N|  reachable rules that call at least one rule;
+//                      that make no successor (they output their own shape),
+//                      and leaf names (`Glass.`) that are not the name of a
+//                      non-terminal rule;
+//   nonterminals  |N|  reachable rules with successors (rules or leaves): the
+//                      paper's nodes with fanout;
 //   repetitions        the mean, over the repeat constructs the derivation
 //                      applied (`{ ... }*` groups and repeat()), of the copies
 //                      each application made;

@@ -274,7 +274,7 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
       double yaw = std::atan2(-dz, dx) / kDeg;
       yaw = std::fmod(yaw + 360.0, 90.0);
       double area = rect_area(yaw);
-      if (area < best_area - 1e-9 * scale * scale) {
+      if (area < best_area * (1 - 1e-4) - 1e-12 * scale * scale) {
         best_area = area;
         best_yaw = yaw;
       }
@@ -312,44 +312,53 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
     f.origin = probe.ToWorld(lo);
     return f;
   };
+  // Sizes equal within what coordinates stored as floats can tell apart
+  // (a part 0.37 wide at x = 30 may read 0.370001).
   Frame f = frame_for(best_yaw);
-  if (f.size.z > f.size.x * (1 + 1e-6) + 1e-12 * scale) f = frame_for(best_yaw + 90);
-  {
-    // Cues for which way z (and then x) points, each unchanged by where the
-    // part sits and how it is triangulated, each flipping sign when the frame
-    // turns half round: the mean normal (an open panel faces +z), the
-    // covariance with height (a roof plate descends towards +z), the third
-    // moment (the heavier side), the centroid's offset.
-    Vec3 mid = f.ToWorld(f.size * 0.5);
-    double cov_zy = 0, cov_xy = 0, skew_z = 0, skew_x = 0;
+  double same = 1e-4 * std::max(f.size.x, f.size.z) + 1e-6 * m.diagonal;
+  if (f.size.z > f.size.x + same) f = frame_for(best_yaw + 90);
+  const bool square = std::fabs(f.size.x - f.size.z) <= same;
+  // Which way z (and x) points, by cues that do not depend on placement or
+  // triangulation and flip sign with a half turn: +1, -1, or 0 (undecided).
+  auto orient = [&](const Frame& fr, int axis) {
+    Vec3 mid = fr.ToWorld(fr.size * 0.5);
+    double cov = 0, skew = 0;
     for (uint32_t t : c.triangles) {
       double a = 0;
       TriNormal(m, t, &a);
       const auto& tri = m.triangles[t];
       Vec3 q = (m.positions[tri[0]] + m.positions[tri[1]] + m.positions[tri[2]]) * (1.0 / 3.0) - mid;
-      double lx = geo::Dot(q, f.Axis(0)), ly = q.y, lz = geo::Dot(q, f.Axis(2));
-      cov_zy += a * lz * ly;
-      cov_xy += a * lx * ly;
-      skew_z += a * lz * lz * lz;
-      skew_x += a * lx * lx * lx;
+      double l = geo::Dot(q, fr.Axis(axis));
+      cov += a * l * q.y;
+      skew += a * l * l * l;
     }
     double A = std::max(area_total, 1e-300);
-    double ex = std::max(f.size.x, 1e-12), ey = std::max(f.size.y, 1e-12), ez = std::max(f.size.z, 1e-12);
-    Vec3 off = centroid - mid;
-    double cues_z[] = {geo::Dot(mean_normal, f.Axis(2)) / 0.05, cov_zy / (A * ez * ey) / 1e-3,
-                       skew_z / (A * ez * ez * ez) / 1e-3, geo::Dot(off, f.Axis(2)) / (1e-4 * scale)};
-    double cues_x[] = {geo::Dot(mean_normal, f.Axis(0)) / 0.05, cov_xy / (A * ex * ey) / 1e-3,
-                       skew_x / (A * ex * ex * ex) / 1e-3, geo::Dot(off, f.Axis(0)) / (1e-4 * scale)};
-    bool flip = false, decided = false;
-    for (const double* cues : {cues_z, cues_x}) {
-      for (int i = 0; i < 4 && !decided; ++i) {
-        if (std::fabs(cues[i]) > 1) {
-          flip = cues[i] < 0;
-          decided = true;
-        }
-      }
+    double e = std::max(fr.size[axis], 1e-12), ey = std::max(fr.size.y, 1e-12);
+    double cues[] = {geo::Dot(mean_normal, fr.Axis(axis)) / 0.05, cov / (A * e * ey) / 1e-3,
+                     skew / (A * e * e * e) / 1e-3, geo::Dot(centroid - mid, fr.Axis(axis)) / (1e-4 * scale)};
+    for (double cue : cues) {
+      if (std::fabs(cue) > 1) return cue > 0 ? 1 : -1;
     }
-    if (flip) f = frame_for(f.yaw + 180);
+    return 0;
+  };
+  if (square) {
+    // A square footprint: any quarter turn is a candidate. Take the first
+    // whose z and x cues both point forward, else whose z cue does.
+    int chosen = -1, fallback = -1;
+    for (int k = 0; k < 4 && chosen < 0; ++k) {
+      Frame cand = frame_for(best_yaw + 90.0 * k);
+      int oz = orient(cand, 2), ox = orient(cand, 0);
+      if (oz >= 0 && ox >= 0 && (oz > 0 || ox > 0)) chosen = k;
+      if (fallback < 0 && oz > 0) fallback = k;
+    }
+    int k = chosen >= 0 ? chosen : (fallback >= 0 ? fallback : 0);
+    f = frame_for(best_yaw + 90.0 * k);
+  }
+  if (!square) {
+    // Half turns: z forward by its cues, else x forward.
+    int oz = orient(f, 2);
+    int ox = oz == 0 ? orient(f, 0) : 0;
+    if (oz < 0 || (oz == 0 && ox < 0)) f = frame_for(f.yaw + 180);
   }
   c.frame = f;
   // Descriptor in the frame.
@@ -410,7 +419,11 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
 double GeometricDistance(const Descriptor& a, const Descriptor& b) {
   double s = std::max({a.extent.x, a.extent.y, a.extent.z, b.extent.x, b.extent.y, b.extent.z, 1e-12});
   double d = 0;
-  for (int k = 0; k < 3; ++k) d = std::max(d, std::fabs(a.extent[k] - b.extent[k]) / s);
+  // Each extent relative to itself (a fin 0.25 wide is not one 0.37 wide,
+  // however tall both are), flat ones against a twentieth of the largest.
+  for (int k = 0; k < 3; ++k) {
+    d = std::max(d, std::fabs(a.extent[k] - b.extent[k]) / std::max({a.extent[k], b.extent[k], 0.05 * s}));
+  }
   d = std::max(d, std::fabs(a.area - b.area) / std::max({a.area, b.area, 1e-300}));
   for (int k = 0; k < 3; ++k) d = std::max(d, 12.0 * std::fabs(a.moment[k] - b.moment[k]));
   double h = 0;

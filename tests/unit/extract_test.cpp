@@ -1,0 +1,399 @@
+// The extractor on models with known answers: grammars from examples/ are
+// derived, the meshes extracted, and the extracted grammar must recover the
+// structure (floors, tiles per floor, the window pattern, the twist) and
+// derive back to the same geometry. Also the invariances the labelling
+// promises, the parameters, and Γ of hand-written grammars.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <unordered_map>
+
+#include "compiler/check/check.h"
+#include "driver/lots.h"
+#include "extractor/extract.h"
+#include "runtime/export/export.h"
+#include "test_support.h"
+
+namespace sg {
+namespace {
+
+namespace fs = std::filesystem;
+using extract::Extraction;
+using geo::Vec3;
+
+fs::path TestDir() {
+  fs::path dir = fs::path(testing::TempDir()) / "extract" / testing::UnitTest::GetInstance()->current_test_info()->name();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Derives a grammar file of examples/ on the given footprints and writes it as GLB.
+std::string DeriveExample(const std::string& name, const std::vector<std::string>& lots, const fs::path& dir) {
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(std::string(SG_SOURCE_DIR) + "/examples/" + name + ".sg", diags);
+  EXPECT_FALSE(diags.has_errors());
+  std::vector<StartShape> starts;
+  for (const std::string& lot : lots) {
+    StartShape s;
+    std::string error;
+    EXPECT_TRUE(ParseLot(lot, {}, s.footprint, error)) << error;
+    starts.push_back(s);
+  }
+  if (lots.empty()) {
+    std::string error;
+    EXPECT_TRUE(LoadGeoJsonLots(std::string(SG_SOURCE_DIR) + "/examples/" + name + ".geojson", *c.program, starts, error))
+        << error;
+  }
+  DeriveResult r = Derive(*c.program, starts, {});
+  EXPECT_TRUE(r.ok());
+  std::string path = (dir / (name + ".glb")).string(), error;
+  EXPECT_TRUE(WriteMesh(r.mesh, path, MeshFormat::Glb, error)) << error;
+  return path;
+}
+
+Extraction ExtractFile(const std::string& path, const fs::path& out, extract::ExtractOptions o = {}) {
+  Extraction e;
+  std::string error;
+  EXPECT_TRUE(extract::Extract(path, out.string(), o, e, error)) << error;
+  return e;
+}
+
+const extract::LabelRule* RuleNamed(const Extraction& e, const std::string& name) {
+  for (const extract::LabelRule& r : e.discovery.rules) {
+    if (r.name == name) return &r;
+  }
+  return nullptr;
+}
+
+// Patterns of a label anywhere in the reachable rules.
+std::vector<const extract::Pattern*> PatternsOf(const Extraction& e, const std::string& child) {
+  std::vector<const extract::Pattern*> out;
+  const extract::LabelRule* c = RuleNamed(e, child);
+  if (c == nullptr) return out;
+  for (int l : extract::ReachableLabels(e.discovery)) {
+    for (const extract::Pattern& p : e.discovery.rules[static_cast<size_t>(l)].patterns) {
+      if (p.label == c->label) out.push_back(&p);
+    }
+  }
+  return out;
+}
+
+// The largest distance from a vertex of `a` to the nearest vertex of `b`
+// (a uniform grid over b): the extracted grammar's mesh is made of the same
+// triangles placed again, so its vertices must coincide with the input's.
+double VertexDistance(const Mesh& a, const Mesh& b, double cell) {
+  auto key = [cell](double x, double y, double z) {
+    return std::make_tuple(static_cast<int64_t>(std::floor(x / cell)), static_cast<int64_t>(std::floor(y / cell)),
+                           static_cast<int64_t>(std::floor(z / cell)));
+  };
+  std::map<std::tuple<int64_t, int64_t, int64_t>, std::vector<size_t>> grid;
+  for (size_t i = 0; i < b.vertex_count(); ++i) {
+    grid[key(b.positions[3 * i], b.positions[3 * i + 1], b.positions[3 * i + 2])].push_back(i);
+  }
+  double worst = 0;
+  for (size_t i = 0; i < a.vertex_count(); ++i) {
+    double x = a.positions[3 * i], y = a.positions[3 * i + 1], z = a.positions[3 * i + 2];
+    auto [kx, ky, kz] = key(x, y, z);
+    double best = 1e300;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find({kx + dx, ky + dy, kz + dz});
+          if (it == grid.end()) continue;
+          for (size_t j : it->second) {
+            double ex = x - b.positions[3 * j], ey = y - b.positions[3 * j + 1], ez = z - b.positions[3 * j + 2];
+            best = std::min(best, std::sqrt(ex * ex + ey * ey + ez * ez));
+          }
+        }
+      }
+    }
+    worst = std::max(worst, best);
+  }
+  return worst;
+}
+
+Mesh ReadMesh(const std::string& path) {
+  IndexedMesh m;
+  std::string error;
+  EXPECT_TRUE(LoadIndexedMesh(path, m, error)) << error;
+  Mesh out;
+  for (const Vec3& p : m.positions) {
+    out.positions.push_back(static_cast<float>(p.x));
+    out.positions.push_back(static_cast<float>(p.y));
+    out.positions.push_back(static_cast<float>(p.z));
+  }
+  return out;
+}
+
+// The extracted grammar, derived on its own start shape, gives back the
+// input: the same triangle count, and every vertex of each within `tol` of
+// one of the other's.
+void ExpectReproduces(const std::string& input, const Extraction& e, const fs::path& out, double tol) {
+  std::string grammar = (out / (fs::path(input).stem().string() + ".sg")).string();
+  extract::GrammarValues g;
+  DeriveResult derived;
+  std::string error;
+  ASSERT_TRUE(extract::EvaluateFile(grammar, g, error, &derived)) << error;
+  EXPECT_EQ(derived.mesh.triangle_count(), e.model.triangles.size());
+  Mesh in = ReadMesh(input);
+  double cell = std::max(tol * 4, 1e-3);
+  EXPECT_LT(VertexDistance(in, derived.mesh, cell), tol);
+  EXPECT_LT(VertexDistance(derived.mesh, in, cell), tol);
+}
+
+TEST(ExtractParams, SetChecksNamesNumbersAndBounds) {
+  extract::Params p;
+  std::string error;
+  EXPECT_TRUE(p.Set("geo=0.1", error)) << error;
+  EXPECT_DOUBLE_EQ(p[extract::ParamId::Geo], 0.1);
+  EXPECT_TRUE(p.Set("theta_dir=30", error)) << error;
+  EXPECT_DOUBLE_EQ(p[extract::ParamId::Dir], 30);
+  EXPECT_TRUE(p.Set("pat=3.4", error));
+  EXPECT_DOUBLE_EQ(p[extract::ParamId::Pat], 3);  // an integer parameter
+  EXPECT_FALSE(p.Set("geo=9", error));
+  EXPECT_NE(error.find("outside its range"), std::string::npos);
+  EXPECT_FALSE(p.Set("geo=x", error));
+  EXPECT_FALSE(p.Set("bogus=1", error));
+  EXPECT_NE(error.find("unknown parameter"), std::string::npos);
+  EXPECT_FALSE(p.Set("geo", error));
+  std::string table = extract::ParamTable();
+  for (int i = 0; i < extract::kParamCount; ++i) {
+    const extract::ParamInfo& info = extract::InfoOf(static_cast<extract::ParamId>(i));
+    EXPECT_NE(table.find(info.name), std::string::npos);
+    EXPECT_LE(info.lo, info.def);
+    EXPECT_LE(info.def, info.hi);
+  }
+}
+
+// A box of the given size, turned `yaw` degrees about y and moved, written as
+// its own part; `fine` splits the top face into four triangles instead of two.
+void AddBox(extract::Model& m, Vec3 size, double yaw, Vec3 at, bool fine, bool flip_diagonals) {
+  uint32_t part = static_cast<uint32_t>(m.part_names.size());
+  m.part_names.push_back("box" + std::to_string(part));
+  double c = std::cos(yaw * M_PI / 180), s = std::sin(yaw * M_PI / 180);
+  uint32_t base = static_cast<uint32_t>(m.positions.size());
+  for (int i = 0; i < 8; ++i) {
+    Vec3 l{(i & 1) ? size.x : 0, (i & 2) ? size.y : 0, (i & 4) ? size.z : 0};
+    m.positions.push_back(Vec3{c * l.x + s * l.z, l.y, -s * l.x + c * l.z} + at);
+  }
+  auto quad = [&](int a, int b, int cc, int d) {
+    if (flip_diagonals) {
+      m.triangles.push_back({base + a, base + b, base + d});
+      m.triangles.push_back({base + b, base + cc, base + d});
+    } else {
+      m.triangles.push_back({base + a, base + b, base + cc});
+      m.triangles.push_back({base + a, base + cc, base + d});
+    }
+  };
+  quad(0, 2, 3, 1);
+  quad(4, 5, 7, 6);
+  quad(0, 1, 5, 4);
+  quad(0, 4, 6, 2);
+  quad(1, 3, 7, 5);
+  if (fine) {
+    // The top face 2-6-7-3 as four triangles around its centre.
+    uint32_t mid = static_cast<uint32_t>(m.positions.size());
+    m.positions.push_back((m.positions[base + 2] + m.positions[base + 7]) * 0.5);
+    int ring[4] = {2, 6, 7, 3};
+    for (int k = 0; k < 4; ++k) {
+      m.triangles.push_back({base + static_cast<uint32_t>(ring[k]), base + static_cast<uint32_t>(ring[(k + 1) % 4]), mid});
+    }
+  } else {
+    quad(2, 6, 7, 3);
+  }
+  while (m.triangle_part.size() < m.triangles.size()) m.triangle_part.push_back(part);
+}
+
+void Finish(extract::Model& m) {
+  for (const Vec3& p : m.positions) m.bounds.Add(p);
+  m.diagonal = geo::Length(m.bounds.max - m.bounds.min);
+  for (const auto& t : m.triangles) {
+    m.area += 0.5 * geo::Length(geo::Cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]));
+  }
+}
+
+TEST(ExtractSegment, LabelsIgnorePlacementYawAndTriangulation) {
+  extract::Model m;
+  AddBox(m, {1.2, 2.0, 0.3}, 0, {0, 0, 0}, false, false);
+  AddBox(m, {1.2, 2.0, 0.3}, 37, {20, 1, 5}, true, true);      // moved, turned, triangulated otherwise
+  AddBox(m, {1.2, 2.0, 0.3}, 90, {-15, 3, -4}, false, true);   // a quarter turn
+  AddBox(m, {1.2, 2.6, 0.3}, 0, {5, 0, 0}, false, false);      // taller: another label
+  Finish(m);
+  extract::Params p;
+  p[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
+  extract::Segmentation seg = extract::Segment(m, p);
+  ASSERT_EQ(seg.components.size(), 4u);
+  std::map<uint32_t, int> label_of_part;
+  for (const extract::Component& c : seg.components) label_of_part[c.main_part] = c.label;
+  EXPECT_EQ(label_of_part[0], label_of_part[1]);
+  EXPECT_EQ(label_of_part[0], label_of_part[2]);
+  EXPECT_NE(label_of_part[0], label_of_part[3]);
+  EXPECT_EQ(seg.labels, 2);
+  // The frames recover the turn (up to the box's symmetry) and the size.
+  for (const extract::Component& c : seg.components) {
+    if (c.main_part != 1) continue;
+    EXPECT_NEAR(c.frame.size.x, 1.2, 1e-9);
+    EXPECT_NEAR(c.frame.size.y, 2.0, 1e-9);
+    EXPECT_NEAR(c.frame.size.z, 0.3, 1e-9);
+    double yaw = std::fmod(c.frame.yaw - 37 + 720, 180.0);
+    EXPECT_TRUE(std::fabs(yaw) < 1e-6 || std::fabs(yaw - 180) < 1e-6) << c.frame.yaw;
+  }
+}
+
+TEST(ExtractSynthetic, OfficeTowerFloorsAndTilesPerFloor) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("office_tower", {"0,0 30,0 30,20 0,20"}, dir);
+  Extraction e = ExtractFile(glb, dir / "out");
+  // 14 floors of windows: 10 tiles of 3 m on the 30 m facades, 7 of 20/7 m on
+  // the 20 m ones, every 3.6 m up; one 2-D grid per facade.
+  int long_grids = 0, short_grids = 0, windows = 0;
+  for (const std::string& name : {"Glass", "Glass2"}) {
+    const extract::LabelRule* r = RuleNamed(e, name);
+    ASSERT_NE(r, nullptr) << name;
+    windows += r->instances;
+    for (const extract::Pattern* p : PatternsOf(e, name)) {
+      ASSERT_EQ(p->dims, 2);
+      EXPECT_EQ(p->axis[1], 1);  // rows are floors
+      EXPECT_EQ(p->count[1], 14);
+      EXPECT_NEAR(p->step[1], 3.6, 1e-3);
+      if (p->count[0] == 10) {
+        EXPECT_NEAR(p->step[0], 3.0, 1e-3);
+        ++long_grids;
+      } else {
+        EXPECT_EQ(p->count[0], 7);
+        EXPECT_NEAR(p->step[0], 20.0 / 7, 1e-3);
+        ++short_grids;
+      }
+    }
+  }
+  EXPECT_EQ(windows, 476);  // as many as the source grammar made
+  EXPECT_EQ(long_grids, 2);
+  EXPECT_EQ(short_grids, 2);
+  // Every terminal of the source is a rule of the extracted grammar.
+  for (const std::string& t : {"Column", "Cornice", "Deck", "Fin", "Glass", "Panel", "Parapet", "PlantRoom", "Sign", "Storefront"}) {
+    EXPECT_NE(RuleNamed(e, t), nullptr) << t;
+  }
+  ExpectReproduces(glb, e, dir / "out", 1e-3);
+}
+
+TEST(ExtractSynthetic, RotatingTowerKeepsItsTwist) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("rotating_tower", {"0,0 18,0 18,18 0,18"}, dir);
+  Extraction e = ExtractFile(glb, dir / "out");
+  std::vector<const extract::Pattern*> slabs = PatternsOf(e, "Slab");
+  ASSERT_EQ(slabs.size(), 1u);
+  EXPECT_EQ(slabs[0]->count[0], 36);  // floors
+  EXPECT_NEAR(slabs[0]->step[0], 3.4, 1e-3);      // floor height
+  EXPECT_NEAR(slabs[0]->yaw_step, 2.5, 1e-3);     // twist per floor
+  EXPECT_EQ(e.values.alphabet, 2);
+  ExpectReproduces(glb, e, dir / "out", 1e-3);
+}
+
+TEST(ExtractSynthetic, RowHousesWindowsAndDoors) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("row_houses", {}, dir);
+  Extraction e = ExtractFile(glb, dir / "out");
+  const extract::LabelRule* glass = RuleNamed(e, "Glass");
+  const extract::LabelRule* door = RuleNamed(e, "Door");
+  ASSERT_NE(glass, nullptr);
+  ASSERT_NE(door, nullptr);
+  EXPECT_EQ(glass->instances, 181);  // the source's terminal counts
+  EXPECT_EQ(door->instances, 6);
+  // Each house's windows are found as rows or grids, not one by one.
+  size_t placed = 0;
+  for (const extract::Pattern* p : PatternsOf(e, "Glass")) placed += p->members.size();
+  EXPECT_GT(placed, 150u);
+  ExpectReproduces(glb, e, dir / "out", 1e-3);
+}
+
+TEST(ExtractSynthetic, LargerStartShapeGivesMoreWindowsNotWiderOnes) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("office_tower", {"0,0 30,0 30,20 0,20"}, dir);
+  Extraction e = ExtractFile(glb, dir / "out");
+  std::string grammar = (dir / "out" / "office_tower.sg").string();
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(grammar, diags);
+  ASSERT_FALSE(diags.has_errors());
+  ASSERT_TRUE(c.program->start_scope.has_value());
+  auto count = [&](Vec3 box) {
+    StartShape s;
+    s.box = box;
+    DeriveResult r = Derive(*c.program, {s}, {});
+    EXPECT_TRUE(r.ok());
+    MeshSummary sum = Summarize(r.mesh);
+    return test::Terminals(sum, "Glass") + test::Terminals(sum, "Glass2");
+  };
+  const auto& sc = *c.program->start_scope;
+  uint64_t base = count({sc[0], sc[1], sc[2]});
+  EXPECT_EQ(base, 476u);
+  // Half as wide again and a third taller: more tiles and floors.
+  uint64_t bigger = count({sc[0] * 1.5, sc[1] * 1.33, sc[2]});
+  EXPECT_GT(bigger, base + 100);
+}
+
+TEST(ExtractSynthetic, GrammarIsFormattedAndRecordsItsOrigin) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("rotating_tower", {"0,0 18,0 18,18 0,18"}, dir);
+  extract::ExtractOptions o;
+  std::string error;
+  ASSERT_TRUE(o.params.Set("geo=0.1", error));
+  Extraction e = ExtractFile(glb, dir / "out", o);
+  std::string grammar = (dir / "out" / "rotating_tower.sg").string();
+  std::string cmd = std::string(SG_BINARY) + " fmt --check " + grammar + " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << "the extracted grammar is not in canonical form";
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(grammar, diags);
+  ASSERT_FALSE(diags.has_errors());
+  EXPECT_EQ(c.program->extracted_source, "rotating_tower.glb");
+  std::map<std::string, double> theta(c.program->extracted_params.begin(), c.program->extracted_params.end());
+  EXPECT_EQ(theta.size(), static_cast<size_t>(extract::kParamCount));
+  EXPECT_DOUBLE_EQ(theta["geo"], 0.1);
+  for (const extract::AssetOut& a : e.emitted.assets) EXPECT_TRUE(fs::exists(dir / "out" / a.path)) << a.path;
+}
+
+TEST(ExtractSynthetic, ExtractingTheRederivedModelGivesTheSameValues) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("office_tower", {"0,0 30,0 30,20 0,20"}, dir);
+  Extraction first = ExtractFile(glb, dir / "a");
+  extract::GrammarValues g;
+  DeriveResult derived;
+  std::string error;
+  ASSERT_TRUE(extract::EvaluateFile((dir / "a" / "office_tower.sg").string(), g, error, &derived)) << error;
+  std::string again = (dir / "office_tower_again.glb").string();
+  ASSERT_TRUE(WriteMesh(derived.mesh, again, MeshFormat::Glb, error)) << error;
+  Extraction second = ExtractFile(again, dir / "b");
+  EXPECT_EQ(second.values.alphabet, first.values.alphabet);
+  EXPECT_EQ(second.values.nonterminals, first.values.nonterminals);
+  EXPECT_EQ(second.values.components, first.values.components);
+  EXPECT_NEAR(second.values.repetitions, first.values.repetitions, 1e-9);
+}
+
+// Γ of hand-written grammars: 4 floors of 5 windows on a 10 x 10 lot.
+TEST(GrammarValues, HandWrittenGrammar) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "g.sg") << "Lot --> extrude(10) split(y) { ~2.5 : Floor }*\n"
+                                 "Floor --> split(x) { ~2 : Window. }*\n";
+  extract::GrammarValues g;
+  std::string error;
+  ASSERT_TRUE(extract::EvaluateFile((dir / "g.sg").string(), g, error)) << error;
+  EXPECT_EQ(g.alphabet, 1);      // Window
+  EXPECT_EQ(g.nonterminals, 2);  // Lot, Floor
+  EXPECT_DOUBLE_EQ(g.repetitions, (4 + 5) / 2.0);
+  EXPECT_EQ(g.components, 20);
+  EXPECT_EQ(g.patterns, 2u);
+  // repeat() counts as a pattern too; unreachable rules do not count.
+  std::ofstream(dir / "h.sg") << "@StartRule\nLot --> extrude(12) repeat(y, 3, 4) { 4 : Storey }\n"
+                                 "Storey --> Slab. Glass.\nUnused --> Other.\n";
+  ASSERT_TRUE(extract::EvaluateFile((dir / "h.sg").string(), g, error)) << error;
+  EXPECT_EQ(g.alphabet, 2);
+  EXPECT_EQ(g.nonterminals, 2);
+  EXPECT_DOUBLE_EQ(g.repetitions, 3);
+  EXPECT_EQ(g.components, 6);
+}
+
+}  // namespace
+}  // namespace sg
