@@ -2,3 +2,7 @@
 # not tests (speed is never asserted by ctest).
 add_executable(derive_bench derive_bench.cpp)
 target_link_libraries(derive_bench PRIVATE sg_driver)
+
+add_executable(extract_bench extract_bench.cpp)
+target_link_libraries(extract_bench PRIVATE sg_driver sg_extractor)
+target_compile_definitions(extract_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <unordered_map>
 
 namespace sg::extract {
 
@@ -104,7 +105,7 @@ bool SimilarSubtrees(const Discovery& d, const Segmentation& seg, int a, int b, 
   Vec3 ea = na.frame.size, eb = nb.frame.size;
   double s = std::max({ea.x, ea.y, ea.z, eb.x, eb.y, eb.z, 1e-12});
   for (int k = 0; k < 3; ++k) {
-    if (std::fabs(ea[k] - eb[k]) / s > params[ParamId::Box]) return false;
+    if (std::fabs(ea[k] - eb[k]) / std::max({ea[k], eb[k], 0.05 * s}) > params[ParamId::Box]) return false;
   }
   double ta = static_cast<double>(seg.components[static_cast<size_t>(na.component)].triangles.size());
   double tb = static_cast<double>(seg.components[static_cast<size_t>(nb.component)].triangles.size());
@@ -524,9 +525,36 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
     return Volume(seg.components[a].frame) > Volume(seg.components[b].frame);
   });
+  const double tol = params[ParamId::Con];
+  // Candidate parents come from a hash grid of the placed nodes' world boxes
+  // (a parent's box overlaps its child's), so the tree costs about n, not n².
+  std::vector<double> extents;
+  for (const Component& c : seg.components) {
+    Vec3 e = c.box.max - c.box.min;
+    extents.push_back(std::max({e.x, e.y, e.z}));
+  }
+  std::nth_element(extents.begin(), extents.begin() + static_cast<long>(extents.size() / 2), extents.end());
+  const double cell = std::max({extents.empty() ? 0.0 : 2 * extents[extents.size() / 2], model.diagonal / 256, 1e-9});
+  constexpr int64_t kMaxCells = 512;
+  std::unordered_map<uint64_t, std::vector<int>> grid;
+  std::vector<int> big;  // nodes covering too many cells: always candidates
+  auto cells_of = [&](const geo::Bounds& b, int64_t lo[3], int64_t hi[3]) {
+    int64_t count = 1;
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = static_cast<int64_t>(std::floor((b.min[k] - model.bounds.min[k]) / cell)) - 1;
+      hi[k] = static_cast<int64_t>(std::floor((b.max[k] - model.bounds.min[k]) / cell)) + 1;
+      count *= hi[k] - lo[k] + 1;
+    }
+    return count;
+  };
+  auto key = [](int64_t x, int64_t y, int64_t z) {
+    return (static_cast<uint64_t>(x & 0x1fffff) << 42) | (static_cast<uint64_t>(y & 0x1fffff) << 21) |
+           static_cast<uint64_t>(z & 0x1fffff);
+  };
+  std::vector<size_t> seen(seg.components.size() + 1, 0);
+  size_t stamp = 0;
   for (size_t ci : order) {
     const Component& c = seg.components[ci];
-    const double tol = params[ParamId::Con];
     Node n;
     n.component = static_cast<int>(ci);
     n.label = c.label;
@@ -534,12 +562,41 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
     n.box = c.box;
     int best = 0;
     double best_size = 1e300;
-    for (size_t j = 1; j < d.nodes.size(); ++j) {
-      const Node& cand = d.nodes[j];
+    auto consider = [&](int j) {
+      if (seen[static_cast<size_t>(j)] == stamp) return;
+      seen[static_cast<size_t>(j)] = stamp;
+      const Node& cand = d.nodes[static_cast<size_t>(j)];
       double sz = Volume(cand.frame);
       if (sz < best_size && Inside(c.frame, cand.frame, tol)) {
         best_size = sz;
-        best = static_cast<int>(j);
+        best = j;
+      }
+    };
+    ++stamp;
+    int64_t lo[3], hi[3];
+    const bool large = cells_of(c.box, lo, hi) > kMaxCells;
+    if (large) {
+      for (size_t j = 1; j < d.nodes.size(); ++j) consider(static_cast<int>(j));
+    } else {
+      for (int j : big) consider(j);
+      for (int64_t x = lo[0]; x <= hi[0]; ++x) {
+        for (int64_t y = lo[1]; y <= hi[1]; ++y) {
+          for (int64_t z = lo[2]; z <= hi[2]; ++z) {
+            auto it = grid.find(key(x, y, z));
+            if (it == grid.end()) continue;
+            for (int j : it->second) consider(j);
+          }
+        }
+      }
+    }
+    int self = static_cast<int>(d.nodes.size());
+    if (large) {
+      big.push_back(self);
+    } else {
+      for (int64_t x = lo[0]; x <= hi[0]; ++x) {
+        for (int64_t y = lo[1]; y <= hi[1]; ++y) {
+          for (int64_t z = lo[2]; z <= hi[2]; ++z) grid[key(x, y, z)].push_back(self);
+        }
       }
     }
     n.parent = best;

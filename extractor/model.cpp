@@ -47,7 +47,33 @@ bool LoadModel(const std::string& path, const LoadOptions& options, Model& out, 
   }
   IndexedMesh m;
   if (!LoadIndexedMesh(path, m, error, options.limits)) return false;
+  return BuildModel(std::move(m), out.up, out, error);
+}
+
+bool BuildModel(IndexedMesh m, UpAxis up, Model& out, std::string& error) {
+  out.up = up;
+  out.positions.clear();
+  out.triangles.clear();
+  out.triangle_part.clear();
+  out.bounds = geo::Bounds();
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    if (m.face_first[f] + static_cast<uint64_t>(m.FaceSize(f)) > m.face_indices.size() || f >= m.face_part.size() ||
+        m.face_part[f] >= m.part_names.size()) {
+      error = "the mesh's faces are inconsistent";
+      return false;
+    }
+  }
+  for (uint32_t i : m.face_indices) {
+    if (i >= m.positions.size()) {
+      error = "a face refers to a vertex that does not exist";
+      return false;
+    }
+  }
   for (geo::Vec3& p : m.positions) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+      error = "a vertex coordinate is not a finite number";
+      return false;
+    }
     if (std::fabs(p.x) > 1e9 || std::fabs(p.y) > 1e9 || std::fabs(p.z) > 1e9) {
       error = fmt::format("a vertex lies at ({}, {}, {}), beyond 1e9 units from the origin: not a building model "
                           "splitgram can measure (are the units right?)",

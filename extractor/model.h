@@ -43,6 +43,10 @@ struct Model {
 // triangles with area, coordinates beyond 1e9).
 bool LoadModel(const std::string& path, const LoadOptions& options, Model& out, std::string& error);
 
+// The same from a mesh already read (tests, fuzzing): checks coordinates,
+// turns a z-up mesh y-up, triangulates, drops degenerate and repeated faces.
+bool BuildModel(IndexedMesh mesh, UpAxis up, Model& out, std::string& error);
+
 // Turns a y-up point back into the file's frame.
 geo::Vec3 ToFileFrame(const geo::Vec3& p, UpAxis up);
 

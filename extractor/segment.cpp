@@ -223,11 +223,16 @@ double NormalizeAngle(double deg) {
 
 }  // namespace
 
+void Frame::SetYaw(double degrees) {
+  yaw = degrees;
+  cos_yaw = std::cos(yaw * kDeg);
+  sin_yaw = std::sin(yaw * kDeg);
+}
+
 Vec3 Frame::Axis(int k) const {
-  double c = std::cos(yaw * kDeg), s = std::sin(yaw * kDeg);
-  if (k == 0) return {c, 0, -s};
+  if (k == 0) return {cos_yaw, 0, -sin_yaw};
   if (k == 1) return {0, 1, 0};
-  return {s, 0, c};
+  return {sin_yaw, 0, cos_yaw};
 }
 Vec3 Frame::ToLocal(const Vec3& w) const {
   Vec3 d = w - origin;
@@ -297,10 +302,10 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
   Vec3 mean_normal = area_total > 0 ? normal_sum * (1.0 / area_total) : Vec3{};
   auto frame_for = [&](double yaw) {
     Frame f;
-    f.yaw = NormalizeAngle(yaw);
+    f.SetYaw(NormalizeAngle(yaw));
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     Frame probe;
-    probe.yaw = f.yaw;
+    probe.SetYaw(f.yaw);
     for (uint32_t v : verts) {
       Vec3 l = probe.ToLocal(m.positions[v]);
       for (int k = 0; k < 3; ++k) {

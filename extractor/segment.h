@@ -23,8 +23,10 @@ namespace sg::extract {
 // z = (sin yaw, 0, cos yaw), as r(0, yaw, 0) turns a scope.
 struct Frame {
   geo::Vec3 origin;
-  double yaw = 0;  // degrees
+  double yaw = 0;  // degrees; set with SetYaw, which caches its sine and cosine
   geo::Vec3 size;
+  double cos_yaw = 1, sin_yaw = 0;
+  void SetYaw(double degrees);
   geo::Vec3 Axis(int k) const;
   geo::Vec3 ToLocal(const geo::Vec3& world) const;
   geo::Vec3 ToWorld(const geo::Vec3& local) const;

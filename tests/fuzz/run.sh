@@ -11,13 +11,14 @@ seconds="${2:-60}"
 crashes="$root/tests/fuzz/crashes"
 mkdir -p "$crashes"
 status=0
-for target in fuzz_grammar fuzz_derive fuzz_mesh; do
+for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract; do
   bin="$build/tests/fuzz/$target"
   corpus="$(mktemp -d)"
   case "$target" in
     fuzz_grammar) seeds=("$root/tests/golden" "$root/examples" "$root/tests/bad/grammars") ;;
     fuzz_derive) seeds=("$root/tests/golden" "$root/examples") ;;
     fuzz_mesh) seeds=("$root/tests/fuzz/corpus/fuzz_mesh") ;;
+    fuzz_extract) seeds=("$root/tests/fuzz/corpus/fuzz_extract") ;;
   esac
   log="$(mktemp)"
   "$bin" "$corpus" "${seeds[@]}" "$root/tests/fuzz/regressions/$target" \

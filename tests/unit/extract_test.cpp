@@ -3,12 +3,14 @@
 // structure (floors, tiles per floor, the window pattern, the twist) and
 // derive back to the same geometry. Also the invariances the labelling
 // promises, the parameters, and Γ of hand-written grammars.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <unordered_map>
 
 #include "compiler/check/check.h"
@@ -55,11 +57,16 @@ std::string DeriveExample(const std::string& name, const std::vector<std::string
   return path;
 }
 
-Extraction ExtractFile(const std::string& path, const fs::path& out, extract::ExtractOptions o = {}) {
+Extraction ExtractFile(const std::string& path, const fs::path& out, const extract::ExtractOptions& o) {
   Extraction e;
   std::string error;
   EXPECT_TRUE(extract::Extract(path, out.string(), o, e, error)) << error;
   return e;
+}
+
+Extraction ExtractFile(const std::string& path, const fs::path& out) {
+  static const extract::ExtractOptions kDefaults;
+  return ExtractFile(path, out, kDefaults);
 }
 
 const extract::LabelRule* RuleNamed(const Extraction& e, const std::string& name) {
@@ -169,6 +176,19 @@ TEST(ExtractParams, SetChecksNamesNumbersAndBounds) {
   }
 }
 
+// docs/extractor.md documents every parameter with its default and range.
+TEST(ExtractParams, DocumentedInDocs) {
+  std::ifstream in(std::string(SG_SOURCE_DIR) + "/docs/extractor.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string doc = ss.str();
+  for (int i = 0; i < extract::kParamCount; ++i) {
+    const extract::ParamInfo& info = extract::InfoOf(static_cast<extract::ParamId>(i));
+    std::string row = fmt::format("| `{}` | {} | {} | [{}, {}] |", info.name, info.stage, info.def, info.lo, info.hi);
+    EXPECT_NE(doc.find(row), std::string::npos) << "docs/extractor.md lacks the row " << row;
+  }
+}
+
 // A box of the given size, turned `yaw` degrees about y and moved, written as
 // its own part; `fine` splits the top face into four triangles instead of two.
 void AddBox(extract::Model& m, Vec3 size, double yaw, Vec3 at, bool fine, bool flip_diagonals) {
@@ -251,7 +271,7 @@ TEST(ExtractSynthetic, OfficeTowerFloorsAndTilesPerFloor) {
   // 14 floors of windows: 10 tiles of 3 m on the 30 m facades, 7 of 20/7 m on
   // the 20 m ones, every 3.6 m up; one 2-D grid per facade.
   int long_grids = 0, short_grids = 0, windows = 0;
-  for (const std::string& name : {"Glass", "Glass2"}) {
+  for (const char* name : {"Glass", "Glass2"}) {
     const extract::LabelRule* r = RuleNamed(e, name);
     ASSERT_NE(r, nullptr) << name;
     windows += r->instances;
@@ -274,7 +294,7 @@ TEST(ExtractSynthetic, OfficeTowerFloorsAndTilesPerFloor) {
   EXPECT_EQ(long_grids, 2);
   EXPECT_EQ(short_grids, 2);
   // Every terminal of the source is a rule of the extracted grammar.
-  for (const std::string& t : {"Column", "Cornice", "Deck", "Fin", "Glass", "Panel", "Parapet", "PlantRoom", "Sign", "Storefront"}) {
+  for (const char* t : {"Column", "Cornice", "Deck", "Fin", "Glass", "Panel", "Parapet", "PlantRoom", "Sign", "Storefront"}) {
     EXPECT_NE(RuleNamed(e, t), nullptr) << t;
   }
   ExpectReproduces(glb, e, dir / "out", 1e-3);
