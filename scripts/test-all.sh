@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite. First the Release build and every ctest test (labels
-# unit, golden, bad); then, unless SPLITGRAM_QUICK=1, the asan preset (clang,
+# unit, golden, bad, realdata); then, unless SPLITGRAM_QUICK=1, the asan preset (clang,
 # AddressSanitizer + UndefinedBehaviorSanitizer) running the same tests and the
 # fuzz targets for FUZZ_SECONDS each, and the tsan preset running the unit
 # tests (among them Concurrency.ManyLotsOnAllThreadsMatchOneThread) under

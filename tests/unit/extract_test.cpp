@@ -5,6 +5,7 @@
 // promises, the parameters, and Γ of hand-written grammars.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cmath>
 #include <filesystem>
@@ -12,6 +13,8 @@
 #include <map>
 #include <sstream>
 #include <unordered_map>
+
+#include <nlohmann/json.hpp>
 
 #include "compiler/check/check.h"
 #include "driver/lots.h"
@@ -390,6 +393,34 @@ TEST(ExtractSynthetic, ExtractingTheRederivedModelGivesTheSameValues) {
   EXPECT_EQ(second.values.nonterminals, first.values.nonterminals);
   EXPECT_EQ(second.values.components, first.values.components);
   EXPECT_NEAR(second.values.repetitions, first.values.repetitions, 1e-9);
+}
+
+std::string RunBinary(const std::string& args, const fs::path& dir, int& code) {
+  std::string out = (dir / "stdout").string();
+  int status = std::system((std::string(SG_BINARY) + " " + args + " > " + out + " 2> " + (dir / "stderr").string()).c_str());
+  code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// `extract --json` prints the Γ that `stats --json` finds in the written grammar.
+TEST(ExtractCli, ExtractAndStatsAgreeOnGrammarValues) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("rotating_tower", {"0,0 18,0 18,18 0,18"}, dir);
+  int code = -1;
+  std::string extracted = RunBinary("extract " + glb + " -o " + (dir / "out").string() + " --json", dir, code);
+  ASSERT_EQ(code, 0);
+  std::string stats = RunBinary("stats --json " + (dir / "out" / "rotating_tower.sg").string(), dir, code);
+  ASSERT_EQ(code, 0);
+  nlohmann::json a = nlohmann::json::parse(extracted), b = nlohmann::json::parse(stats);
+  for (const char* key : {"alphabet", "nonterminals", "repetitions", "components", "rules", "patterns", "terminal_instances"}) {
+    ASSERT_TRUE(b.contains(key)) << key;
+    EXPECT_EQ(a[key], b[key]) << key;
+  }
+  EXPECT_EQ(b["components"], 180);
+  EXPECT_EQ(b["repetitions"], 36);  // the three turning rows of 36 floors
 }
 
 // Γ of hand-written grammars: 4 floors of 5 windows on a 10 x 10 lot.
