@@ -1,5 +1,5 @@
-add_library(sg_driver STATIC lots.cpp commands.cpp lsp/symbols.cpp lsp/server.cpp)
-target_link_libraries(sg_driver PUBLIC sg_runtime sg_render sg_extractor CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_library(sg_driver STATIC lots.cpp commands.cpp roundtrip.cpp lsp/symbols.cpp lsp/server.cpp)
+target_link_libraries(sg_driver PUBLIC sg_runtime sg_render sg_extractor sg_compare CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(splitgram main.cpp)
 # The command sits at the top of the build folder: build/splitgram.

@@ -17,6 +17,7 @@
 #include "compiler/parse/parse.h"
 #include "driver/lots.h"
 #include "driver/lsp/server.h"
+#include "driver/roundtrip.h"
 #include "extractor/extract.h"
 #include "runtime/export/export.h"
 #include "runtime/interp/assets.h"
@@ -521,17 +522,37 @@ int RunExtract(const ExtractArgs& a, Console& con) {
   return kExitOk;
 }
 
-int RunStats(const std::string& file, bool json, Console& con) {
-  extract::GrammarValues g;
-  std::string error;
-  if (!std::filesystem::exists(file)) {
-    con.err << fmt::format("splitgram stats: error: cannot read `{}`: no such file\n", file);
+// Γ of a grammar, derived on the start shapes given (as for derive), else on
+// its `@StartScope`, else the default lot.
+int RunStats(const DeriveArgs& a, bool json, Console& con) {
+  if (!std::filesystem::exists(a.file)) {
+    con.err << fmt::format("splitgram stats: error: cannot read `{}`: no such file\n", a.file);
     return kExitUsage;
   }
-  if (!extract::EvaluateFile(file, g, error)) {
-    con.err << "splitgram stats: error: " << error << (error.empty() || error.back() == '\n' ? "" : "\n");
-    return kExitGrammar;
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(a.file, diags, MakeCheckOptions(a.grammar));
+  bool errors = Report(diags, c.sources, con);
+  if (IsIoFailure(c)) return kExitUsage;
+  if (errors) return kExitGrammar;
+  std::vector<StartShape> starts;
+  std::vector<std::pair<std::string, ir::Value>> overrides;
+  std::string error;
+  if (!BuildStarts(a, *c.program, starts, overrides, error)) {
+    con.err << "splitgram stats: error: " << error << "\n";
+    return kExitUsage;
   }
+  DeriveOptions opts;
+  opts.seed = a.seed;
+  opts.threads = a.threads;
+  opts.limits = a.limits;
+  DeriveResult r = Derive(*c.program, starts, opts);
+  if (!r.diagnostics.empty()) {
+    DiagnosticEngine runtime;
+    for (const Diagnostic& d : r.diagnostics) runtime.Add(d);
+    Report(runtime, c.sources, con);
+    if (!r.ok()) return kExitGrammar;
+  }
+  extract::GrammarValues g = extract::Evaluate(*c.program, r);
   if (json) {
     con.out << extract::ValuesJson(g) << "\n";
   } else {
@@ -619,11 +640,42 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   extract_cmd->add_option("--max-mesh-seconds", ea.limits.max_mesh_seconds, "Longest the mesh reader may take")
       ->capture_default_str();
 
-  std::string stats_file;
+  CompareArgs ca;
+  CLI::App* compare_cmd = app.add_subcommand("compare", "Distances between two meshes (or grammars, derived first)");
+  compare_cmd->add_option("a", ca.a, "Reference mesh or grammar")->required();
+  compare_cmd->add_option("b", ca.b, "Mesh or grammar to compare with it")->required();
+  compare_cmd->add_option("--samples", ca.options.samples, "Surface samples per mesh")->capture_default_str();
+  compare_cmd->add_option("--seed", ca.options.seed, "Sampling seed")->capture_default_str();
+  compare_cmd->add_option("--tau", ca.tau, "F-score tolerance: a length, or a percentage of A's diagonal (default 0.5%)");
+  compare_cmd->add_option("--threads", ca.options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  compare_cmd->add_flag("--json", ca.json, "Print JSON");
+  compare_cmd->add_option("--heatmap", ca.heatmap, "Write A coloured by its distance to B (.png, .glb, .gltf, .obj, .ply)");
+
+  RoundtripArgs rt;
+  CLI::App* roundtrip_cmd = app.add_subcommand(
+      "roundtrip", "Extract a model, check and derive the grammar, compare with the model; exit 1 when a threshold fails");
+  roundtrip_cmd->add_option("model", rt.model, "Mesh file")->required();
+  roundtrip_cmd->add_option("--grammar", rt.grammar, "Check this (edited) grammar against the model instead of extracting");
+  roundtrip_cmd->add_option("-o,--output", rt.out_dir, "Keep the extracted grammar in DIR (default: a temporary folder)");
+  roundtrip_cmd->add_option("--param", rt.params, "Extractor parameter NAME=VALUE (repeatable)");
+  roundtrip_cmd->add_option("--up", rt.up, "The model's up axis")->check(CLI::IsMember({"auto", "y", "z"}))->capture_default_str();
+  roundtrip_cmd->add_option("--samples", rt.options.samples, "Surface samples per mesh")->capture_default_str();
+  roundtrip_cmd->add_option("--seed", rt.options.seed, "Sampling seed")->capture_default_str();
+  roundtrip_cmd->add_option("--tau", rt.tau, "F-score tolerance: a length or a percentage of the diagonal (default 0.5%)");
+  roundtrip_cmd->add_option("--max-chamfer", rt.max_chamfer, "Fail above this Chamfer distance (a length, or N% of the diagonal)");
+  roundtrip_cmd->add_option("--max-hausdorff", rt.max_hausdorff, "Fail above this Hausdorff distance (a length, or N%)");
+  roundtrip_cmd->add_option("--min-fscore", rt.min_fscore, "Fail below this F-score (0..1, or N%)");
+  roundtrip_cmd->add_option("--junit", rt.junit, "Write a JUnit XML report");
+  roundtrip_cmd->add_flag("--json", rt.json, "Print JSON");
+  roundtrip_cmd->add_flag("--check-idempotent", rt.check_idempotent,
+                          "Extract the derived mesh again: the grammar values and patterns must not change");
+
+  DeriveArgs sd;
   bool stats_json = false;
   CLI::App* stats_cmd = app.add_subcommand("stats", "Print a grammar's values Γ (alphabet, non-terminals, repetitions, components)");
-  stats_cmd->add_option("file", stats_file, "Grammar file")->required();
+  stats_cmd->add_option("file", sd.file, "Grammar file")->required();
   stats_cmd->add_flag("--json", stats_json, "Print JSON");
+  AddDeriveOptions(stats_cmd, sd);
 
   std::vector<std::string> fmt_files;
   bool fmt_check = false;
@@ -672,8 +724,15 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   if (extract_cmd->parsed()) {
     return RunExtract(ea, con);
   }
+  if (compare_cmd->parsed()) {
+    return RunCompare(ca, out, err);
+  }
+  if (roundtrip_cmd->parsed()) {
+    return RunRoundtrip(rt, out, err);
+  }
   if (stats_cmd->parsed()) {
-    return RunStats(stats_file, stats_json, con);
+    con.json = sd.grammar.diagnostics == "json";
+    return RunStats(sd, stats_json, con);
   }
   if (dump->parsed()) {
     if (!dump_ast && !dump_ir) {

@@ -50,7 +50,7 @@ bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& erro
     const auto& s = *c.program->start_scope;
     start.box = {s[0], s[1], s[2]};
   } else {
-    start.footprint = {{0, 0, 0}, {10, 0, 0}, {10, 0, -10}, {0, 0, -10}};
+    start.footprint = {{0, 0, 0}, {10, 0, 0}, {10, 0, 10}, {0, 0, 10}};  // the default lot of derive
   }
   DeriveOptions opts;
   DeriveResult r = Derive(*c.program, {start}, opts);

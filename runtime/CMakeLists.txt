@@ -21,3 +21,8 @@ find_package(embree 3 REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 add_library(sg_render STATIC render/render.cpp)
 target_link_libraries(sg_render PUBLIC sg_runtime PRIVATE embree PkgConfig::STB)
+
+# Mesh distances for round trips: CGAL's AABB tree, only in compare.cpp.
+add_library(sg_compare STATIC compare/compare.cpp)
+target_include_directories(sg_compare PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sg_compare PUBLIC fmt::fmt Threads::Threads PRIVATE CGAL::CGAL)

@@ -1,0 +1,519 @@
+#include "driver/roundtrip.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <ostream>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "compiler/check/check.h"
+#include "runtime/export/export.h"
+#include "runtime/interp/assets.h"
+#include "runtime/render/render.h"
+
+namespace sg {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr int kExitOk = 0, kExitFailed = 1, kExitUsage = 2;
+
+void AddTriangles(const IndexedMesh& m, Mesh& mesh) {
+  uint32_t base = static_cast<uint32_t>(mesh.vertex_count());
+  for (const geo::Vec3& p : m.positions) {
+    mesh.positions.insert(mesh.positions.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
+    mesh.normals.insert(mesh.normals.end(), {0.f, 1.f, 0.f});
+  }
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    uint32_t n = m.FaceSize(f);
+    const uint32_t* idx = m.face_indices.data() + m.face_first[f];
+    for (uint32_t i = 1; i + 1 < n; ++i) {
+      mesh.indices.insert(mesh.indices.end(), {base + idx[0], base + idx[i], base + idx[i + 1]});
+      mesh.triangle_group.push_back(0);
+    }
+  }
+}
+
+// A value with an optional `%` (of the diagonal).
+bool ParseLength(const std::string& text, double diagonal, double& out, std::string& error) {
+  std::string t = text;
+  bool pct = !t.empty() && t.back() == '%';
+  if (pct) t.pop_back();
+  char* end = nullptr;
+  double v = std::strtod(t.c_str(), &end);
+  if (t.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
+    error = fmt::format("`{}` is not a length (a number, or a percentage of the diagonal such as 0.5%)", text);
+    return false;
+  }
+  out = pct ? v / 100.0 * diagonal : v;
+  return true;
+}
+
+std::string Pct(double v, double diag) { return diag > 0 ? fmt::format("{:.4f}%", 100.0 * v / diag) : "-"; }
+
+std::string Table(const Comparison& c) {
+  std::string s;
+  s += fmt::format("{:<22} {:>12} {:>12} {:>12} {:>12}\n", "", "A to B", "B to A", "both", "of diagonal");
+  s += fmt::format("{:<22} {:>12.6g} {:>12.6g} {:>12.6g} {:>12}\n", "mean (Chamfer)", c.a_to_b.mean, c.b_to_a.mean, c.chamfer,
+                   Pct(c.chamfer, c.diagonal));
+  s += fmt::format("{:<22} {:>12.6g} {:>12.6g} {:>12.6g} {:>12}\n", "max (Hausdorff)", c.a_to_b.max, c.b_to_a.max, c.hausdorff,
+                   Pct(c.hausdorff, c.diagonal));
+  s += fmt::format("{:<22} {:>12.6g} {:>12.6g} {:>12.6g} {:>12}\n", "95th percentile", c.a_to_b.p95, c.b_to_a.p95, c.p95,
+                   Pct(c.p95, c.diagonal));
+  s += fmt::format("{:<22} {:>12.6g} {:>12.6g} {:>12.6g} {:>12}\n", "99th percentile", c.a_to_b.p99, c.b_to_a.p99, c.p99,
+                   Pct(c.p99, c.diagonal));
+  s += fmt::format("{:<22} {:>12.4f} {:>12.4f} {:>12.4f}   (recall, precision, F at tau = {:.6g} = {})\n",
+                   "within tau", c.recall, c.precision, c.fscore, c.tau, Pct(c.tau, c.diagonal));
+  s += fmt::format("{:<22} {:>12.4f} {:>12.4f} {:>12.4f}\n", "normal consistency", c.a_to_b.normal, c.b_to_a.normal,
+                   c.normal_consistency);
+  s += fmt::format("diagonal of A {:.6g}; {} samples per mesh; {} and {} triangles\n", c.diagonal, c.samples, c.triangles_a,
+                   c.triangles_b);
+  return s;
+}
+
+nlohmann::ordered_json Json(const Comparison& c) {
+  auto side = [](const OneSided& o) {
+    nlohmann::ordered_json j;
+    j["mean"] = o.mean;
+    j["max"] = o.max;
+    j["p95"] = o.p95;
+    j["p99"] = o.p99;
+    j["within_tau"] = o.within;
+    j["normal_consistency"] = o.normal;
+    return j;
+  };
+  nlohmann::ordered_json j;
+  j["diagonal"] = c.diagonal;
+  j["samples"] = c.samples;
+  j["tau"] = c.tau;
+  j["chamfer"] = c.chamfer;
+  j["hausdorff"] = c.hausdorff;
+  j["p95"] = c.p95;
+  j["p99"] = c.p99;
+  j["precision"] = c.precision;
+  j["recall"] = c.recall;
+  j["fscore"] = c.fscore;
+  j["normal_consistency"] = c.normal_consistency;
+  double d = c.diagonal > 0 ? c.diagonal : 1;
+  j["relative"] = {{"chamfer", c.chamfer / d}, {"hausdorff", c.hausdorff / d}, {"p95", c.p95 / d},
+                   {"p99", c.p99 / d},         {"tau", c.tau / d}};
+  j["a_to_b"] = side(c.a_to_b);
+  j["b_to_a"] = side(c.b_to_a);
+  j["triangles_a"] = c.triangles_a;
+  j["triangles_b"] = c.triangles_b;
+  return j;
+}
+
+// A coloured by its distance to B: eight bins from blue (0) to red (at or
+// beyond `scale`), as materials, so both the renderer and the mesh writers
+// show it.
+Mesh HeatMesh(const Mesh& a, const std::vector<double>& dist, double scale) {
+  Mesh m;
+  constexpr int kBins = 8;
+  for (int b = 0; b < kBins; ++b) {
+    float t = static_cast<float>(b) / (kBins - 1);
+    MeshMaterial mat;
+    mat.color = {t, 0.25f * (1 - std::fabs(2 * t - 1)) + 0.15f, 1 - t};
+    mat.name = fmt::format("distance_{}", b);
+    m.materials.push_back(mat);
+    m.symbols.push_back(MeshSymbol{mat.name, "", "", 0});
+    m.symbol_instances.push_back(0);
+    m.groups.push_back(MeshGroup{static_cast<uint32_t>(b), static_cast<uint32_t>(b)});
+  }
+  for (size_t t = 0; t < a.triangle_count(); ++t) {
+    int bin = scale > 0 ? std::min(kBins - 1, static_cast<int>(dist[t] / scale * (kBins - 1) + 0.5)) : 0;
+    uint32_t base = static_cast<uint32_t>(m.vertex_count());
+    float p[3][3];
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = a.indices[3 * t + k];
+      for (int j = 0; j < 3; ++j) p[k][j] = a.positions[3 * v + j];
+    }
+    float e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
+    float e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
+    float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int k = 0; k < 3; ++k) {
+      m.positions.insert(m.positions.end(), {p[k][0], p[k][1], p[k][2]});
+      m.normals.insert(m.normals.end(), {l > 0 ? n[0] / l : 0, l > 0 ? n[1] / l : 1, l > 0 ? n[2] / l : 0});
+      m.indices.push_back(base + static_cast<uint32_t>(k));
+    }
+    m.triangle_group.push_back(static_cast<uint32_t>(bin));
+    ++m.symbol_instances[static_cast<size_t>(bin)];
+  }
+  return m;
+}
+
+bool WriteHeatmap(const Mesh& a, const Mesh& b, const Comparison& c, const std::string& path, std::string& error) {
+  std::vector<double> dist = TriangleDistances(a, b);
+  Mesh heat = HeatMesh(a, dist, std::max(c.a_to_b.p99, c.tau));
+  if (fs::path(path).extension() == ".png") {
+    RenderOptions ro;
+    ro.view = View::Iso;
+    ro.color_by = ColorBy::Material;
+    Image image;
+    return Render(heat, ro, image, error) && WritePng(image, path, error);
+  }
+  std::optional<MeshFormat> format = FormatFromPath(path);
+  if (!format) {
+    error = fmt::format("cannot tell the format of `{}`; use .png, .glb, .gltf, .obj or .ply", path);
+    return false;
+  }
+  return WriteMesh(heat, path, *format, error);
+}
+
+struct Footprint {
+  uint64_t bytes = 0;
+  uint64_t triangles = 0;
+  size_t files = 0;
+};
+
+// Bytes of a grammar and the assets it inserts, and the triangles stored in them.
+bool GrammarFootprint(const std::string& grammar, Footprint& f, std::string& error) {
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(grammar, diags);
+  if (c.program == nullptr || diags.has_errors()) {
+    error = fmt::format("`{}` does not compile", grammar);
+    return false;
+  }
+  std::error_code ec;
+  f.bytes = fs::file_size(grammar, ec);
+  f.files = 1;
+  std::vector<std::string> paths;
+  std::function<void(const ir::Body*)> walk = [&](const ir::Body* b) {
+    if (b == nullptr) return;
+    for (const ir::Instr& in : b->instrs) {
+      if (in.kind == ir::InstrKind::Operation && in.op == ir::OpKind::Insert && !in.args.empty() && in.args[0].value &&
+          in.args[0].value->op == ir::ExprOp::Const && in.args[0].value->constant.type == ir::Type::String) {
+        fs::path p(in.args[0].value->constant.text());
+        if (p.is_relative()) p = fs::path(c.program->file_dirs.empty() ? "" : c.program->file_dirs[0]) / p;
+        paths.push_back(p.lexically_normal().string());
+      }
+      std::function<void(const std::vector<ir::SplitPart>&)> parts = [&](const std::vector<ir::SplitPart>& ps) {
+        for (const ir::SplitPart& p : ps) {
+          walk(p.body.get());
+          parts(p.parts);
+        }
+      };
+      parts(in.parts);
+      for (const ir::SelectorCase& sc : in.cases) walk(sc.body.get());
+    }
+    for (const ir::Branch& br : b->branches) walk(br.body.get());
+    walk(b->otherwise.get());
+  };
+  for (const ir::Rule& r : c.program->rules) walk(r.body.get());
+  std::sort(paths.begin(), paths.end());
+  paths.erase(std::unique(paths.begin(), paths.end()), paths.end());
+  std::vector<IndexedMesh> meshes;
+  std::vector<std::string> errors;
+  std::vector<bool> ok = LoadIndexedMeshes(paths, meshes, errors);
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (!ok[i]) continue;
+    f.bytes += fs::file_size(paths[i], ec);
+    fs::path mtl = fs::path(paths[i]).replace_extension(".mtl");
+    if (fs::exists(mtl)) f.bytes += fs::file_size(mtl, ec);
+    ++f.files;
+    for (size_t k = 0; k < meshes[i].face_first.size(); ++k) f.triangles += meshes[i].FaceSize(k) - 2;
+  }
+  return true;
+}
+
+std::string XmlEscape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    switch (ch) {
+      case '&': o += "&amp;"; break;
+      case '<': o += "&lt;"; break;
+      case '>': o += "&gt;"; break;
+      case '"': o += "&quot;"; break;
+      default: o += ch;
+    }
+  }
+  return o;
+}
+
+struct Check {
+  std::string metric;
+  double value = 0, limit = 0;
+  bool at_most = true;  // value <= limit passes; else value >= limit
+  std::string shown_limit;
+  bool pass() const { return at_most ? value <= limit : value >= limit; }
+};
+
+// Patterns of a discovery as (label name, dims, counts), for idempotence.
+std::vector<std::string> PatternSignature(const extract::Extraction& e) {
+  std::vector<std::string> out;
+  for (int l : extract::ReachableLabels(e.discovery)) {
+    for (const extract::Pattern& p : e.discovery.rules[static_cast<size_t>(l)].patterns) {
+      out.push_back(fmt::format("{}x{}{}", p.count[0], p.count[1], p.yaw_step != 0 ? " turning" : ""));
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace
+
+bool LoadComparable(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error) {
+  std::string ext = fs::path(path).extension().string();
+  if (ext == ".sg" || ext == ".cga") {
+    extract::GrammarValues g;
+    DeriveResult r;
+    if (!extract::EvaluateFile(path, g, error, &r)) return false;
+    mesh = std::move(r.mesh);
+    return true;
+  }
+  IndexedMesh m;
+  if (!LoadIndexedMesh(path, m, error, MeshLimits{limits.max_mesh_bytes, limits.max_mesh_vertices, limits.max_mesh_seconds})) {
+    return false;
+  }
+  AddTriangles(m, mesh);
+  return true;
+}
+
+int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
+  Mesh ma, mb;
+  std::string error;
+  if (!LoadComparable(a.a, a.limits, ma, error)) {
+    err << fmt::format("splitgram compare: error: cannot read `{}`: {}\n", a.a, error);
+    return kExitUsage;
+  }
+  if (!LoadComparable(a.b, a.limits, mb, error)) {
+    err << fmt::format("splitgram compare: error: cannot read `{}`: {}\n", a.b, error);
+    return kExitUsage;
+  }
+  CompareOptions o = a.options;
+  if (!a.tau.empty()) {
+    double tau = 0;
+    // A percentage is resolved against A's diagonal inside CompareMeshes (as a negative fraction).
+    std::string t = a.tau;
+    if (!t.empty() && t.back() == '%') {
+      if (!ParseLength(t, 1.0, tau, error)) {
+        err << "splitgram compare: error: --tau " << error << "\n";
+        return kExitUsage;
+      }
+      o.tau = -tau;
+    } else {
+      if (!ParseLength(t, 1.0, tau, error)) {
+        err << "splitgram compare: error: --tau " << error << "\n";
+        return kExitUsage;
+      }
+      o.tau = tau;
+    }
+  }
+  Comparison c;
+  if (!CompareMeshes(ma, mb, o, c, error)) {
+    err << "splitgram compare: error: " << error << "\n";
+    return kExitUsage;
+  }
+  if (a.json) {
+    out << Json(c).dump() << "\n";
+  } else {
+    out << fmt::format("A = {}\nB = {}\n", a.a, a.b) << Table(c);
+  }
+  if (!a.heatmap.empty()) {
+    if (!WriteHeatmap(ma, mb, c, a.heatmap, error)) {
+      err << "splitgram compare: error: " << error << "\n";
+      return kExitUsage;
+    }
+    err << "wrote " << a.heatmap << " (A coloured by its distance to B, blue 0 to red " << std::max(c.a_to_b.p99, c.tau)
+        << " and beyond)\n";
+  }
+  return kExitOk;
+}
+
+int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
+  std::string error;
+  auto fail = [&](const std::string& why) {
+    err << "splitgram roundtrip: error: " << why << "\n";
+    return kExitUsage;
+  };
+  if (!fs::exists(a.model)) return fail(fmt::format("cannot read `{}`: no such file", a.model));
+  extract::ExtractOptions eo;
+  eo.load.up = a.up;
+  eo.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
+  for (const std::string& p : a.params) {
+    if (!eo.params.Set(p, error)) return fail("--param " + error);
+  }
+  // Thresholds are parsed before any work, so a typo fails fast.
+  auto parse_limit = [&](const std::string& flag, const std::string& text, double& v) {
+    if (text.empty()) return true;
+    std::string t = text;
+    bool pct = t.back() == '%';
+    if (pct) t.pop_back();
+    char* end = nullptr;
+    v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
+      error = fmt::format("{} `{}` is not a number or a percentage of the diagonal", flag, text);
+      return false;
+    }
+    return true;
+  };
+  double dummy = 0;
+  if (!parse_limit("--max-chamfer", a.max_chamfer, dummy) || !parse_limit("--max-hausdorff", a.max_hausdorff, dummy) ||
+      !parse_limit("--min-fscore", a.min_fscore, dummy) || !parse_limit("--tau", a.tau, dummy)) {
+    return fail(error);
+  }
+  fs::path temp;
+  std::string out_dir = a.out_dir;
+  if (a.grammar.empty() && out_dir.empty()) {
+    temp = fs::temp_directory_path() / fmt::format("splitgram-roundtrip-{}", ::getpid());
+    out_dir = temp.string();
+  }
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!p.empty()) fs::remove_all(p, ec);
+    }
+  } cleanup{temp};
+  std::string grammar = a.grammar;
+  extract::Extraction first;
+  if (grammar.empty()) {
+    if (!extract::Extract(a.model, out_dir, eo, first, error)) return fail(error);
+    for (const extract::StageTime& s : first.stages) err << fmt::format("{:<9} {:>7.3f} s  {}\n", s.stage, s.seconds, s.summary);
+    std::string stem = fs::path(a.model).stem().string();
+    for (char& ch : stem) {
+      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+    }
+    grammar = (fs::path(out_dir) / (stem + ".sg")).string();
+  } else if (!fs::exists(grammar)) {
+    return fail(fmt::format("cannot read `{}`: no such file", grammar));
+  }
+  // Check and derive the grammar (as `splitgram check` and `derive` would).
+  extract::GrammarValues values;
+  DeriveResult derived;
+  if (!extract::EvaluateFile(grammar, values, error, &derived)) {
+    err << "splitgram roundtrip: error: the grammar does not check and derive:\n" << error;
+    if (!error.empty() && error.back() != '\n') err << "\n";
+    return kExitFailed;
+  }
+  Mesh input;
+  if (!LoadComparable(a.model, a.limits, input, error)) return fail(fmt::format("cannot read `{}`: {}", a.model, error));
+  CompareOptions co = a.options;
+  if (!a.tau.empty()) {
+    double v = 0;
+    ParseLength(a.tau, 1.0, v, error);
+    co.tau = a.tau.back() == '%' ? -v : v;
+  }
+  Comparison c;
+  if (!CompareMeshes(input, derived.mesh, co, c, error)) return fail(error);
+  Footprint fp;
+  if (!GrammarFootprint(grammar, fp, error)) return fail(error);
+  std::error_code ec;
+  uint64_t input_bytes = fs::file_size(a.model, ec);
+  // Thresholds.
+  std::vector<Check> checks;
+  auto add = [&](const std::string& metric, const std::string& text, double value, bool at_most, bool relative_ok) {
+    if (text.empty()) return;
+    double limit = 0;
+    ParseLength(text, relative_ok ? c.diagonal : 1.0, limit, error);
+    if (!relative_ok && text.back() == '%') limit = std::strtod(text.c_str(), nullptr) / 100.0;
+    checks.push_back({metric, value, limit, at_most, text});
+  };
+  add("chamfer", a.max_chamfer, c.chamfer, true, true);
+  add("hausdorff", a.max_hausdorff, c.hausdorff, true, true);
+  add("fscore", a.min_fscore, c.fscore, false, false);
+  // Idempotence: extracting the derived mesh gives the same grammar values and patterns.
+  std::string idempotence;
+  bool idempotent = true;
+  if (a.check_idempotent) {
+    fs::path again_dir = fs::temp_directory_path() / fmt::format("splitgram-idempotent-{}", ::getpid());
+    fs::create_directories(again_dir, ec);
+    std::string again_mesh = (again_dir / "derived.glb").string();
+    extract::Extraction second;
+    if (!WriteMesh(derived.mesh, again_mesh, MeshFormat::Glb, error)) return fail(error);
+    if (!extract::Extract(again_mesh, (again_dir / "out").string(), eo, second, error)) return fail(error);
+    // Against the first extraction's values and patterns; for --grammar, against the grammar's values.
+    const extract::GrammarValues& g1 = a.grammar.empty() ? first.values : values;
+    const extract::GrammarValues& g2 = second.values;
+    std::vector<std::string> p2 = PatternSignature(second);
+    std::vector<std::string> p1 = a.grammar.empty() ? PatternSignature(first) : p2;
+    idempotent = g1.alphabet == g2.alphabet && g1.nonterminals == g2.nonterminals && g1.components == g2.components &&
+                 std::fabs(g1.repetitions - g2.repetitions) < 1e-9 && p1 == p2;
+    idempotence = fmt::format("idempotence: first Γ ({}), again Γ ({}); {} and {} patterns: {}", extract::FormatValues(g1),
+                              extract::FormatValues(g2), p1.size(), p2.size(), idempotent ? "same" : "DIFFERENT");
+    fs::remove_all(again_dir, ec);
+  }
+  bool pass = idempotent;
+  for (const Check& ch : checks) pass &= ch.pass();
+  double diag = c.diagonal;
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["model"] = a.model;
+    j["grammar"] = grammar;
+    j["metrics"] = Json(c);
+    j["grammar_values"] = nlohmann::json::parse(extract::ValuesJson(values));
+    j["compression"] = {{"input_bytes", input_bytes},
+                        {"grammar_bytes", fp.bytes},
+                        {"bytes_ratio", input_bytes ? static_cast<double>(fp.bytes) / static_cast<double>(input_bytes) : 0},
+                        {"input_triangles", c.triangles_a},
+                        {"stored_triangles", fp.triangles},
+                        {"triangles_ratio", c.triangles_a ? static_cast<double>(fp.triangles) / static_cast<double>(c.triangles_a) : 0}};
+    nlohmann::ordered_json th = nlohmann::json::array();
+    for (const Check& ch : checks) {
+      th.push_back({{"metric", ch.metric}, {"value", ch.value}, {"limit", ch.limit}, {"given", ch.shown_limit}, {"pass", ch.pass()}});
+    }
+    j["thresholds"] = th;
+    if (a.check_idempotent) j["idempotent"] = idempotent;
+    j["pass"] = pass;
+    out << j.dump() << "\n";
+  } else {
+    out << fmt::format("A = {} (the model)\nB = {} (derived)\n", a.model, grammar) << Table(c);
+    out << fmt::format("grammar values: {}\n", extract::FormatValues(values));
+    out << fmt::format("compression: grammar and {} asset files {} bytes against {} bytes of input ({:.3f}); "
+                       "stored triangles {} against {} ({:.3f})\n",
+                       fp.files - 1, fp.bytes, input_bytes,
+                       input_bytes ? static_cast<double>(fp.bytes) / static_cast<double>(input_bytes) : 0, fp.triangles,
+                       c.triangles_a, c.triangles_a ? static_cast<double>(fp.triangles) / static_cast<double>(c.triangles_a) : 0);
+    if (!idempotence.empty()) out << idempotence << "\n";
+    for (const Check& ch : checks) {
+      std::string rel = ch.metric == "fscore" ? "" : fmt::format(" ({} of the diagonal)", Pct(ch.value, diag));
+      out << fmt::format("{} {}: {:.6g}{} {} {:.6g} (given {})\n", ch.pass() ? "PASS" : "FAIL", ch.metric, ch.value, rel,
+                         ch.at_most ? (ch.pass() ? "<=" : ">") : (ch.pass() ? ">=" : "<"), ch.limit, ch.shown_limit);
+    }
+  }
+  for (const Check& ch : checks) {
+    if (!ch.pass()) {
+      err << fmt::format("splitgram roundtrip: {} {:.6g} {} the limit {:.6g} ({})\n", ch.metric, ch.value,
+                         ch.at_most ? "is over" : "is under", ch.limit, ch.shown_limit);
+    }
+  }
+  if (!idempotent) err << "splitgram roundtrip: extracting the derived model does not give the same grammar values and patterns\n";
+  if (!a.junit.empty()) {
+    std::string name = fs::path(a.model).filename().string();
+    size_t failures = 0;
+    std::string cases;
+    for (const Check& ch : checks) {
+      cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"{}\" time=\"0\">", XmlEscape(name), ch.metric);
+      if (!ch.pass()) {
+        ++failures;
+        cases += fmt::format("<failure message=\"{} {:.6g} against the limit {:.6g} ({})\"/>", ch.metric, ch.value, ch.limit,
+                             XmlEscape(ch.shown_limit));
+      }
+      cases += "</testcase>\n";
+    }
+    if (a.check_idempotent) {
+      cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"idempotence\" time=\"0\">", XmlEscape(name));
+      if (!idempotent) {
+        ++failures;
+        cases += fmt::format("<failure message=\"{}\"/>", XmlEscape(idempotence));
+      }
+      cases += "</testcase>\n";
+    }
+    size_t tests = checks.size() + (a.check_idempotent ? 1 : 0);
+    std::string xml = fmt::format(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"splitgram roundtrip {}\" tests=\"{}\" failures=\"{}\">\n"
+        "  <properties><property name=\"chamfer\" value=\"{}\"/><property name=\"hausdorff\" value=\"{}\"/>"
+        "<property name=\"fscore\" value=\"{}\"/><property name=\"diagonal\" value=\"{}\"/></properties>\n{}</testsuite>\n",
+        XmlEscape(name), tests, failures, c.chamfer, c.hausdorff, c.fscore, c.diagonal, cases);
+    if (!WriteFileAtomic(a.junit, xml, error)) return fail(error);
+  }
+  return pass ? kExitOk : kExitFailed;
+}
+
+}  // namespace sg

@@ -1,0 +1,45 @@
+// `splitgram compare A B` and `splitgram roundtrip MODEL`: mesh distances and
+// the extract -> grammar -> check -> derive -> compare gate for CI.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "extractor/extract.h"
+#include "runtime/compare/compare.h"
+#include "runtime/interp/derive.h"
+
+namespace sg {
+
+struct CompareArgs {
+  std::string a, b;
+  CompareOptions options;
+  std::string tau;  // "0.05" or "0.5%"
+  bool json = false;
+  std::string heatmap;  // .png or .glb/.gltf/.obj/.ply
+  DeriveLimits limits;
+};
+
+struct RoundtripArgs {
+  std::string model;
+  std::string grammar;  // check this grammar instead of extracting one
+  std::string out_dir;  // where the extracted grammar goes (default: a temporary folder)
+  std::vector<std::string> params;
+  std::string up = "auto";
+  CompareOptions options;
+  std::string tau;
+  std::string max_chamfer, max_hausdorff, min_fscore;
+  std::string junit;
+  bool json = false;
+  bool check_idempotent = false;
+  DeriveLimits limits;
+};
+
+int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err);
+int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
+
+// A mesh file, or a grammar derived on its recorded start shape, as triangles.
+bool LoadComparable(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error);
+
+}  // namespace sg

@@ -1,0 +1,200 @@
+#include "runtime/compare/compare.h"
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
+#include <fmt/format.h>
+
+namespace sg {
+
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Point = K::Point_3;
+using Triangle = K::Triangle_3;
+using Iterator = std::vector<Triangle>::const_iterator;
+using Primitive = CGAL::AABB_triangle_primitive<K, Iterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+struct Surface {
+  std::vector<Triangle> triangles;
+  std::vector<double> cumulative;  // areas, running sum
+  double area = 0;
+};
+
+Surface SurfaceOf(const Mesh& m) {
+  Surface s;
+  size_t n = m.triangle_count();
+  s.triangles.reserve(n);
+  s.cumulative.reserve(n);
+  for (size_t t = 0; t < n; ++t) {
+    Point p[3];
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = m.indices[3 * t + k];
+      p[k] = Point(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]);
+    }
+    Triangle tri(p[0], p[1], p[2]);
+    double a = std::sqrt(std::max(0.0, tri.squared_area()));
+    if (!(a > 0) || !std::isfinite(a)) continue;  // degenerate: no surface, and CGAL wants none
+    s.triangles.push_back(tri);
+    s.area += a;
+    s.cumulative.push_back(s.area);
+  }
+  return s;
+}
+
+uint64_t SplitMix(uint64_t& x) {
+  uint64_t z = (x += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+double Uniform(uint64_t& state) { return static_cast<double>(SplitMix(state) >> 11) * (1.0 / 9007199254740992.0); }
+
+struct Sample {
+  Point p;
+  K::Vector_3 normal;
+};
+
+// Area-weighted samples: sample i draws from its own stream (seed, i), so the
+// set does not depend on how the work is split.
+std::vector<Sample> SampleSurface(const Surface& s, uint64_t count, uint64_t seed) {
+  std::vector<Sample> out(count);
+  for (uint64_t i = 0; i < count; ++i) {
+    uint64_t state = seed * 0x100000001B3ull ^ (i * 0x9E3779B97F4A7C15ull);
+    double r = Uniform(state) * s.area;
+    size_t t = static_cast<size_t>(std::lower_bound(s.cumulative.begin(), s.cumulative.end(), r) - s.cumulative.begin());
+    if (t >= s.triangles.size()) t = s.triangles.size() - 1;
+    const Triangle& tri = s.triangles[t];
+    double u = Uniform(state), v = Uniform(state);
+    double su = std::sqrt(u);
+    double a = 1 - su, b = su * (1 - v), c = su * v;
+    out[i].p = Point(a * tri[0].x() + b * tri[1].x() + c * tri[2].x(), a * tri[0].y() + b * tri[1].y() + c * tri[2].y(),
+                     a * tri[0].z() + b * tri[1].z() + c * tri[2].z());
+    K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
+    out[i].normal = n / std::sqrt(n.squared_length());
+  }
+  return out;
+}
+
+int Threads(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+template <typename F>
+void ParallelFor(size_t n, int threads, F fn) {
+  int t = std::max(1, std::min<int>(threads, static_cast<int>(n / 1024) + 1));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < t; ++w) {
+    pool.emplace_back([&, w] {
+      size_t lo = n * static_cast<size_t>(w) / static_cast<size_t>(t);
+      size_t hi = n * static_cast<size_t>(w + 1) / static_cast<size_t>(t);
+      for (size_t i = lo; i < hi; ++i) fn(i);
+    });
+  }
+  for (std::thread& th : pool) th.join();
+}
+
+OneSided Distances(const std::vector<Sample>& samples, const Surface& other, const Tree& tree, double tau, int threads) {
+  std::vector<double> d(samples.size());
+  std::vector<double> cosines(samples.size());
+  ParallelFor(samples.size(), threads, [&](size_t i) {
+    auto hit = tree.closest_point_and_primitive(samples[i].p);
+    d[i] = std::sqrt(CGAL::squared_distance(samples[i].p, hit.first));
+    const Triangle& tri = *hit.second;
+    K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
+    cosines[i] = std::fabs(n * samples[i].normal) / std::sqrt(n.squared_length());
+  });
+  OneSided o;
+  double sum = 0, cos_sum = 0;
+  size_t within = 0;
+  for (size_t i = 0; i < d.size(); ++i) {
+    sum += d[i];
+    cos_sum += cosines[i];
+    within += d[i] <= tau ? 1 : 0;
+  }
+  o.mean = sum / static_cast<double>(d.size());
+  o.normal = cos_sum / static_cast<double>(d.size());
+  o.within = static_cast<double>(within) / static_cast<double>(d.size());
+  std::sort(d.begin(), d.end());
+  o.max = d.back();
+  auto pct = [&](double q) { return d[std::min(d.size() - 1, static_cast<size_t>(q * static_cast<double>(d.size() - 1) + 0.5))]; };
+  o.p95 = pct(0.95);
+  o.p99 = pct(0.99);
+  return o;
+}
+
+double Diagonal(const Mesh& m) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (size_t t = 0; t < m.indices.size(); ++t) {
+    uint32_t v = m.indices[t];
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], static_cast<double>(m.positions[3 * v + k]));
+      hi[k] = std::max(hi[k], static_cast<double>(m.positions[3 * v + k]));
+    }
+  }
+  if (lo[0] > hi[0]) return 0;
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
+}  // namespace
+
+bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, Comparison& out, std::string& error) {
+  Surface sa = SurfaceOf(a), sb = SurfaceOf(b);
+  if (sa.triangles.empty() || sb.triangles.empty()) {
+    error = fmt::format("mesh {} has no triangle with an area", sa.triangles.empty() ? "A" : "B");
+    return false;
+  }
+  if (options.samples == 0) {
+    error = "the sample count must be positive";
+    return false;
+  }
+  out = Comparison();
+  out.triangles_a = a.triangle_count();
+  out.triangles_b = b.triangle_count();
+  out.diagonal = Diagonal(a);
+  out.tau = options.tau >= 0 ? options.tau : -options.tau * out.diagonal;
+  out.samples = options.samples;
+  int threads = Threads(options.threads);
+  Tree ta(sa.triangles.begin(), sa.triangles.end()), tb(sb.triangles.begin(), sb.triangles.end());
+  ta.accelerate_distance_queries();
+  tb.accelerate_distance_queries();
+  std::vector<Sample> pa = SampleSurface(sa, options.samples, options.seed);
+  std::vector<Sample> pb = SampleSurface(sb, options.samples, options.seed + 1);
+  out.a_to_b = Distances(pa, sb, tb, out.tau, threads);
+  out.b_to_a = Distances(pb, sa, ta, out.tau, threads);
+  out.chamfer = 0.5 * (out.a_to_b.mean + out.b_to_a.mean);
+  out.hausdorff = std::max(out.a_to_b.max, out.b_to_a.max);
+  out.p95 = std::max(out.a_to_b.p95, out.b_to_a.p95);
+  out.p99 = std::max(out.a_to_b.p99, out.b_to_a.p99);
+  out.recall = out.a_to_b.within;
+  out.precision = out.b_to_a.within;
+  out.fscore = out.precision + out.recall > 0 ? 2 * out.precision * out.recall / (out.precision + out.recall) : 0;
+  out.normal_consistency = 0.5 * (out.a_to_b.normal + out.b_to_a.normal);
+  return true;
+}
+
+std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads) {
+  Surface sb = SurfaceOf(b);
+  std::vector<double> out(a.triangle_count(), 0);
+  if (sb.triangles.empty()) return out;
+  Tree tb(sb.triangles.begin(), sb.triangles.end());
+  tb.accelerate_distance_queries();
+  ParallelFor(out.size(), Threads(threads), [&](size_t t) {
+    double c[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = a.indices[3 * t + k];
+      for (int j = 0; j < 3; ++j) c[j] += a.positions[3 * v + j] / 3.0;
+    }
+    out[t] = std::sqrt(tb.squared_distance(Point(c[0], c[1], c[2])));
+  });
+  return out;
+}
+
+}  // namespace sg
