@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 #include <set>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -473,25 +474,36 @@ class Builder {
     const Node& n = d_.nodes[static_cast<size_t>(r.representative)];
     const Component& c = seg_.components[static_cast<size_t>(n.component)];
     AssetOut a;
-    a.path = fmt::format("assets/{}/{}.obj", stem_, r.name);
+    a.path = fmt::format("assets/{}/{}.glb", stem_, r.name);
     Mesh& mesh = a.mesh;
     mesh.materials.push_back(MeshMaterial{{0.8f, 0.8f, 0.8f}, Snake(r.name)});
     mesh.symbols.push_back(MeshSymbol{r.name, r.name, "", 0});
     mesh.symbol_instances.push_back(1);
     mesh.groups.push_back(MeshGroup{0, 0});
+    // Shared vertices (a binary glTF keeps the asset small), with normals
+    // averaged over the triangles around each vertex for viewers; i() reads
+    // positions only.
+    std::unordered_map<uint32_t, uint32_t> index;
+    std::vector<Vec3> normal_sum;
     for (uint32_t t : c.triangles) {
       Vec3 p[3];
       for (int k = 0; k < 3; ++k) p[k] = n.frame.ToLocal(m_.positions[m_.triangles[t][k]]);
-      Vec3 nrm = geo::Normalized(geo::Cross(p[1] - p[0], p[2] - p[0]));
-      uint32_t base = static_cast<uint32_t>(mesh.positions.size() / 3);
+      Vec3 nrm = geo::Cross(p[1] - p[0], p[2] - p[0]);
       for (int k = 0; k < 3; ++k) {
-        for (int j = 0; j < 3; ++j) {
-          mesh.positions.push_back(static_cast<float>(p[k][j]));
-          mesh.normals.push_back(static_cast<float>(nrm[j]));
+        auto [it, fresh] = index.emplace(m_.triangles[t][k], static_cast<uint32_t>(normal_sum.size()));
+        if (fresh) {
+          for (int j = 0; j < 3; ++j) mesh.positions.push_back(static_cast<float>(p[k][j]));
+          normal_sum.push_back({});
         }
-        mesh.indices.push_back(base + static_cast<uint32_t>(k));
+        normal_sum[it->second] += nrm;
+        mesh.indices.push_back(it->second);
       }
       mesh.triangle_group.push_back(0);
+    }
+    for (const Vec3& ns : normal_sum) {
+      Vec3 u = geo::Normalized(ns);
+      if (geo::Length(u) == 0) u = {0, 1, 0};
+      for (int j = 0; j < 3; ++j) mesh.normals.push_back(static_cast<float>(u[j]));
     }
     assets_.push_back(std::move(a));
     return assets_.back().path;
@@ -538,7 +550,7 @@ bool WriteGrammar(const EmitResult& e, const std::string& dir, const std::string
   if (ec) return fail(fmt::format("cannot create `{}`: {}", (staging / "assets" / stem).string(), ec.message()));
   for (const AssetOut& a : e.assets) {
     std::string why;
-    if (!WriteMesh(a.mesh, (staging / a.path).string(), MeshFormat::Obj, why)) return fail(why);
+    if (!WriteMesh(a.mesh, (staging / a.path).string(), MeshFormat::Glb, why)) return fail(why);
   }
   std::string why;
   if (!WriteFileAtomic((staging / (stem + ".sg")).string(), e.text, why)) return fail(why);

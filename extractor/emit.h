@@ -1,6 +1,6 @@
 // The grammar's text and its terminal assets: the discovered rules built as
 // an ast::File and written by the canonical printer (the one `splitgram fmt`
-// uses), representative geometry written as OBJ files beside it.
+// uses), representative geometry written as binary glTF files beside it.
 #pragma once
 
 #include <string>
@@ -15,7 +15,7 @@
 namespace sg::extract {
 
 struct AssetOut {
-  // Relative to the grammar's folder: `assets/<stem>/<Rule>.obj`.
+  // Relative to the grammar's folder: `assets/<stem>/<Rule>.glb`.
   std::string path;
   Mesh mesh;
 };

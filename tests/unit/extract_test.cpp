@@ -423,6 +423,71 @@ TEST(ExtractCli, ExtractAndStatsAgreeOnGrammarValues) {
   EXPECT_EQ(b["repetitions"], 36);  // the three turning rows of 36 floors
 }
 
+// The CI gate: an extracted grammar passes `roundtrip --grammar`; widening the
+// windows by hand makes it fail and name the metric; undoing the edit makes
+// it pass again.
+TEST(Roundtrip, HandEditFailsTheGateAndUndoPassesIt) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("office_tower", {"0,0 30,0 30,20 0,20"}, dir);
+  int code = -1;
+  RunBinary("extract " + glb + " -o " + (dir / "out").string(), dir, code);
+  ASSERT_EQ(code, 0);
+  fs::path grammar = dir / "out" / "office_tower.sg";
+  std::string original;
+  {
+    std::ifstream in(grammar);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    original = ss.str();
+  }
+  std::string gate = "roundtrip " + glb + " --grammar " + grammar.string() +
+                     " --max-chamfer 0.01% --max-hausdorff 0.01% --min-fscore 0.999 --samples 50000";
+  std::string out = RunBinary(gate, dir, code);
+  EXPECT_EQ(code, 0) << out;
+  // Edit: the windows of the long facades 0.5 m wider.
+  const std::string key = "attr glass_width = ";
+  size_t at = original.find(key);
+  ASSERT_NE(at, std::string::npos);
+  size_t end = original.find('\n', at);
+  double width = std::stod(original.substr(at + key.size(), end - at - key.size()));
+  std::string edited = original.substr(0, at) + key + fmt::format("{}", width + 0.5) + original.substr(end);
+  std::ofstream(grammar) << edited;
+  out = RunBinary(gate, dir, code);
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("FAIL hausdorff"), std::string::npos) << out;
+  std::ifstream err(dir / "stderr");
+  std::stringstream es;
+  es << err.rdbuf();
+  EXPECT_NE(es.str().find("splitgram roundtrip: hausdorff"), std::string::npos) << es.str();
+  // Undo.
+  std::ofstream(grammar) << original;
+  out = RunBinary(gate, dir, code);
+  EXPECT_EQ(code, 0) << out;
+}
+
+// `compare` repeats to the last digit (fixed seed), and finds a known offset.
+TEST(Compare, RepeatableAndMeasuresAKnownOffset) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "a.obj") << "v 0 0 0\nv 10 0 0\nv 10 0 10\nv 0 0 10\nf 1 2 3 4\n";
+  std::ofstream(dir / "b.obj") << "v 0 0.1 0\nv 10 0.1 0\nv 10 0.1 10\nv 0 0.1 10\nf 1 2 3 4\n";
+  int code = -1;
+  std::string first = RunBinary("compare --json --samples 20000 " + (dir / "a.obj").string() + " " + (dir / "b.obj").string(), dir, code);
+  ASSERT_EQ(code, 0);
+  std::string second = RunBinary("compare --json --samples 20000 " + (dir / "a.obj").string() + " " + (dir / "b.obj").string(), dir, code);
+  EXPECT_EQ(first, second);
+  nlohmann::json j = nlohmann::json::parse(first);
+  EXPECT_NEAR(j["chamfer"].get<double>(), 0.1, 1e-6);  // positions are floats
+  EXPECT_NEAR(j["hausdorff"].get<double>(), 0.1, 1e-6);
+  EXPECT_NEAR(j["normal_consistency"].get<double>(), 1.0, 1e-12);
+  // tau = 0.5% of the 14.14 diagonal = 0.0707 < 0.1: nothing within it.
+  EXPECT_EQ(j["fscore"].get<double>(), 0.0);
+  std::string loose = RunBinary("compare --json --tau 0.2 " + (dir / "a.obj").string() + " " + (dir / "b.obj").string(), dir, code);
+  EXPECT_EQ(nlohmann::json::parse(loose)["fscore"].get<double>(), 1.0);
+  RunBinary("compare --heatmap " + (dir / "heat.png").string() + " " + (dir / "a.obj").string() + " " + (dir / "b.obj").string(), dir, code);
+  EXPECT_EQ(code, 0);
+  EXPECT_TRUE(fs::exists(dir / "heat.png"));
+}
+
 // Γ of hand-written grammars: 4 floors of 5 windows on a 10 x 10 lot.
 TEST(GrammarValues, HandWrittenGrammar) {
   fs::path dir = TestDir();
