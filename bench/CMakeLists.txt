@@ -6,3 +6,6 @@ target_link_libraries(derive_bench PRIVATE sg_driver)
 add_executable(extract_bench extract_bench.cpp)
 target_link_libraries(extract_bench PRIVATE sg_driver sg_extractor)
 target_compile_definitions(extract_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(compare_bench compare_bench.cpp)
+target_link_libraries(compare_bench PRIVATE sg_compare sg_runtime)

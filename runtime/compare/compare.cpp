@@ -101,16 +101,67 @@ void ParallelFor(size_t n, int threads, F fn) {
   for (std::thread& th : pool) th.join();
 }
 
+// Samples in Morton order: neighbours in the list are neighbours in space,
+// so each query starts from the previous one's answer (a hint within a few
+// millimetres beats CGAL's k-d tree of vertices, and needs no tree).
+std::vector<uint32_t> SpatialOrder(const std::vector<Sample>& samples) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (const Sample& s : samples) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], s.p[k]);
+      hi[k] = std::max(hi[k], s.p[k]);
+    }
+  }
+  auto spread = [](uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffull;
+    v = (v | v << 16) & 0x1f0000ff0000ffull;
+    v = (v | v << 8) & 0x100f00f00f00f00full;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+    v = (v | v << 2) & 0x1249249249249249ull;
+    return v;
+  };
+  std::vector<std::pair<uint64_t, uint32_t>> keys(samples.size());
+  for (size_t i = 0; i < samples.size(); ++i) {
+    uint64_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      double t = hi[k] > lo[k] ? (samples[i].p[k] - lo[k]) / (hi[k] - lo[k]) : 0;
+      code |= spread(static_cast<uint64_t>(t * 2097151.0)) << k;
+    }
+    keys[i] = {code, static_cast<uint32_t>(i)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<uint32_t> order(samples.size());
+  for (size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].second;
+  return order;
+}
+
 OneSided Distances(const std::vector<Sample>& samples, const Surface& other, const Tree& tree, double tau, int threads) {
   std::vector<double> d(samples.size());
   std::vector<double> cosines(samples.size());
-  ParallelFor(samples.size(), threads, [&](size_t i) {
-    auto hit = tree.closest_point_and_primitive(samples[i].p);
-    d[i] = std::sqrt(CGAL::squared_distance(samples[i].p, hit.first));
-    const Triangle& tri = *hit.second;
-    K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
-    cosines[i] = std::fabs(n * samples[i].normal) / std::sqrt(n.squared_length());
-  });
+  std::vector<uint32_t> order = SpatialOrder(samples);
+  // Each thread takes a contiguous run of the order; the first query of a run
+  // starts from an arbitrary triangle (the result does not depend on hints).
+  int t = std::max(1, std::min<int>(threads, static_cast<int>(order.size() / 1024) + 1));
+  std::vector<std::thread> pool;
+  for (int w = 0; w < t; ++w) {
+    pool.emplace_back([&, w] {
+      size_t lo = order.size() * static_cast<size_t>(w) / static_cast<size_t>(t);
+      size_t hi = order.size() * static_cast<size_t>(w + 1) / static_cast<size_t>(t);
+      if (lo >= hi) return;
+      Tree::Point_and_primitive_id hint(other.triangles[0][0], other.triangles.begin());
+      hint = tree.closest_point_and_primitive(samples[order[lo]].p);
+      for (size_t j = lo; j < hi; ++j) {
+        size_t i = order[j];
+        hint = tree.closest_point_and_primitive(samples[i].p, hint);
+        d[i] = std::sqrt(CGAL::squared_distance(samples[i].p, hint.first));
+        const Triangle& tri = *hint.second;
+        K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
+        cosines[i] = std::fabs(n * samples[i].normal) / std::sqrt(n.squared_length());
+      }
+    });
+  }
+  for (std::thread& th : pool) th.join();
   OneSided o;
   double sum = 0, cos_sum = 0;
   size_t within = 0;
@@ -163,8 +214,8 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   out.samples = options.samples;
   int threads = Threads(options.threads);
   Tree ta(sa.triangles.begin(), sa.triangles.end()), tb(sb.triangles.begin(), sb.triangles.end());
-  ta.accelerate_distance_queries();
-  tb.accelerate_distance_queries();
+  ta.do_not_accelerate_distance_queries();
+  tb.do_not_accelerate_distance_queries();
   std::vector<Sample> pa = SampleSurface(sa, options.samples, options.seed);
   std::vector<Sample> pb = SampleSurface(sb, options.samples, options.seed + 1);
   out.a_to_b = Distances(pa, sb, tb, out.tau, threads);
