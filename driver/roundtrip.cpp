@@ -278,13 +278,22 @@ bool LoadComparable(const std::string& path, const DeriveLimits& limits, Mesh& m
 int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
   Mesh ma, mb;
   std::string error;
-  if (!LoadComparable(a.a, a.limits, ma, error)) {
-    err << fmt::format("splitgram compare: error: cannot read `{}`: {}\n", a.a, error);
+  if (!a.heatmap.empty() && fs::path(a.heatmap).extension() != ".png" && !FormatFromPath(a.heatmap)) {
+    err << fmt::format("splitgram compare: error: cannot tell the format of `{}`; use .png, .glb, .gltf, .obj or .ply\n",
+                       a.heatmap);
     return kExitUsage;
   }
-  if (!LoadComparable(a.b, a.limits, mb, error)) {
-    err << fmt::format("splitgram compare: error: cannot read `{}`: {}\n", a.b, error);
-    return kExitUsage;
+  // A grammar that does not check or derive is exit 1, as for derive; an unreadable file is 2.
+  auto grammar = [](const std::string& p) {
+    std::string ext = fs::path(p).extension().string();
+    return (ext == ".sg" || ext == ".cga") && fs::exists(p);
+  };
+  for (const auto& [path, mesh] : {std::pair<const std::string&, Mesh&>{a.a, ma}, {a.b, mb}}) {
+    if (!LoadComparable(path, a.limits, mesh, error)) {
+      err << fmt::format("splitgram compare: error: cannot read `{}`: {}{}", path, error,
+                         !error.empty() && error.back() == '\n' ? "" : "\n");
+      return grammar(path) ? kExitFailed : kExitUsage;
+    }
   }
   CompareOptions o = a.options;
   if (!a.tau.empty()) {
