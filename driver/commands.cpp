@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
+#include <memory>
 #include <thread>
 
 #include "compiler/ast/ast_dump.h"
@@ -302,7 +303,8 @@ bool BuildStarts(const DeriveArgs& a, const ir::Program& p, std::vector<StartSha
 
 // Compiles a grammar, builds its start shapes and derives it; an exit code,
 // with `r` filled on success.
-int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lots) {
+int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lots,
+                  std::unique_ptr<ir::Program>* program = nullptr) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(a.file, diags, MakeCheckOptions(a.grammar));
   bool errors = Report(diags, c.sources, con);
@@ -333,6 +335,7 @@ int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lo
     Report(runtime, c.sources, con);
     if (!r.ok()) return kExitGrammar;
   }
+  if (program) *program = std::move(c.program);
   return kExitOk;
 }
 
@@ -529,30 +532,11 @@ int RunStats(const DeriveArgs& a, bool json, Console& con) {
     con.err << fmt::format("splitgram stats: error: cannot read `{}`: no such file\n", a.file);
     return kExitUsage;
   }
-  DiagnosticEngine diags;
-  Compilation c = CompileFile(a.file, diags, MakeCheckOptions(a.grammar));
-  bool errors = Report(diags, c.sources, con);
-  if (IsIoFailure(c)) return kExitUsage;
-  if (errors) return kExitGrammar;
-  std::vector<StartShape> starts;
-  std::vector<std::pair<std::string, ir::Value>> overrides;
-  std::string error;
-  if (!BuildStarts(a, *c.program, starts, overrides, error)) {
-    con.err << "splitgram stats: error: " << error << "\n";
-    return kExitUsage;
-  }
-  DeriveOptions opts;
-  opts.seed = a.seed;
-  opts.threads = a.threads;
-  opts.limits = a.limits;
-  DeriveResult r = Derive(*c.program, starts, opts);
-  if (!r.diagnostics.empty()) {
-    DiagnosticEngine runtime;
-    for (const Diagnostic& d : r.diagnostics) runtime.Add(d);
-    Report(runtime, c.sources, con);
-    if (!r.ok()) return kExitGrammar;
-  }
-  extract::GrammarValues g = extract::Evaluate(*c.program, r);
+  DeriveResult r;
+  size_t lots = 0;
+  std::unique_ptr<ir::Program> program;
+  if (int code = DeriveGrammar(a, con, r, lots, &program); code != kExitOk) return code;
+  extract::GrammarValues g = extract::Evaluate(*program, r);
   if (json) {
     con.out << extract::ValuesJson(g) << "\n";
   } else {

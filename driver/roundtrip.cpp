@@ -183,31 +183,7 @@ bool GrammarFootprint(const std::string& grammar, Footprint& f, std::string& err
   std::error_code ec;
   f.bytes = fs::file_size(grammar, ec);
   f.files = 1;
-  std::vector<std::string> paths;
-  std::function<void(const ir::Body*)> walk = [&](const ir::Body* b) {
-    if (b == nullptr) return;
-    for (const ir::Instr& in : b->instrs) {
-      if (in.kind == ir::InstrKind::Operation && in.op == ir::OpKind::Insert && !in.args.empty() && in.args[0].value &&
-          in.args[0].value->op == ir::ExprOp::Const && in.args[0].value->constant.type == ir::Type::String) {
-        fs::path p(in.args[0].value->constant.text());
-        if (p.is_relative()) p = fs::path(c.program->file_dirs.empty() ? "" : c.program->file_dirs[0]) / p;
-        paths.push_back(p.lexically_normal().string());
-      }
-      std::function<void(const std::vector<ir::SplitPart>&)> parts = [&](const std::vector<ir::SplitPart>& ps) {
-        for (const ir::SplitPart& p : ps) {
-          walk(p.body.get());
-          parts(p.parts);
-        }
-      };
-      parts(in.parts);
-      for (const ir::SelectorCase& sc : in.cases) walk(sc.body.get());
-    }
-    for (const ir::Branch& br : b->branches) walk(br.body.get());
-    walk(b->otherwise.get());
-  };
-  for (const ir::Rule& r : c.program->rules) walk(r.body.get());
-  std::sort(paths.begin(), paths.end());
-  paths.erase(std::unique(paths.begin(), paths.end()), paths.end());
+  std::vector<std::string> paths = ConstantAssetPaths(*c.program);
   std::vector<IndexedMesh> meshes;
   std::vector<std::string> errors;
   std::vector<bool> ok = LoadIndexedMeshes(paths, meshes, errors);

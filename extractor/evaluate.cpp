@@ -1,35 +1,11 @@
 #include "extractor/evaluate.h"
 
-#include <functional>
 #include <set>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 namespace sg::extract {
-
-namespace {
-
-// Calls and leaves anywhere in a body: sequences, case and stochastic
-// branches, split, repeat, comp and setback parts.
-void Walk(const ir::Body* body, const std::function<void(const ir::Instr&)>& fn) {
-  if (body == nullptr) return;
-  for (const ir::Instr& in : body->instrs) {
-    fn(in);
-    std::function<void(const std::vector<ir::SplitPart>&)> parts = [&](const std::vector<ir::SplitPart>& ps) {
-      for (const ir::SplitPart& p : ps) {
-        Walk(p.body.get(), fn);
-        parts(p.parts);
-      }
-    };
-    parts(in.parts);
-    for (const ir::SelectorCase& c : in.cases) Walk(c.body.get(), fn);
-  }
-  for (const ir::Branch& b : body->branches) Walk(b.body.get(), fn);
-  Walk(body->otherwise.get(), fn);
-}
-
-}  // namespace
 
 GrammarValues Evaluate(const ir::Program& program, const DeriveResult& derived) {
   GrammarValues g;
@@ -42,7 +18,7 @@ GrammarValues Evaluate(const ir::Program& program, const DeriveResult& derived) 
     const ir::Rule& r = program.rules[queue[i]];
     // A rule with successors (rules or leaves) has fanout: a non-terminal.
     bool calls = false;
-    Walk(r.body.get(), [&](const ir::Instr& in) {
+    ir::ForEachInstr(r.body.get(), [&](const ir::Instr& in) {
       if (in.kind == ir::InstrKind::Call) {
         calls = true;
         if (in.target < reached.size() && !reached[in.target]) {

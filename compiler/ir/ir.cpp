@@ -336,4 +336,24 @@ class Dumper {
 
 std::string Dump(const Program& program) { return Dumper(program).Run(); }
 
+namespace {
+void ForEachInParts(const std::vector<SplitPart>& parts, const std::function<void(const Instr&)>& fn) {
+  for (const SplitPart& p : parts) {
+    ForEachInstr(p.body.get(), fn);
+    ForEachInParts(p.parts, fn);
+  }
+}
+}  // namespace
+
+void ForEachInstr(const Body* body, const std::function<void(const Instr&)>& fn) {
+  if (body == nullptr) return;
+  for (const Instr& in : body->instrs) {
+    fn(in);
+    ForEachInParts(in.parts, fn);
+    for (const SelectorCase& c : in.cases) ForEachInstr(c.body.get(), fn);
+  }
+  for (const Branch& b : body->branches) ForEachInstr(b.body.get(), fn);
+  ForEachInstr(body->otherwise.get(), fn);
+}
+
 }  // namespace sg::ir

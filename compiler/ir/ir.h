@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -273,6 +274,10 @@ struct Program {
   int FindAttr(const std::string& name) const;
   int FindRule(const std::string& name) const;
 };
+
+// Calls fn for every instruction of a body and of everything nested in it:
+// case and stochastic branches, split, repeat, comp and setback parts.
+void ForEachInstr(const Body* body, const std::function<void(const Instr&)>& fn);
 
 // Stable text form of the program (`splitgram dump --ir`).
 std::string Dump(const Program& program);

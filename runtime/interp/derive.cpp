@@ -1469,36 +1469,7 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
     return result;
   }
   // Assets named by constant paths are read up front, in one reader process.
-  {
-    std::vector<std::string> paths;
-    std::function<void(const ir::Body*)> walk = [&](const ir::Body* b) {
-      if (b == nullptr) return;
-      for (const ir::Instr& in : b->instrs) {
-        if (in.kind == ir::InstrKind::Operation && in.op == ir::OpKind::Insert && !in.args.empty() &&
-            in.args[0].value && in.args[0].value->op == ir::ExprOp::Const &&
-            in.args[0].value->constant.type == ir::Type::String) {
-          std::filesystem::path path(in.args[0].value->constant.text());
-          if (path.is_relative()) {
-            uint32_t file = in.span.file < program.file_dirs.size() ? in.span.file : 0;
-            path = std::filesystem::path(program.file_dirs.empty() ? "" : program.file_dirs[file]) / path;
-          }
-          paths.push_back(path.lexically_normal().string());
-        }
-        std::function<void(const std::vector<ir::SplitPart>&)> parts = [&](const std::vector<ir::SplitPart>& ps) {
-          for (const ir::SplitPart& p : ps) {
-            walk(p.body.get());
-            parts(p.parts);
-          }
-        };
-        parts(in.parts);
-        for (const ir::SelectorCase& c : in.cases) walk(c.body.get());
-      }
-      for (const ir::Branch& br : b->branches) walk(br.body.get());
-      walk(b->otherwise.get());
-    };
-    for (const ir::Rule& r : program.rules) walk(r.body.get());
-    shared.assets.Preload(paths);
-  }
+  shared.assets.Preload(ConstantAssetPaths(program));
   // Lots run in parallel as separate chunks; the first in stack order is lot 0.
   std::reverse(roots.begin(), roots.end());
   Chunk root;
@@ -1521,6 +1492,27 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
   }
   Collect(root, shared, result.mesh, result.log, result.patterns);
   return result;
+}
+
+std::vector<std::string> ConstantAssetPaths(const ir::Program& program) {
+  std::vector<std::string> paths;
+  for (const ir::Rule& r : program.rules) {
+    ir::ForEachInstr(r.body.get(), [&](const ir::Instr& in) {
+      if (in.kind != ir::InstrKind::Operation || in.op != ir::OpKind::Insert || in.args.empty() || !in.args[0].value ||
+          in.args[0].value->op != ir::ExprOp::Const || in.args[0].value->constant.type != ir::Type::String) {
+        return;
+      }
+      std::filesystem::path path(in.args[0].value->constant.text());
+      if (path.is_relative()) {
+        uint32_t file = in.span.file < program.file_dirs.size() ? in.span.file : 0;
+        path = std::filesystem::path(program.file_dirs.empty() ? "" : program.file_dirs[file]) / path;
+      }
+      paths.push_back(path.lexically_normal().string());
+    });
+  }
+  std::sort(paths.begin(), paths.end());
+  paths.erase(std::unique(paths.begin(), paths.end()), paths.end());
+  return paths;
 }
 
 }  // namespace sg

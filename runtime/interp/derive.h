@@ -78,6 +78,10 @@ struct DeriveResult {
 
 DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& starts, const DeriveOptions& options);
 
+// The files i() inserts with constant paths, resolved against the grammar
+// files' folders, sorted, without repeats.
+std::vector<std::string> ConstantAssetPaths(const ir::Program& program);
+
 // Parses an attribute value given as text (`--attr name=value`) for an attr of
 // the given type; false with a reason when it does not fit.
 bool ParseAttrValue(const ir::Attr& attr, const std::string& text, ir::Value& out, std::string& error);
