@@ -9,3 +9,7 @@ target_compile_definitions(extract_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE
 
 add_executable(compare_bench compare_bench.cpp)
 target_link_libraries(compare_bench PRIVATE sg_compare sg_runtime)
+
+add_executable(guide_bench guide_bench.cpp)
+target_link_libraries(guide_bench PRIVATE sg_extractor sg_runtime)
+target_compile_definitions(guide_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

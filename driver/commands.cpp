@@ -20,6 +20,7 @@
 #include "driver/lsp/server.h"
 #include "driver/roundtrip.h"
 #include "extractor/extract.h"
+#include "extractor/guide.h"
 #include "runtime/export/export.h"
 #include "runtime/interp/assets.h"
 #include "runtime/interp/derive.h"
@@ -453,6 +454,8 @@ struct ExtractArgs {
   std::vector<std::string> classes;
   bool list_params = false;
   bool json = false;
+  std::string target, weights, from;
+  int max_evaluations = 400;
   DeriveLimits limits;
 };
 
@@ -474,6 +477,53 @@ int RunExtract(const ExtractArgs& a, Console& con) {
       con.err << "splitgram extract: error: --param " << error << "\n";
       return kExitUsage;
     }
+  }
+  if (!a.from.empty()) {
+    // Start from the parameters an earlier extraction recorded (`@Extracted`).
+    DiagnosticEngine diags;
+    Compilation c = CompileFile(a.from, diags);
+    if (c.program == nullptr || diags.has_errors()) {
+      con.err << fmt::format("splitgram extract: error: --from `{}` does not compile\n", a.from);
+      return kExitUsage;
+    }
+    if (c.program->extracted_params.empty()) {
+      con.err << fmt::format("splitgram extract: error: --from `{}` records no parameters (no `@Extracted` on its start rule)\n", a.from);
+      return kExitUsage;
+    }
+    for (const auto& [name, value] : c.program->extracted_params) {
+      if (!o.params.Set(fmt::format("{}={}", name, value), error)) {
+        con.err << fmt::format("splitgram extract: error: --from `{}`: {}\n", a.from, error);
+        return kExitUsage;
+      }
+    }
+    // --param still wins over what the grammar recorded.
+    for (const std::string& p : a.params) o.params.Set(p, error);
+  }
+  if (!a.target.empty()) {
+    extract::Target target;
+    if (!extract::ParseTarget(a.target, target, error) || (!a.weights.empty() && !extract::ParseWeights(a.weights, target, error))) {
+      con.err << "splitgram extract: error: --target/--weights: " << error << "\n";
+      return kExitUsage;
+    }
+    extract::Model model;
+    if (!extract::LoadModel(a.model, o.load, model, error)) {
+      con.err << fmt::format("splitgram extract: error: cannot read `{}`: {}\n", a.model, error);
+      return kExitUsage;
+    }
+    extract::GuideOptions go;
+    go.max_evaluations = a.max_evaluations;
+    bool tty = ::isatty(2) != 0;
+    go.progress = [&](int n, double phi) {
+      if (tty && (n % 5 == 0)) con.err << fmt::format("\rguided search: {} evaluations, best Φ {:.4f}   ", n, phi) << std::flush;
+    };
+    extract::GuideResult g = extract::Guide(model, target, o.params, go);
+    if (tty) con.err << "\r" << std::string(60, ' ') << "\r";
+    con.err << fmt::format("Γ*: {}\n", extract::FormatTarget(target));
+    con.err << fmt::format("Γ' (f): {}; Φ = {:.4f}\n", extract::FormatValues(g.reached), g.phi);
+    con.err << fmt::format("Θ': {}\n", g.params.ToString());
+    con.err << fmt::format("{} evaluations ({} segmentations) in {:.2f} s, {:.1f} ms each\n", g.evaluations, g.segmentations,
+                           g.seconds, 1e3 * g.seconds / std::max(1, g.evaluations));
+    o.params = g.params;
   }
   extract::Extraction e;
   if (!extract::Extract(a.model, a.out_dir, o, e, error)) {
@@ -617,6 +667,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   extract_cmd->add_option("--class", ea.classes,
                           "A ground-truth class word in the input's part names (repeatable): labels and purity per class");
   extract_cmd->add_flag("--list-params", ea.list_params, "Print the parameters with their defaults and ranges");
+  extract_cmd->add_option("--target", ea.target,
+                          "Guided: search Θ for these grammar values, e.g. alphabet=6,nonterminals=3,repetitions=8,components=120");
+  extract_cmd->add_option("--weights", ea.weights, "Weights of the target values, e.g. components=0.5");
+  extract_cmd->add_option("--from", ea.from, "Start from the parameters an extracted grammar records");
+  extract_cmd->add_option("--max-evaluations", ea.max_evaluations, "Guided search budget")->capture_default_str();
   extract_cmd->add_flag("--json", ea.json, "Print Γ as JSON");
   extract_cmd->add_option("--max-mesh-bytes", ea.limits.max_mesh_bytes, "Largest mesh file read")->capture_default_str();
   extract_cmd->add_option("--max-mesh-vertices", ea.limits.max_mesh_vertices, "Most vertices in a mesh read")

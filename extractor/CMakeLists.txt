@@ -6,6 +6,8 @@ add_library(sg_extractor STATIC
   discover.cpp
   emit.cpp
   evaluate.cpp
+  guide.cpp
   extract.cpp)
+find_package(NLopt REQUIRED CONFIG)
 target_include_directories(sg_extractor PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sg_extractor PUBLIC sg_runtime fmt::fmt PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(sg_extractor PUBLIC sg_runtime fmt::fmt PRIVATE nlohmann_json::nlohmann_json ${NLOPT_LIBRARIES})

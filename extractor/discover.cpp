@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <numeric>
 #include <set>
@@ -492,6 +493,30 @@ std::string ShapeName(const Descriptor& d, bool has_children) {
 
 }  // namespace
 
+// The representative of each label: the member whose size is nearest the
+// label's mean size (the first such node on ties).
+std::map<int, int> Representatives(const Discovery& d) {
+  std::map<int, std::pair<Vec3, int>> sums;
+  for (size_t i = 0; i < d.nodes.size(); ++i) {
+    auto& [sum, n] = sums[d.nodes[i].label];
+    sum += d.nodes[i].frame.size;
+    ++n;
+  }
+  std::map<int, int> rep;
+  std::map<int, double> best;
+  for (size_t i = 0; i < d.nodes.size(); ++i) {
+    int l = d.nodes[i].label;
+    const auto& [sum, n] = sums[l];
+    double dist = geo::Length(d.nodes[i].frame.size - sum * (1.0 / n));
+    auto it = best.find(l);
+    if (it == best.end() || dist < it->second - 1e-12) {
+      best[l] = dist;
+      rep[l] = static_cast<int>(i);
+    }
+  }
+  return rep;
+}
+
 std::vector<int> ReachableLabels(const Discovery& d) {
   std::vector<int> out = {d.root_label};
   std::vector<bool> seen(d.rules.size(), false);
@@ -635,6 +660,38 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
     }
     if (!changed) break;
   }
+  // A label whose representative contains (directly or further down) a node
+  // of the same label would be a rule that calls itself for ever. Such a
+  // node gets a label of its own, until the rules form no cycle.
+  for (int guard = 0; guard < static_cast<int>(d.nodes.size()); ++guard) {
+    std::map<int, int> rep = Representatives(d);
+    int offender = -1;
+    std::map<int, int> state;  // 1 on the stack, 2 done
+    std::function<void(int)> dfs = [&](int label) {
+      state[label] = 1;
+      auto it = rep.find(label);
+      if (it != rep.end()) {
+        for (int c : d.nodes[static_cast<size_t>(it->second)].children) {
+          if (offender >= 0) return;
+          int cl = d.nodes[static_cast<size_t>(c)].label;
+          if (state[cl] == 1) {
+            offender = c;
+            return;
+          }
+          if (state[cl] == 0) dfs(cl);
+        }
+      }
+      state[label] = 2;
+    };
+    for (int c : d.nodes[0].children) {
+      int cl = d.nodes[static_cast<size_t>(c)].label;
+      if (offender < 0 && state[cl] == 0) dfs(cl);
+    }
+    if (offender < 0) break;
+    // Every node of the offending label under the same parent label is moved with it.
+    d.nodes[static_cast<size_t>(offender)].label = next_label++;
+    ++d.relabelled;
+  }
   // Compact labels to 0..L-1 in order of first node; the root gets the last.
   std::map<int, int> remap;
   for (size_t i = 1; i < d.nodes.size(); ++i) {
@@ -647,6 +704,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   // Representatives: the member whose size is nearest the label's mean.
   std::vector<std::vector<int>> members(d.rules.size());
   for (size_t i = 0; i < d.nodes.size(); ++i) members[static_cast<size_t>(d.nodes[i].label)].push_back(static_cast<int>(i));
+  const std::map<int, int> reps = Representatives(d);
   for (size_t l = 0; l < d.rules.size(); ++l) {
     LabelRule& r = d.rules[l];
     r.label = static_cast<int>(l);
@@ -654,14 +712,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
     Vec3 sum;
     for (int n : members[l]) sum += d.nodes[static_cast<size_t>(n)].frame.size;
     r.mean_size = sum * (1.0 / std::max<size_t>(1, members[l].size()));
-    double best = 1e300;
-    for (int n : members[l]) {
-      double dist = geo::Length(d.nodes[static_cast<size_t>(n)].frame.size - r.mean_size);
-      if (dist < best - 1e-12) {
-        best = dist;
-        r.representative = n;
-      }
-    }
+    r.representative = reps.at(static_cast<int>(l));
   }
   // Patterns under each representative.
   for (LabelRule& r : d.rules) {

@@ -44,8 +44,7 @@ class Builder {
  public:
   Builder(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params, std::string stem)
       : m_(m), seg_(seg), d_(d), params_(params), stem_(std::move(stem)) {
-    double q = m.diagonal > 0 ? m.diagonal * 1e-6 : 1e-6;
-    decimals_ = std::clamp(static_cast<int>(-std::floor(std::log10(q))), 0, 12);
+    decimals_ = static_cast<int>(std::lround(-std::log10(NumberQuantum(m.diagonal))));
   }
 
   EmitResult Run() {
@@ -74,7 +73,7 @@ class Builder {
   }
 
  private:
-  double Tiny() const { return std::pow(10.0, -decimals_); }
+  double Tiny() const { return NumberQuantum(m_.diagonal); }
 
   double Round(double v) const {
     double q = Tiny();
@@ -272,8 +271,7 @@ class Builder {
   bool TileSplit(int k, double length, double start, int count, double step, const std::string& step_attr,
                  std::vector<ast::Element> inner, ast::Element& out) {
     double rest = length - start - count * step;
-    double tol = std::max(Tiny(), params_[ParamId::Ins] * step);
-    if (start < -tol || rest < -tol) return false;
+    if (start < 0 || !TilesFit(length, count, step, params_[ParamId::Ins], Tiny())) return false;
     ast::Element split = Op("split", {});
     ast::Arg axis;
     axis.value = Name(kAxisName[k]);
@@ -525,6 +523,16 @@ class Builder {
 };
 
 }  // namespace
+
+double NumberQuantum(double diagonal) {
+  double q = diagonal > 0 ? diagonal * 1e-6 : 1e-6;
+  int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(q))), 0, 12);
+  return std::pow(10.0, -decimals);
+}
+
+bool TilesFit(double length, int count, double step, double ins, double quantum) {
+  return length - count * step >= -std::max(quantum, ins * step);
+}
 
 EmitResult Emit(const Model& model, const Segmentation& seg, const Discovery& d, const Params& params,
                 const std::string& stem) {

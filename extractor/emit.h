@@ -27,6 +27,15 @@ struct EmitResult {
   size_t attrs = 0;
 };
 
+// The precision numbers are written with: a power of ten near a millionth
+// of the model's diagonal.
+double NumberQuantum(double diagonal);
+
+// Whether `count` tiles of `step` fit a parent `length` long (within θ_ins of
+// a step): then a row is written as split tiles, else as repeat(). Shared
+// with the grammar-value approximation, which must decide the same way.
+bool TilesFit(double length, int count, double step, double ins, double quantum);
+
 EmitResult Emit(const Model& model, const Segmentation& seg, const Discovery& d, const Params& params,
                 const std::string& stem);
 

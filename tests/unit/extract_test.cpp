@@ -19,6 +19,7 @@
 #include "compiler/check/check.h"
 #include "driver/lots.h"
 #include "extractor/extract.h"
+#include "extractor/guide.h"
 #include "runtime/export/export.h"
 #include "test_support.h"
 
@@ -486,6 +487,66 @@ TEST(Compare, RepeatableAndMeasuresAKnownOffset) {
   RunBinary("compare --heatmap " + (dir / "heat.png").string() + " " + (dir / "a.obj").string() + " " + (dir / "b.obj").string(), dir, code);
   EXPECT_EQ(code, 0);
   EXPECT_TRUE(fs::exists(dir / "heat.png"));
+}
+
+// f, the fast approximation of E∘P, gives exactly what E finds in the
+// written and derived grammar, at the defaults and across the parameter box.
+TEST(Guided, ApproximationEqualsTheWrittenGrammarsValues) {
+  fs::path dir = TestDir();
+  for (const auto& [name, lot] : {std::pair<std::string, std::string>{"office_tower", "0,0 30,0 30,20 0,20"},
+                                  {"rotating_tower", "0,0 18,0 18,18 0,18"}}) {
+    std::string glb = DeriveExample(name, {lot}, dir);
+    for (int k = 0; k < 5; ++k) {
+      extract::ExtractOptions o;
+      for (int i = 0; k > 0 && i < extract::kParamCount; ++i) {
+        // A Halton point of the box (base 2 and 3 alternating), as the coarse search samples it.
+        const extract::ParamInfo& info = extract::InfoOf(static_cast<extract::ParamId>(i));
+        double f = 1, r = 0;
+        int n = k + i, base = i % 2 ? 3 : 2;
+        while (n > 0) {
+          f /= base;
+          r += f * (n % base);
+          n /= base;
+        }
+        o.params.values[static_cast<size_t>(i)] = info.integer ? std::round(info.lo + r * (info.hi - info.lo)) : info.lo + r * (info.hi - info.lo);
+      }
+      Extraction e = ExtractFile(glb, dir / ("out" + std::to_string(k)), o);
+      extract::GrammarValues f = extract::Approximate(e.model, e.discovery, o.params);
+      SCOPED_TRACE(name + " at " + o.params.ToString());
+      EXPECT_DOUBLE_EQ(f.alphabet, e.values.alphabet);
+      EXPECT_DOUBLE_EQ(f.nonterminals, e.values.nonterminals);
+      EXPECT_NEAR(f.repetitions, e.values.repetitions, 1e-9);
+      EXPECT_DOUBLE_EQ(f.components, e.values.components);
+    }
+  }
+}
+
+// The guided search finds Θ for grammar values that some Θ reaches.
+TEST(Guided, FindsAReachableTarget) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("office_tower", {"0,0 30,0 30,20 0,20"}, dir);
+  extract::ExtractOptions o;
+  std::string error;
+  ASSERT_TRUE(o.params.Set("geo=0.3", error));
+  ASSERT_TRUE(o.params.Set("box=0.3", error));
+  ASSERT_TRUE(o.params.Set("pat=4", error));
+  Extraction wanted = ExtractFile(glb, dir / "wanted", o);
+  extract::Target target;
+  target.value = {wanted.values.alphabet, wanted.values.nonterminals, wanted.values.repetitions, wanted.values.components};
+  extract::Model model;
+  ASSERT_TRUE(extract::LoadModel(glb, {}, model, error)) << error;
+  extract::Params defaults;
+  extract::GuideOptions go;
+  extract::GuideResult g = extract::Guide(model, target, defaults, go);
+  EXPECT_LT(g.phi, 1e-9) << extract::FormatValues(g.reached) << " against " << extract::FormatTarget(target);
+  EXPECT_LE(g.evaluations, go.max_evaluations);
+  // The grammar written with Θ' has the values f promised.
+  extract::ExtractOptions found;
+  found.params = g.params;
+  Extraction e = ExtractFile(glb, dir / "found", found);
+  EXPECT_DOUBLE_EQ(e.values.alphabet, wanted.values.alphabet);
+  EXPECT_DOUBLE_EQ(e.values.components, wanted.values.components);
+  EXPECT_NEAR(e.values.repetitions, wanted.values.repetitions, 1e-9);
 }
 
 // Γ of hand-written grammars: 4 floors of 5 windows on a 10 x 10 lot.

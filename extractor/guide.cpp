@@ -1,0 +1,284 @@
+#include "extractor/guide.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+
+#include <fmt/format.h>
+#include <nlopt.hpp>
+
+#include "extractor/emit.h"
+
+namespace sg::extract {
+
+namespace {
+
+const char* const kValueNames[4] = {"alphabet", "nonterminals", "repetitions", "components"};
+
+double& Slot(GrammarValues& g, int i) {
+  return i == 0 ? g.alphabet : i == 1 ? g.nonterminals : i == 2 ? g.repetitions : g.components;
+}
+double Get(const GrammarValues& g, int i) { return Slot(const_cast<GrammarValues&>(g), i); }
+
+bool ParseList(const std::string& text, const std::function<bool(int, double, std::string&)>& set, std::string& error) {
+  size_t p = 0;
+  if (text.empty()) {
+    error = "nothing given";
+    return false;
+  }
+  while (p <= text.size()) {
+    size_t e = text.find(',', p);
+    if (e == std::string::npos) e = text.size();
+    std::string item = text.substr(p, e - p);
+    size_t eq = item.find('=');
+    if (eq == std::string::npos) {
+      error = fmt::format("`{}` is not NAME=VALUE", item);
+      return false;
+    }
+    std::string name = item.substr(0, eq), value = item.substr(eq + 1);
+    int index = -1;
+    for (int i = 0; i < 4; ++i) {
+      if (name == kValueNames[i]) index = i;
+    }
+    if (index < 0) {
+      error = fmt::format("`{}` is not a grammar value (alphabet, nonterminals, repetitions, components)", name);
+      return false;
+    }
+    char* end = nullptr;
+    double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end != '\0' || !std::isfinite(v) || v < 0 || v > 1e9) {
+      error = fmt::format("`{}` for {} is not a number between 0 and 1e9", value, name);
+      return false;
+    }
+    if (!set(index, v, error)) return false;
+    p = e + 1;
+  }
+  return true;
+}
+
+// The repeat constructs one pattern is written as, with their copies per
+// application (as Emit writes them and E counts them).
+void Constructs(const Discovery& d, const LabelRule& parent, const Pattern& p, const Params& params, double quantum,
+                std::vector<double>& out) {
+  const geo::Vec3& L = parent.label == d.root_label ? d.nodes[0].frame.size : parent.mean_size;
+  double q = quantum;
+  bool turns = std::fabs(std::round(p.yaw_step / q) * q) > 0;
+  if (p.dims == 1) {
+    out.push_back(p.count[0]);  // a split group or a repeat(), either way one construct of count copies
+    (void)turns;
+    return;
+  }
+  int a = p.axis[0], b = p.axis[1];
+  bool fit = TilesFit(L[a], p.count[0], p.step[0], params[ParamId::Ins], q) &&
+             TilesFit(L[b], p.count[1], p.step[1], params[ParamId::Ins], q);
+  if (fit) {
+    out.push_back(p.count[1]);  // rows
+    out.push_back(p.count[0]);  // tiles per row
+  } else {
+    for (int r = 0; r < p.count[1]; ++r) out.push_back(p.count[0]);  // one repeat() per row
+  }
+}
+
+}  // namespace
+
+bool ParseTarget(const std::string& text, Target& out, std::string& error) {
+  return ParseList(
+      text,
+      [&](int i, double v, std::string&) {
+        out.value[static_cast<size_t>(i)] = v;
+        return true;
+      },
+      error);
+}
+
+bool ParseWeights(const std::string& text, Target& out, std::string& error) {
+  return ParseList(
+      text,
+      [&](int i, double v, std::string&) {
+        out.weight[static_cast<size_t>(i)] = v;
+        return true;
+      },
+      error);
+}
+
+std::string FormatTarget(const Target& t) {
+  std::string s;
+  for (int i = 0; i < 4; ++i) {
+    if (!t.value[static_cast<size_t>(i)]) continue;
+    s += fmt::format("{}{}={}", s.empty() ? "" : ", ", kValueNames[i], *t.value[static_cast<size_t>(i)]);
+    if (t.weight[static_cast<size_t>(i)] != 1) s += fmt::format(" (weight {})", t.weight[static_cast<size_t>(i)]);
+  }
+  return s;
+}
+
+GrammarValues Approximate(const Model& model, const Discovery& d, const Params& params) {
+  GrammarValues g;
+  std::vector<int> reach = ReachableLabels(d);
+  double q = NumberQuantum(model.diagonal);
+  // Instances derived per label: from the root down, in an order where a
+  // label comes after every label that places it.
+  std::map<int, std::set<int>> parents;
+  for (int l : reach) {
+    const LabelRule& r = d.rules[static_cast<size_t>(l)];
+    for (const Pattern& p : r.patterns) parents[p.label].insert(l);
+    for (const Placement& s : r.singles) parents[d.nodes[static_cast<size_t>(s.node)].label].insert(l);
+  }
+  std::map<int, double> derived;
+  std::vector<int> order;
+  std::set<int> done;
+  std::function<void(int, int)> visit = [&](int l, int depth) {
+    if (done.count(l) || depth > 4096) return;
+    done.insert(l);
+    for (int p : parents[l]) visit(p, depth + 1);
+    order.push_back(l);
+  };
+  for (int l : reach) visit(l, 0);
+  derived[d.root_label] = 1;
+  std::vector<double> constructs;
+  for (int l : order) {
+    const LabelRule& r = d.rules[static_cast<size_t>(l)];
+    double n = derived[l];
+    for (const Pattern& p : r.patterns) {
+      derived[p.label] += n * p.count[0] * p.count[1];
+      Constructs(d, r, p, params, q, constructs);
+    }
+    for (const Placement& s : r.singles) derived[d.nodes[static_cast<size_t>(s.node)].label] += n;
+    if (l == d.root_label) {
+      if (!r.terminal()) g.nonterminals += 1;
+      continue;
+    }
+    g.components += n;
+    (r.terminal() ? g.alphabet : g.nonterminals) += 1;
+  }
+  g.rules = reach.size();
+  g.patterns = constructs.size();
+  double sum = 0;
+  for (double c : constructs) sum += c;
+  g.repetitions = constructs.empty() ? 0 : sum / static_cast<double>(constructs.size());
+  return g;
+}
+
+double Phi(const GrammarValues& reached, const Target& target) {
+  double sum = 0, weights = 0;
+  for (int i = 0; i < 4; ++i) {
+    const auto& want = target.value[static_cast<size_t>(i)];
+    if (!want) continue;
+    double w = target.weight[static_cast<size_t>(i)];
+    sum += w * std::fabs(Get(reached, i) - *want) / std::max(*want, 1.0);
+    weights += w;
+  }
+  return weights > 0 ? sum / weights : 0;
+}
+
+GuideResult Guide(const Model& model, const Target& target, const Params& start, const GuideOptions& options) {
+  auto t0 = std::chrono::steady_clock::now();
+  GuideResult best;
+  best.params = start;
+  best.phi = 1e300;
+  // Segmentations are cached by Θ_S, so that steps that change only Θ_D do
+  // not run S again.
+  std::map<std::vector<double>, std::shared_ptr<const Segmentation>> cache;
+  int evaluations = 0, segmentations = 0;
+  auto to_params = [&](const std::vector<double>& x) {
+    Params p = start;
+    for (int i = 0; i < kParamCount; ++i) {
+      const ParamInfo& info = InfoOf(static_cast<ParamId>(i));
+      double v = info.lo + std::clamp(x[static_cast<size_t>(i)], 0.0, 1.0) * (info.hi - info.lo);
+      p.values[static_cast<size_t>(i)] = info.integer ? std::round(v) : v;
+    }
+    return p;
+  };
+  auto evaluate = [&](const Params& p) {
+    std::vector<double> key;
+    for (int i = 0; i < kParamCount; ++i) {
+      if (InfoOf(static_cast<ParamId>(i)).stage == 'S') key.push_back(p.values[static_cast<size_t>(i)]);
+    }
+    auto it = cache.find(key);
+    if (it == cache.end()) {
+      if (cache.size() > 64) cache.clear();
+      it = cache.emplace(key, std::make_shared<const Segmentation>(Segment(model, p))).first;
+      ++segmentations;
+    }
+    Discovery d = Discover(model, *it->second, p);
+    GrammarValues g = Approximate(model, d, p);
+    double phi = Phi(g, target);
+    ++evaluations;
+    if (phi < best.phi) {
+      best.phi = phi;
+      best.params = p;
+      best.reached = g;
+    }
+    if (options.progress) options.progress(evaluations, best.phi);
+    return phi;
+  };
+  auto to_unit = [&](const Params& p) {
+    std::vector<double> x(kParamCount);
+    for (int i = 0; i < kParamCount; ++i) {
+      const ParamInfo& info = InfoOf(static_cast<ParamId>(i));
+      x[static_cast<size_t>(i)] = info.hi > info.lo ? (p.values[static_cast<size_t>(i)] - info.lo) / (info.hi - info.lo) : 0;
+    }
+    return x;
+  };
+  // Φ is piecewise constant in Θ (thresholds), so BOBYQA's quadratic model
+  // sees flat plateaus from any one point. A coarse stage of quasi-random
+  // points (a Halton sequence, plus the start) finds the plateaus worth
+  // refining; BOBYQA then searches from the best few with a large initial
+  // step, so its first interpolation points already cross thresholds.
+  struct Candidate {
+    double phi;
+    std::vector<double> x;
+  };
+  std::vector<Candidate> coarse;
+  coarse.push_back({evaluate(start), to_unit(start)});
+  static const int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
+  for (int k = 1; k <= options.coarse && evaluations < options.max_evaluations && best.phi > 0; ++k) {
+    std::vector<double> x(kParamCount);
+    for (int i = 0; i < kParamCount; ++i) {
+      double f = 1, r = 0;
+      int n = k, base = kPrimes[i % 16];
+      while (n > 0) {
+        f /= base;
+        r += f * (n % base);
+        n /= base;
+      }
+      x[static_cast<size_t>(i)] = r;
+    }
+    coarse.push_back({evaluate(to_params(x)), x});
+  }
+  std::sort(coarse.begin(), coarse.end(), [](const Candidate& a, const Candidate& b) { return a.phi < b.phi; });
+  for (int r = 0; r < options.restarts && r < static_cast<int>(coarse.size()) && best.phi > 0; ++r) {
+    int budget = (options.max_evaluations - evaluations) / (options.restarts - r);
+    if (budget < 2 * kParamCount + 2) break;
+    nlopt::opt opt(nlopt::LN_BOBYQA, kParamCount);
+    opt.set_lower_bounds(std::vector<double>(kParamCount, 0.0));
+    opt.set_upper_bounds(std::vector<double>(kParamCount, 1.0));
+    opt.set_initial_step(0.15);
+    opt.set_maxeval(budget);
+    opt.set_stopval(0);
+    opt.set_xtol_rel(1e-4);
+    std::function<double(const std::vector<double>&)> fn = [&](const std::vector<double>& x) { return evaluate(to_params(x)); };
+    opt.set_min_objective(
+        [](unsigned n, const double* x, double*, void* data) {
+          auto* f = static_cast<std::function<double(const std::vector<double>&)>*>(data);
+          return (*f)(std::vector<double>(x, x + n));
+        },
+        &fn);
+    std::vector<double> x = coarse[static_cast<size_t>(r)].x;
+    double value = 0;
+    try {
+      opt.optimize(x, value);
+    } catch (const std::exception&) {
+      // nlopt stops with an exception on roundoff-limited or forced stops;
+      // the best point seen is kept by evaluate() either way.
+    }
+  }
+  best.evaluations = evaluations;
+  best.segmentations = segmentations;
+  best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return best;
+}
+
+}  // namespace sg::extract
