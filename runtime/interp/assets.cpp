@@ -4,7 +4,9 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <fcntl.h>
 #include <poll.h>
+#include <spawn.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,11 +14,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <functional>
 
 #include <fmt/format.h>
+
+extern char** environ;
 
 namespace sg {
 
@@ -194,34 +199,98 @@ uint32_t IndexedMesh::FaceSize(size_t f) const {
 
 namespace {
 
-// Runs `work` in a child process and collects what it returns, within
-// `seconds`: a reader that hangs, crashes or exhausts memory becomes an
-// error here, not a hung or crashed pipeline.
-bool RunIsolated(const std::function<std::string()>& work, double seconds, std::string& msg, std::string& error) {
-  int fds[2];
-  if (::pipe(fds) != 0) {
-    error = "cannot start the mesh reader (pipe)";
-    return false;
+// The reader process is this same executable started again (posix_spawn of
+// /proc/self/exe) with SPLITGRAM_MESH_READER set: the static initializer
+// below serves the request on stdin/stdout and exits before main() runs. A
+// fresh process, not a fork: forking a process whose other threads may hold
+// allocator locks can deadlock the child (ASan found it), and an exec'd
+// reader that hangs, crashes or exhausts memory is still only an error here.
+//
+// Request: max_vertices, then one path per line. Answer: for each path, an
+// 8-byte length and the encoded result.
+std::string ReadEncoded(const std::string& path, const MeshLimits& limits);
+
+std::string ServeRequest(const std::string& request) {
+  MeshLimits limits;
+  size_t nl = request.find('\n');
+  limits.max_vertices = std::strtoull(request.substr(0, nl).c_str(), nullptr, 10);
+  std::string all;
+  for (size_t p = nl == std::string::npos ? request.size() : nl + 1; p < request.size();) {
+    size_t e = request.find('\n', p);
+    if (e == std::string::npos) e = request.size();
+    std::string one = ReadEncoded(request.substr(p, e - p), limits);
+    uint64_t n = one.size();
+    all.append(reinterpret_cast<const char*>(&n), 8);
+    all += one;
+    p = e + 1;
   }
-  pid_t pid = ::fork();
-  if (pid < 0) {
-    ::close(fds[0]);
-    ::close(fds[1]);
-    error = "cannot start the mesh reader (fork)";
-    return false;
-  }
-  if (pid == 0) {
-    ::close(fds[0]);
-    std::string out = work();
+  return all;
+}
+
+struct ReaderEntry {
+  ReaderEntry() {
+    if (std::getenv("SPLITGRAM_MESH_READER") == nullptr) return;
+    std::string request;
+    char buf[1 << 16];
+    for (;;) {
+      ssize_t n = ::read(0, buf, sizeof(buf));
+      if (n <= 0) break;
+      request.append(buf, static_cast<size_t>(n));
+    }
+    std::string out = ServeRequest(request);
     for (size_t off = 0; off < out.size();) {
-      ssize_t n = ::write(fds[1], out.data() + off, out.size() - off);
+      ssize_t n = ::write(1, out.data() + off, out.size() - off);
       if (n <= 0) break;
       off += static_cast<size_t>(n);
     }
-    ::close(fds[1]);
     ::_exit(0);
   }
-  ::close(fds[1]);
+};
+const ReaderEntry kReaderEntry;
+
+// Runs the reader on `request` and collects its answer within `seconds`.
+bool RunReader(const std::string& request, double seconds, std::string& msg, std::string& error) {
+  int in[2], out[2];
+  if (::pipe2(in, O_CLOEXEC) != 0) {
+    error = "cannot start the mesh reader (pipe)";
+    return false;
+  }
+  if (::pipe2(out, O_CLOEXEC) != 0) {
+    ::close(in[0]);
+    ::close(in[1]);
+    error = "cannot start the mesh reader (pipe)";
+    return false;
+  }
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_adddup2(&actions, in[0], 0);
+  posix_spawn_file_actions_adddup2(&actions, out[1], 1);
+  std::vector<std::string> env_store;
+  for (char** e = environ; *e != nullptr; ++e) env_store.push_back(*e);
+  env_store.push_back("SPLITGRAM_MESH_READER=1");
+  std::vector<char*> envp;
+  for (std::string& e : env_store) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  char exe[] = "/proc/self/exe";
+  char* argv[] = {exe, nullptr};
+  pid_t pid = -1;
+  int rc = ::posix_spawn(&pid, exe, &actions, nullptr, argv, envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(in[0]);
+  ::close(out[1]);
+  if (rc != 0) {
+    ::close(in[1]);
+    ::close(out[0]);
+    error = fmt::format("cannot start the mesh reader ({})", std::strerror(rc));
+    return false;
+  }
+  // The request is small (paths); the reader reads all of it before answering.
+  for (size_t off = 0; off < request.size();) {
+    ssize_t n = ::write(in[1], request.data() + off, request.size() - off);
+    if (n <= 0) break;
+    off += static_cast<size_t>(n);
+  }
+  ::close(in[1]);
   msg.clear();
   auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   bool timed_out = false;
@@ -232,15 +301,15 @@ bool RunIsolated(const std::function<std::string()>& work, double seconds, std::
       timed_out = true;
       break;
     }
-    pollfd pfd{fds[0], POLLIN, 0};
+    pollfd pfd{out[0], POLLIN, 0};
     int r = ::poll(&pfd, 1, static_cast<int>(std::min<int64_t>(left.count(), 1000)));
     if (r < 0 && errno != EINTR) break;
     if (r <= 0) continue;
-    ssize_t n = ::read(fds[0], buf, sizeof(buf));
+    ssize_t n = ::read(out[0], buf, sizeof(buf));
     if (n <= 0) break;
     msg.append(buf, static_cast<size_t>(n));
   }
-  ::close(fds[0]);
+  ::close(out[0]);
   if (timed_out) ::kill(pid, SIGKILL);
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
@@ -254,6 +323,12 @@ bool RunIsolated(const std::function<std::string()>& work, double seconds, std::
     return false;
   }
   return true;
+}
+
+std::string Request(const std::vector<std::string>& paths, const MeshLimits& limits) {
+  std::string r = std::to_string(limits.max_vertices) + "\n";
+  for (const std::string& p : paths) r += p + "\n";
+  return r;
 }
 
 // Checks done before a file goes to the reader.
@@ -288,9 +363,20 @@ std::string ReadEncoded(const std::string& path, const MeshLimits& limits) {
 bool LoadIndexedMesh(const std::string& path, IndexedMesh& out, std::string& error, const MeshLimits& limits) {
   out = IndexedMesh();
   if (!Admissible(path, limits, error)) return false;
+  if (path.find('\n') != std::string::npos) {
+    error = "the path has a line break in it";
+    return false;
+  }
   std::string msg;
-  if (!RunIsolated([&] { return ReadEncoded(path, limits); }, limits.max_seconds, msg, error)) return false;
-  return DecodeResult(msg, out, error);
+  if (!RunReader(Request({path}, limits), limits.max_seconds, msg, error)) return false;
+  uint64_t n = 0;
+  if (msg.size() < 8) return DecodeResult("", out, error);
+  std::memcpy(&n, msg.data(), 8);
+  if (n != msg.size() - 8) {
+    error = "the mesh reader's answer was cut short";
+    return false;
+  }
+  return DecodeResult(msg.substr(8), out, error);
 }
 
 std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::vector<IndexedMesh>& out,
@@ -309,18 +395,11 @@ std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::
   if (todo.size() > 1) {
     // One reader for all: answers as (length, answer) pairs in order.
     std::string msg, error;
-    bool ran = RunIsolated(
-        [&] {
-          std::string all;
-          for (size_t i : todo) {
-            std::string one = ReadEncoded(paths[i], limits);
-            uint64_t n = one.size();
-            all.append(reinterpret_cast<const char*>(&n), 8);
-            all += one;
-          }
-          return all;
-        },
-        limits.max_seconds, msg, error);
+    std::vector<std::string> batch;
+    for (size_t i : todo) {
+      if (paths[i].find('\n') == std::string::npos) batch.push_back(paths[i]);
+    }
+    bool ran = batch.size() == todo.size() && RunReader(Request(batch, limits), limits.max_seconds, msg, error);
     if (ran) {
       size_t pos = 0;
       for (size_t i : todo) {
