@@ -361,11 +361,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   if (grammar.empty()) {
     if (!extract::Extract(a.model, out_dir, eo, first, error)) return fail(error);
     for (const extract::StageTime& s : first.stages) err << fmt::format("{:<9} {:>7.3f} s  {}\n", s.stage, s.seconds, s.summary);
-    std::string stem = fs::path(a.model).stem().string();
-    for (char& ch : stem) {
-      if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
-    }
-    grammar = (fs::path(out_dir) / (stem + ".sg")).string();
+    grammar = (fs::path(out_dir) / (extract::GrammarStem(a.model) + ".sg")).string();
   } else if (!fs::exists(grammar)) {
     return fail(fmt::format("cannot read `{}`: no such file", grammar));
   }

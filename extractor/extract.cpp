@@ -32,6 +32,14 @@ std::vector<int> ComponentLabels(const Extraction& e) {
 
 }  // namespace
 
+std::string GrammarStem(const std::string& model_path) {
+  std::string stem = fs::path(model_path).stem().string();
+  for (char& ch : stem) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
+  }
+  return stem;
+}
+
 bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& error, DeriveResult* derived) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(path, diags);
@@ -105,10 +113,7 @@ bool Extract(const std::string& model_path, const std::string& out_dir, const Ex
                                   e.discovery.nodes.size(), depth, e.discovery.rules.size() - 1,
                                   e.discovery.relabelled, reach.size(), patterns, singles)});
   t0 = std::chrono::steady_clock::now();
-  std::string stem = options.stem.empty() ? fs::path(model_path).stem().string() : options.stem;
-  for (char& ch : stem) {
-    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_') ch = '_';
-  }
+  std::string stem = options.stem.empty() ? GrammarStem(model_path) : options.stem;
   e.emitted = Emit(m, e.segmentation, e.discovery, options.params, stem);
   if (!WriteGrammar(e.emitted, out_dir, stem, error)) return false;
   std::string grammar = (fs::path(out_dir) / (stem + ".sg")).string();

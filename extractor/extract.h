@@ -45,6 +45,10 @@ struct ExtractOptions {
 bool Extract(const std::string& model_path, const std::string& out_dir, const ExtractOptions& options,
              Extraction& out, std::string& error);
 
+// The grammar's file name for a model: its stem, with characters other than
+// letters, digits, - and _ turned into _.
+std::string GrammarStem(const std::string& model_path);
+
 // Grammar values of a grammar file: compiled, derived on its recorded start
 // shape (`@StartScope`) or the default lot, evaluated. `derived` receives the
 // derivation when not null.
