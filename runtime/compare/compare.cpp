@@ -213,9 +213,13 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   out.tau = options.tau >= 0 ? options.tau : -options.tau * out.diagonal;
   out.samples = options.samples;
   int threads = Threads(options.threads);
+  // CGAL builds trees lazily on the first query, which is not thread safe:
+  // build them here, before the queries run in parallel (found by TSan).
   Tree ta(sa.triangles.begin(), sa.triangles.end()), tb(sb.triangles.begin(), sb.triangles.end());
   ta.do_not_accelerate_distance_queries();
   tb.do_not_accelerate_distance_queries();
+  ta.build();
+  tb.build();
   std::vector<Sample> pa = SampleSurface(sa, options.samples, options.seed);
   std::vector<Sample> pb = SampleSurface(sb, options.samples, options.seed + 1);
   out.a_to_b = Distances(pa, sb, tb, out.tau, threads);
@@ -236,7 +240,10 @@ std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads)
   std::vector<double> out(a.triangle_count(), 0);
   if (sb.triangles.empty()) return out;
   Tree tb(sb.triangles.begin(), sb.triangles.end());
+  tb.build();
   tb.accelerate_distance_queries();
+  // The k-d tree of the distance hint is built lazily too: one query first.
+  if (!out.empty()) tb.squared_distance(sb.triangles[0][0]);
   ParallelFor(out.size(), Threads(threads), [&](size_t t) {
     double c[3] = {0, 0, 0};
     for (int k = 0; k < 3; ++k) {
