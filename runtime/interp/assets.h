@@ -51,7 +51,8 @@ std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::
 
 // Reads a mesh file into polygons; false with a reason on failure (missing,
 // not a mesh, over a limit, a coordinate that is not finite, a bad index).
-// The reader (assimp) runs in a child process: a malformed file that makes it
+// The reader (assimp) runs in another process (this executable, started again;
+// see assets.cpp): a malformed file that makes it
 // hang, crash or exhaust memory becomes an error here, not a hung pipeline.
 bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& error, const MeshLimits& limits = {});
 
