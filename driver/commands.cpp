@@ -375,31 +375,6 @@ int RunDerive(const DeriveArgs& a, Console& con) {
 }
 
 // A mesh file as a Mesh with one grey group, for previews.
-bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error) {
-  geo::Geometry g;
-  if (!LoadMeshFile(path, g, error, MeshLimits{limits.max_mesh_bytes, limits.max_mesh_vertices, limits.max_mesh_seconds})) {
-    return false;
-  }
-  mesh.materials.push_back({});
-  mesh.symbols.push_back({"mesh", "", path, 0});
-  mesh.groups.push_back({0, 0});
-  mesh.symbol_instances.push_back(1);
-  for (const geo::Face& f : g.faces) {
-    const geo::Vec3* p = g.FaceVerts(f);
-    geo::Vec3 n = geo::PolygonNormal(p, f.count);
-    uint32_t base = static_cast<uint32_t>(mesh.vertex_count());
-    for (uint32_t i = 0; i < f.count; ++i) {
-      mesh.positions.insert(mesh.positions.end(), {static_cast<float>(p[i].x), static_cast<float>(p[i].y), static_cast<float>(p[i].z)});
-      mesh.normals.insert(mesh.normals.end(), {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
-    }
-    for (uint32_t i = 1; i + 1 < f.count; ++i) {
-      mesh.indices.insert(mesh.indices.end(), {base, base + i, base + i + 1});
-      mesh.triangle_group.push_back(0);
-    }
-  }
-  return true;
-}
-
 struct RenderArgs {
   std::string view = "iso";
   std::string size = "800x600";
@@ -472,12 +447,6 @@ int RunExtract(const ExtractArgs& a, Console& con) {
   o.load.up = a.up;
   o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
   std::string error;
-  for (const std::string& p : a.params) {
-    if (!o.params.Set(p, error)) {
-      con.err << "splitgram extract: error: --param " << error << "\n";
-      return kExitUsage;
-    }
-  }
   if (!a.from.empty()) {
     // Start from the parameters an earlier extraction recorded (`@Extracted`).
     DiagnosticEngine diags;
@@ -496,8 +465,13 @@ int RunExtract(const ExtractArgs& a, Console& con) {
         return kExitUsage;
       }
     }
-    // --param still wins over what the grammar recorded.
-    for (const std::string& p : a.params) o.params.Set(p, error);
+  }
+  // --param wins over what a --from grammar recorded.
+  for (const std::string& p : a.params) {
+    if (!o.params.Set(p, error)) {
+      con.err << "splitgram extract: error: --param " << error << "\n";
+      return kExitUsage;
+    }
   }
   if (!a.target.empty()) {
     extract::Target target;

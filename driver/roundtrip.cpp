@@ -23,34 +23,40 @@ namespace {
 
 constexpr int kExitOk = 0, kExitFailed = 1, kExitUsage = 2;
 
-void AddTriangles(const IndexedMesh& m, Mesh& mesh) {
-  uint32_t base = static_cast<uint32_t>(mesh.vertex_count());
-  for (const geo::Vec3& p : m.positions) {
-    mesh.positions.insert(mesh.positions.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z)});
-    mesh.normals.insert(mesh.normals.end(), {0.f, 1.f, 0.f});
-  }
-  for (size_t f = 0; f < m.face_first.size(); ++f) {
-    uint32_t n = m.FaceSize(f);
-    const uint32_t* idx = m.face_indices.data() + m.face_first[f];
-    for (uint32_t i = 1; i + 1 < n; ++i) {
-      mesh.indices.insert(mesh.indices.end(), {base + idx[0], base + idx[i], base + idx[i + 1]});
-      mesh.triangle_group.push_back(0);
-    }
-  }
-}
+// A flag's value: a number, or with `%` a fraction of the diagonal (or, for
+// the F-score, of 1).
+struct Amount {
+  bool given = false;
+  double value = 0;
+  bool relative = false;
+  std::string text;
+  double Of(double whole) const { return relative ? value * whole : value; }
+};
 
-// A value with an optional `%` (of the diagonal).
-bool ParseLength(const std::string& text, double diagonal, double& out, std::string& error) {
+bool ParseAmount(const std::string& flag, const std::string& text, Amount& out, std::string& error) {
+  out = Amount();
+  if (text.empty()) return true;
   std::string t = text;
-  bool pct = !t.empty() && t.back() == '%';
-  if (pct) t.pop_back();
+  out.relative = t.back() == '%';
+  if (out.relative) t.pop_back();
   char* end = nullptr;
   double v = std::strtod(t.c_str(), &end);
   if (t.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
-    error = fmt::format("`{}` is not a length (a number, or a percentage of the diagonal such as 0.5%)", text);
+    error = fmt::format("{} `{}` is not a number or a percentage of the diagonal", flag, text);
     return false;
   }
-  out = pct ? v / 100.0 * diagonal : v;
+  out.given = true;
+  out.value = out.relative ? v / 100.0 : v;
+  out.text = text;
+  return true;
+}
+
+// --tau into CompareOptions: a percentage is resolved against A's diagonal
+// inside CompareMeshes, which takes it as a negative fraction.
+bool ApplyTau(const std::string& text, CompareOptions& o, std::string& error) {
+  Amount tau;
+  if (!ParseAmount("--tau", text, tau, error)) return false;
+  if (tau.given) o.tau = tau.relative ? -tau.value : tau.value;
   return true;
 }
 
@@ -234,6 +240,31 @@ std::vector<std::string> PatternSignature(const extract::Extraction& e) {
 
 }  // namespace
 
+bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error) {
+  geo::Geometry g;
+  if (!LoadMeshFile(path, g, error, MeshLimits{limits.max_mesh_bytes, limits.max_mesh_vertices, limits.max_mesh_seconds})) {
+    return false;
+  }
+  mesh.materials.push_back({});
+  mesh.symbols.push_back({"mesh", "", path, 0});
+  mesh.groups.push_back({0, 0});
+  mesh.symbol_instances.push_back(1);
+  for (const geo::Face& f : g.faces) {
+    const geo::Vec3* p = g.FaceVerts(f);
+    geo::Vec3 n = geo::PolygonNormal(p, f.count);
+    uint32_t base = static_cast<uint32_t>(mesh.vertex_count());
+    for (uint32_t i = 0; i < f.count; ++i) {
+      mesh.positions.insert(mesh.positions.end(), {static_cast<float>(p[i].x), static_cast<float>(p[i].y), static_cast<float>(p[i].z)});
+      mesh.normals.insert(mesh.normals.end(), {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
+    }
+    for (uint32_t i = 1; i + 1 < f.count; ++i) {
+      mesh.indices.insert(mesh.indices.end(), {base, base + i, base + i + 1});
+      mesh.triangle_group.push_back(0);
+    }
+  }
+  return true;
+}
+
 bool LoadComparable(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error) {
   std::string ext = fs::path(path).extension().string();
   if (ext == ".sg" || ext == ".cga") {
@@ -243,12 +274,7 @@ bool LoadComparable(const std::string& path, const DeriveLimits& limits, Mesh& m
     mesh = std::move(r.mesh);
     return true;
   }
-  IndexedMesh m;
-  if (!LoadIndexedMesh(path, m, error, MeshLimits{limits.max_mesh_bytes, limits.max_mesh_vertices, limits.max_mesh_seconds})) {
-    return false;
-  }
-  AddTriangles(m, mesh);
-  return true;
+  return MeshFromFile(path, limits, mesh, error);
 }
 
 int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
@@ -272,23 +298,9 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
     }
   }
   CompareOptions o = a.options;
-  if (!a.tau.empty()) {
-    double tau = 0;
-    // A percentage is resolved against A's diagonal inside CompareMeshes (as a negative fraction).
-    std::string t = a.tau;
-    if (!t.empty() && t.back() == '%') {
-      if (!ParseLength(t, 1.0, tau, error)) {
-        err << "splitgram compare: error: --tau " << error << "\n";
-        return kExitUsage;
-      }
-      o.tau = -tau;
-    } else {
-      if (!ParseLength(t, 1.0, tau, error)) {
-        err << "splitgram compare: error: --tau " << error << "\n";
-        return kExitUsage;
-      }
-      o.tau = tau;
-    }
+  if (!ApplyTau(a.tau, o, error)) {
+    err << "splitgram compare: error: " << error << "\n";
+    return kExitUsage;
   }
   Comparison c;
   if (!CompareMeshes(ma, mb, o, c, error)) {
@@ -325,22 +337,11 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
     if (!eo.params.Set(p, error)) return fail("--param " + error);
   }
   // Thresholds are parsed before any work, so a typo fails fast.
-  auto parse_limit = [&](const std::string& flag, const std::string& text, double& v) {
-    if (text.empty()) return true;
-    std::string t = text;
-    bool pct = t.back() == '%';
-    if (pct) t.pop_back();
-    char* end = nullptr;
-    v = std::strtod(t.c_str(), &end);
-    if (t.empty() || *end != '\0' || !std::isfinite(v) || v < 0) {
-      error = fmt::format("{} `{}` is not a number or a percentage of the diagonal", flag, text);
-      return false;
-    }
-    return true;
-  };
-  double dummy = 0;
-  if (!parse_limit("--max-chamfer", a.max_chamfer, dummy) || !parse_limit("--max-hausdorff", a.max_hausdorff, dummy) ||
-      !parse_limit("--min-fscore", a.min_fscore, dummy) || !parse_limit("--tau", a.tau, dummy)) {
+  Amount max_chamfer, max_hausdorff, min_fscore;
+  CompareOptions co = a.options;
+  if (!ParseAmount("--max-chamfer", a.max_chamfer, max_chamfer, error) ||
+      !ParseAmount("--max-hausdorff", a.max_hausdorff, max_hausdorff, error) ||
+      !ParseAmount("--min-fscore", a.min_fscore, min_fscore, error) || !ApplyTau(a.tau, co, error)) {
     return fail(error);
   }
   fs::path temp;
@@ -375,12 +376,6 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   }
   Mesh input;
   if (!LoadComparable(a.model, a.limits, input, error)) return fail(fmt::format("cannot read `{}`: {}", a.model, error));
-  CompareOptions co = a.options;
-  if (!a.tau.empty()) {
-    double v = 0;
-    ParseLength(a.tau, 1.0, v, error);
-    co.tau = a.tau.back() == '%' ? -v : v;
-  }
   Comparison c;
   if (!CompareMeshes(input, derived.mesh, co, c, error)) return fail(error);
   Footprint fp;
@@ -389,16 +384,12 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   uint64_t input_bytes = fs::file_size(a.model, ec);
   // Thresholds.
   std::vector<Check> checks;
-  auto add = [&](const std::string& metric, const std::string& text, double value, bool at_most, bool relative_ok) {
-    if (text.empty()) return;
-    double limit = 0;
-    ParseLength(text, relative_ok ? c.diagonal : 1.0, limit, error);
-    if (!relative_ok && text.back() == '%') limit = std::strtod(text.c_str(), nullptr) / 100.0;
-    checks.push_back({metric, value, limit, at_most, text});
+  auto add = [&](const std::string& metric, const Amount& limit, double value, bool at_most, double whole) {
+    if (limit.given) checks.push_back({metric, value, limit.Of(whole), at_most, limit.text});
   };
-  add("chamfer", a.max_chamfer, c.chamfer, true, true);
-  add("hausdorff", a.max_hausdorff, c.hausdorff, true, true);
-  add("fscore", a.min_fscore, c.fscore, false, false);
+  add("chamfer", max_chamfer, c.chamfer, true, c.diagonal);
+  add("hausdorff", max_hausdorff, c.hausdorff, true, c.diagonal);
+  add("fscore", min_fscore, c.fscore, false, 1.0);
   // Idempotence: extracting the derived mesh gives the same grammar values and patterns.
   std::string idempotence;
   bool idempotent = true;

@@ -39,6 +39,9 @@ struct RoundtripArgs {
 int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err);
 int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
 
+// A mesh file as one group of triangles (render, compare).
+bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error);
+
 // A mesh file, or a grammar derived on its recorded start shape, as triangles.
 bool LoadComparable(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error);
 

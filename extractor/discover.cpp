@@ -17,27 +17,13 @@ namespace {
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
-double Wrap(double deg) {
-  deg = std::fmod(deg, 360.0);
-  if (deg <= -180) deg += 360;
-  if (deg > 180) deg -= 360;
-  return deg;
-}
-
 // Rotates a vector of a child frame (yaw relative to the parent) into the parent's frame.
 Vec3 Turn(const Vec3& v, double yaw) {
   double c = std::cos(yaw * kDeg), s = std::sin(yaw * kDeg);
   return {c * v.x + s * v.z, v.y, -s * v.x + c * v.z};
 }
 
-Vec3 Center(const Placement& p) { return p.origin + Turn(p.size * 0.5, p.yaw); }
-
-// Half a child's extent along axis k of its parent.
-double HalfExtentIn(const Placement& p, int k) {
-  double c = std::fabs(std::cos(p.yaw * kDeg)), s = std::fabs(std::sin(p.yaw * kDeg));
-  if (k == 1) return 0.5 * p.size.y;
-  return k == 0 ? 0.5 * (c * p.size.x + s * p.size.z) : 0.5 * (s * p.size.x + c * p.size.z);
-}
+Vec3 Center(const Placement& p) { return p.Centre(); }
 
 // Is the oriented box `in` inside the oriented box `out` (within tol)? Both
 // turn only about the vertical, so this is the tight containment the paper's
@@ -68,8 +54,7 @@ Placement Place(const Discovery& d, int child) {
   Placement pl;
   pl.node = child;
   pl.origin = p.frame.ToLocal(c.frame.origin);
-  pl.yaw = Wrap(c.frame.yaw - p.frame.yaw);
-  if (std::fabs(pl.yaw) < 1e-9) pl.yaw = 0;
+  pl.yaw = WrapDegrees(c.frame.yaw - p.frame.yaw);
   pl.size = c.frame.size;
   return pl;
 }
@@ -193,7 +178,7 @@ void FindPatterns(std::vector<Placement> pls, int label, const Params& params, s
   double tols[3];
   for (int k = 0; k < 3; ++k) {
     double e = 0;
-    for (const Placement& p : pls) e += 2 * HalfExtentIn(p, k);
+    for (const Placement& p : pls) e += 2 * p.HalfExtent(k);
     e /= static_cast<double>(pls.size());
     tols[k] = std::max(params[ParamId::Ins] * std::max(e, 0.05 * extent), 1e-9);
   }
@@ -363,7 +348,7 @@ bool FindTurningRow(const std::vector<Placement>& pls, int label, const Vec3& pa
   double period = std::fabs(s0.x - s0.z) < 0.02 * std::max(s0.x, s0.z) ? 90.0 : 180.0;
   std::vector<double> yaw(sorted.size());
   yaw[0] = sorted[0].yaw;
-  double guess = Wrap(sorted[1].yaw - sorted[0].yaw);
+  double guess = WrapDegrees(sorted[1].yaw - sorted[0].yaw);
   guess -= period * std::round(guess / period);
   for (size_t i = 1; i < sorted.size(); ++i) {
     double want = yaw[i - 1] + guess;
@@ -517,6 +502,14 @@ std::map<int, int> Representatives(const Discovery& d) {
   return rep;
 }
 
+Vec3 Placement::Centre() const { return origin + Turn(size * 0.5, yaw); }
+
+double Placement::HalfExtent(int k) const {
+  double c = std::fabs(std::cos(yaw * kDeg)), s = std::fabs(std::sin(yaw * kDeg));
+  if (k == 1) return 0.5 * size.y;
+  return k == 0 ? 0.5 * (c * size.x + s * size.z) : 0.5 * (s * size.x + c * size.z);
+}
+
 std::vector<int> ReachableLabels(const Discovery& d) {
   std::vector<int> out = {d.root_label};
   std::vector<bool> seen(d.rules.size(), false);
@@ -540,7 +533,6 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   d.labels_before = seg.labels;
   // The root: the model's box in the world's axes.
   Node root;
-  root.box = model.bounds;
   root.frame.origin = model.bounds.min;
   root.frame.size = model.bounds.max - model.bounds.min;
   d.nodes.push_back(root);
@@ -584,7 +576,6 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
     n.component = static_cast<int>(ci);
     n.label = c.label;
     n.frame = c.frame;
-    n.box = c.box;
     int best = 0;
     double best_size = 1e300;
     auto consider = [&](int j) {
@@ -731,7 +722,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
       std::vector<double> group_yaw;
       for (const Placement& p : pls) {
         size_t g = 0;
-        while (g < groups.size() && std::fabs(Wrap(p.yaw - group_yaw[g])) > ytol) ++g;
+        while (g < groups.size() && std::fabs(WrapDegrees(p.yaw - group_yaw[g])) > ytol) ++g;
         if (g == groups.size()) {
           groups.emplace_back();
           group_yaw.push_back(p.yaw);

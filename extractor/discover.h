@@ -19,7 +19,6 @@ struct Node {
   std::vector<int> children;
   int label = -1;
   Frame frame;
-  geo::Bounds box;
 };
 
 // A child's place in its parent: its frame's origin in the parent's frame and
@@ -29,6 +28,9 @@ struct Placement {
   geo::Vec3 origin;
   double yaw = 0;
   geo::Vec3 size;
+  // The centre of the child's box, and half its extent along axis k, in the parent's frame.
+  geo::Vec3 Centre() const;
+  double HalfExtent(int k) const;
 };
 
 struct Pattern {

@@ -21,7 +21,6 @@ using geo::Vec3;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180.0;
 
 std::string Snake(const std::string& camel) {
   std::string out;
@@ -228,26 +227,13 @@ class Builder {
     out.push_back(Successor(rule.name));
   }
 
-  // Half the extent along parent axis k of a child turned by yaw.
-  static double HalfExtent(const Vec3& size, double yaw, int k) {
-    double c = std::fabs(std::cos(yaw * kDeg)), s = std::fabs(std::sin(yaw * kDeg));
-    if (k == 1) return size.y * 0.5;
-    return k == 0 ? 0.5 * (c * size.x + s * size.z) : 0.5 * (s * size.x + c * size.z);
-  }
-
-  static Vec3 Centre(const Placement& p) {
-    double c = std::cos(p.yaw * kDeg), s = std::sin(p.yaw * kDeg);
-    Vec3 h = p.size * 0.5;
-    return p.origin + Vec3{c * h.x + s * h.z, h.y, -s * h.x + c * h.z};
-  }
-
   // The body placing the first instance of a pattern in its innermost tile,
   // whose start (per axis) is `tile_start`. Along a tiled axis where the
   // instance sits in the middle of its tile, its offset is written as
   // `scope.sx / 2 - ...` so that stretched tiles keep it centred.
   std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3]) {
     const Placement& f = p.first;
-    Vec3 c = Centre(f);
+    Vec3 c = f.Centre();
     std::vector<ast::ExprPtr> t;
     for (int k = 0; k < 3; ++k) {
       double o = f.origin[k] - tile_start[k];
@@ -308,7 +294,7 @@ class Builder {
   // or rows whose tiles would not fit the scope.
   ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr) {
     int k = p.axis[0];
-    Vec3 c = Centre(p.first);
+    Vec3 c = p.first.Centre();
     double start = c[k] - p.step[0] / 2;
     Vec3 tile_start;
     tile_start[k] = start;
@@ -347,10 +333,9 @@ class Builder {
                              fmt::format("{} {} of the {} {} in {}", child.name, what[p.axis[i]], p.count[i],
                                          p.dims == 2 ? (i == 0 ? "columns" : "rows") : "instances", parent.name));
     }
-    ++patterns_written_;
     if (p.dims == 1 && std::fabs(Round(p.yaw_step)) == 0) {
       int k = p.axis[0];
-      Vec3 c = Centre(p.first);
+      Vec3 c = p.first.Centre();
       double start = std::clamp(c[k] - p.step[0] / 2, 0.0, std::max(0.0, L[k] - p.count[0] * p.step[0]));
       Vec3 tile_start;
       tile_start[k] = start;
@@ -365,7 +350,7 @@ class Builder {
       }
     } else if (p.dims == 2) {
       int a = p.axis[0], b = p.axis[1];
-      Vec3 c = Centre(p.first);
+      Vec3 c = p.first.Centre();
       double sa = std::clamp(c[a] - p.step[0] / 2, 0.0, std::max(0.0, L[a] - p.count[0] * p.step[0]));
       double sb = std::clamp(c[b] - p.step[1] / 2, 0.0, std::max(0.0, L[b] - p.count[1] * p.step[1]));
       Vec3 tile_start;
@@ -519,7 +504,6 @@ class Builder {
   std::map<std::pair<std::string, double>, std::string> attr_by_value_;
   std::map<std::pair<int, int>, std::string> size_attr_;
   std::vector<AssetOut> assets_;
-  int patterns_written_ = 0;
 };
 
 }  // namespace

@@ -65,10 +65,8 @@ void Constructs(const Discovery& d, const LabelRule& parent, const Pattern& p, c
                 std::vector<double>& out) {
   const geo::Vec3& L = parent.label == d.root_label ? d.nodes[0].frame.size : parent.mean_size;
   double q = quantum;
-  bool turns = std::fabs(std::round(p.yaw_step / q) * q) > 0;
   if (p.dims == 1) {
     out.push_back(p.count[0]);  // a split group or a repeat(), either way one construct of count copies
-    (void)turns;
     return;
   }
   int a = p.axis[0], b = p.axis[1];

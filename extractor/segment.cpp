@@ -213,15 +213,15 @@ std::vector<std::pair<double, double>> Hull(std::vector<std::pair<double, double
   return h;
 }
 
-double NormalizeAngle(double deg) {
+}  // namespace
+
+double WrapDegrees(double deg) {
   deg = std::fmod(deg, 360.0);
   if (deg <= -180) deg += 360;
   if (deg > 180) deg -= 360;
   if (std::fabs(deg) < 1e-9) deg = 0;
   return deg;
 }
-
-}  // namespace
 
 void Frame::SetYaw(double degrees) {
   yaw = degrees;
@@ -302,7 +302,7 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
   Vec3 mean_normal = area_total > 0 ? normal_sum * (1.0 / area_total) : Vec3{};
   auto frame_for = [&](double yaw) {
     Frame f;
-    f.SetYaw(NormalizeAngle(yaw));
+    f.SetYaw(WrapDegrees(yaw));
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
     Frame probe;
     probe.SetYaw(f.yaw);

@@ -63,6 +63,9 @@ struct Segmentation {
 
 Segmentation Segment(const Model& model, const Params& params);
 
+// An angle in degrees in (-180, 180], with -0 and round-off near 0 as 0.
+double WrapDegrees(double deg);
+
 // Frame and descriptor of a set of triangles (exposed for tests).
 void Describe(const Model& model, Component& c, const std::vector<uint32_t>& welded);
 // The descriptor distance used for labelling, and the topological one.

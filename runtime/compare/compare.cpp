@@ -87,16 +87,15 @@ int Threads(int requested) {
   return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 }
 
+// fn(lo, hi) on contiguous ranges of [0, n), one per thread (fewer for small n).
 template <typename F>
-void ParallelFor(size_t n, int threads, F fn) {
+void ParallelRanges(size_t n, int threads, F fn) {
   int t = std::max(1, std::min<int>(threads, static_cast<int>(n / 1024) + 1));
   std::vector<std::thread> pool;
   for (int w = 0; w < t; ++w) {
-    pool.emplace_back([&, w] {
-      size_t lo = n * static_cast<size_t>(w) / static_cast<size_t>(t);
-      size_t hi = n * static_cast<size_t>(w + 1) / static_cast<size_t>(t);
-      for (size_t i = lo; i < hi; ++i) fn(i);
-    });
+    size_t lo = n * static_cast<size_t>(w) / static_cast<size_t>(t);
+    size_t hi = n * static_cast<size_t>(w + 1) / static_cast<size_t>(t);
+    if (lo < hi) pool.emplace_back([&fn, lo, hi] { fn(lo, hi); });
   }
   for (std::thread& th : pool) th.join();
 }
@@ -136,32 +135,23 @@ std::vector<uint32_t> SpatialOrder(const std::vector<Sample>& samples) {
   return order;
 }
 
-OneSided Distances(const std::vector<Sample>& samples, const Surface& other, const Tree& tree, double tau, int threads) {
+OneSided Distances(const std::vector<Sample>& samples, const Tree& tree, double tau, int threads) {
   std::vector<double> d(samples.size());
   std::vector<double> cosines(samples.size());
   std::vector<uint32_t> order = SpatialOrder(samples);
   // Each thread takes a contiguous run of the order; the first query of a run
-  // starts from an arbitrary triangle (the result does not depend on hints).
-  int t = std::max(1, std::min<int>(threads, static_cast<int>(order.size() / 1024) + 1));
-  std::vector<std::thread> pool;
-  for (int w = 0; w < t; ++w) {
-    pool.emplace_back([&, w] {
-      size_t lo = order.size() * static_cast<size_t>(w) / static_cast<size_t>(t);
-      size_t hi = order.size() * static_cast<size_t>(w + 1) / static_cast<size_t>(t);
-      if (lo >= hi) return;
-      Tree::Point_and_primitive_id hint(other.triangles[0][0], other.triangles.begin());
-      hint = tree.closest_point_and_primitive(samples[order[lo]].p);
-      for (size_t j = lo; j < hi; ++j) {
-        size_t i = order[j];
-        hint = tree.closest_point_and_primitive(samples[i].p, hint);
-        d[i] = std::sqrt(CGAL::squared_distance(samples[i].p, hint.first));
-        const Triangle& tri = *hint.second;
-        K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
-        cosines[i] = std::fabs(n * samples[i].normal) / std::sqrt(n.squared_length());
-      }
-    });
-  }
-  for (std::thread& th : pool) th.join();
+  // finds its own start (the result does not depend on hints).
+  ParallelRanges(order.size(), threads, [&](size_t lo, size_t hi) {
+    Tree::Point_and_primitive_id hint = tree.closest_point_and_primitive(samples[order[lo]].p);
+    for (size_t j = lo; j < hi; ++j) {
+      size_t i = order[j];
+      hint = tree.closest_point_and_primitive(samples[i].p, hint);
+      d[i] = std::sqrt(CGAL::squared_distance(samples[i].p, hint.first));
+      const Triangle& tri = *hint.second;
+      K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
+      cosines[i] = std::fabs(n * samples[i].normal) / std::sqrt(n.squared_length());
+    }
+  });
   OneSided o;
   double sum = 0, cos_sum = 0;
   size_t within = 0;
@@ -222,8 +212,8 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   tb.build();
   std::vector<Sample> pa = SampleSurface(sa, options.samples, options.seed);
   std::vector<Sample> pb = SampleSurface(sb, options.samples, options.seed + 1);
-  out.a_to_b = Distances(pa, sb, tb, out.tau, threads);
-  out.b_to_a = Distances(pb, sa, ta, out.tau, threads);
+  out.a_to_b = Distances(pa, tb, out.tau, threads);
+  out.b_to_a = Distances(pb, ta, out.tau, threads);
   out.chamfer = 0.5 * (out.a_to_b.mean + out.b_to_a.mean);
   out.hausdorff = std::max(out.a_to_b.max, out.b_to_a.max);
   out.p95 = std::max(out.a_to_b.p95, out.b_to_a.p95);
@@ -244,13 +234,15 @@ std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads)
   tb.accelerate_distance_queries();
   // The k-d tree of the distance hint is built lazily too: one query first.
   if (!out.empty()) tb.squared_distance(sb.triangles[0][0]);
-  ParallelFor(out.size(), Threads(threads), [&](size_t t) {
-    double c[3] = {0, 0, 0};
-    for (int k = 0; k < 3; ++k) {
-      uint32_t v = a.indices[3 * t + k];
-      for (int j = 0; j < 3; ++j) c[j] += a.positions[3 * v + j] / 3.0;
+  ParallelRanges(out.size(), Threads(threads), [&](size_t lo, size_t hi) {
+    for (size_t t = lo; t < hi; ++t) {
+      double c[3] = {0, 0, 0};
+      for (int k = 0; k < 3; ++k) {
+        uint32_t v = a.indices[3 * t + k];
+        for (int j = 0; j < 3; ++j) c[j] += a.positions[3 * v + j] / 3.0;
+      }
+      out[t] = std::sqrt(tb.squared_distance(Point(c[0], c[1], c[2])));
     }
-    out[t] = std::sqrt(tb.squared_distance(Point(c[0], c[1], c[2])));
   });
   return out;
 }

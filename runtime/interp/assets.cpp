@@ -360,64 +360,90 @@ std::string ReadEncoded(const std::string& path, const MeshLimits& limits) {
 
 }  // namespace
 
-bool LoadIndexedMesh(const std::string& path, IndexedMesh& out, std::string& error, const MeshLimits& limits) {
-  out = IndexedMesh();
-  if (!Admissible(path, limits, error)) return false;
-  if (path.find('\n') != std::string::npos) {
-    error = "the path has a line break in it";
-    return false;
-  }
+namespace {
+
+// Reads the files `which` (indices into paths) in one reader process and
+// decodes its answers; true for each file answered (read or refused by the
+// reader). When the reader itself fails (hangs, crashes), nothing is
+// answered and `reader_error` says why.
+void ReadBatch(const std::vector<std::string>& paths, const std::vector<size_t>& which, const MeshLimits& limits,
+               std::vector<IndexedMesh>& out, std::vector<std::string>& errors, std::vector<bool>& ok,
+               std::vector<bool>& answered, std::string& reader_error) {
+  std::vector<std::string> batch;
+  for (size_t i : which) batch.push_back(paths[i]);
   std::string msg;
-  if (!RunReader(Request({path}, limits), limits.max_seconds, msg, error)) return false;
-  uint64_t n = 0;
-  if (msg.size() < 8) return DecodeResult("", out, error);
-  std::memcpy(&n, msg.data(), 8);
-  if (n != msg.size() - 8) {
-    error = "the mesh reader's answer was cut short";
-    return false;
+  if (!RunReader(Request(batch, limits), limits.max_seconds, msg, reader_error)) return;
+  size_t pos = 0;
+  for (size_t i : which) {
+    uint64_t n = 0;
+    if (msg.size() - pos < 8) break;
+    std::memcpy(&n, msg.data() + pos, 8);
+    pos += 8;
+    if (n > msg.size() - pos) break;
+    ok[i] = DecodeResult(msg.substr(pos, n), out[i], errors[i]);
+    answered[i] = true;
+    pos += n;
   }
-  return DecodeResult(msg.substr(8), out, error);
+  if (msg.empty()) {
+    reader_error = "the mesh reader stopped without an answer";
+  } else if (pos != msg.size() ||
+             std::any_of(which.begin(), which.end(), [&](size_t i) { return !answered[i]; })) {
+    reader_error = "the mesh reader's answer was cut short";
+  }
+}
+
+geo::Geometry ToGeometry(const IndexedMesh& m) {
+  geo::Geometry g;
+  std::vector<geo::Vec3> pts;
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    pts.clear();
+    uint32_t n = m.FaceSize(f);
+    for (uint32_t i = 0; i < n; ++i) pts.push_back(m.positions[m.face_indices[m.face_first[f] + i]]);
+    g.AddFace(pts.data(), n);
+  }
+  return g;
+}
+
+}  // namespace
+
+bool LoadIndexedMesh(const std::string& path, IndexedMesh& out, std::string& error, const MeshLimits& limits) {
+  std::vector<IndexedMesh> meshes;
+  std::vector<std::string> errors;
+  bool ok = LoadIndexedMeshes({path}, meshes, errors, limits)[0];
+  out = std::move(meshes[0]);
+  error = errors[0];
+  return ok;
 }
 
 std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::vector<IndexedMesh>& out,
                                     std::vector<std::string>& errors, const MeshLimits& limits) {
   out.assign(paths.size(), IndexedMesh());
   errors.assign(paths.size(), "");
-  std::vector<bool> done(paths.size(), false), ok(paths.size(), false);
-  std::vector<size_t> todo;
+  std::vector<bool> answered(paths.size(), false), ok(paths.size(), false);
+  std::vector<size_t> readable;
   for (size_t i = 0; i < paths.size(); ++i) {
-    if (Admissible(paths[i], limits, errors[i])) {
-      todo.push_back(i);
-    } else {
-      done[i] = true;
+    if (paths[i].find('\n') != std::string::npos) {
+      errors[i] = "the path has a line break in it";
+    } else if (Admissible(paths[i], limits, errors[i])) {
+      readable.push_back(i);
     }
+    if (!errors[i].empty()) answered[i] = true;
   }
-  if (todo.size() > 1) {
-    // One reader for all: answers as (length, answer) pairs in order.
-    std::string msg, error;
-    std::vector<std::string> batch;
-    for (size_t i : todo) {
-      if (paths[i].find('\n') == std::string::npos) batch.push_back(paths[i]);
+  if (readable.empty()) return ok;
+  // One reader for all of them.
+  std::string reader_error;
+  ReadBatch(paths, readable, limits, out, errors, ok, answered, reader_error);
+  // What it did not answer (a reader that hung or crashed on one of several
+  // files) is read on its own, so that the error names the right file.
+  for (size_t i : readable) {
+    if (answered[i]) continue;
+    if (readable.size() == 1) {
+      errors[i] = reader_error;
+      continue;
     }
-    bool ran = batch.size() == todo.size() && RunReader(Request(batch, limits), limits.max_seconds, msg, error);
-    if (ran) {
-      size_t pos = 0;
-      for (size_t i : todo) {
-        uint64_t n = 0;
-        if (msg.size() - pos < 8) break;
-        std::memcpy(&n, msg.data() + pos, 8);
-        pos += 8;
-        if (n > msg.size() - pos) break;
-        ok[i] = DecodeResult(msg.substr(pos, n), out[i], errors[i]);
-        done[i] = true;
-        pos += n;
-      }
-    }
-  }
-  // Whatever the batch did not answer (a reader that hung or crashed on one
-  // file) is read on its own, so that the error names the right file.
-  for (size_t i : todo) {
-    if (!done[i]) ok[i] = LoadIndexedMesh(paths[i], out[i], errors[i], limits);
+    std::string why;
+    ReadBatch(paths, {i}, limits, out, errors, ok, answered, why);
+    if (!answered[i]) errors[i] = why;
   }
   return ok;
 }
@@ -425,26 +451,14 @@ std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::
 bool LoadMeshFile(const std::string& path, geo::Geometry& out, std::string& error, const MeshLimits& limits) {
   IndexedMesh m;
   if (!LoadIndexedMesh(path, m, error, limits)) return false;
-  std::vector<geo::Vec3> pts;
-  for (size_t f = 0; f < m.face_first.size(); ++f) {
-    pts.clear();
-    uint32_t n = m.FaceSize(f);
-    for (uint32_t i = 0; i < n; ++i) pts.push_back(m.positions[m.face_indices[m.face_first[f] + i]]);
-    out.AddFace(pts.data(), n);
-  }
+  out = ToGeometry(m);
   return true;
 }
 
 namespace {
 std::shared_ptr<Asset> MakeAsset(const IndexedMesh& m) {
   auto asset = std::make_shared<Asset>();
-  std::vector<geo::Vec3> pts;
-  for (size_t f = 0; f < m.face_first.size(); ++f) {
-    pts.clear();
-    uint32_t n = m.FaceSize(f);
-    for (uint32_t i = 0; i < n; ++i) pts.push_back(m.positions[m.face_indices[m.face_first[f] + i]]);
-    asset->geometry.AddFace(pts.data(), n);
-  }
+  asset->geometry = ToGeometry(m);
   geo::Bounds b = geo::BoundsOf(asset->geometry);
   geo::Translate(asset->geometry, -b.min);
   asset->size = b.max - b.min;
@@ -454,22 +468,22 @@ std::shared_ptr<Asset> MakeAsset(const IndexedMesh& m) {
 
 void AssetCache::Preload(const std::vector<std::string>& paths) {
   std::lock_guard<std::mutex> lock(mutex_);
-  std::vector<std::string> todo;
+  std::vector<std::string> unread;
   for (const std::string& p : paths) {
-    if (!entries_.count(p) && std::find(todo.begin(), todo.end(), p) == todo.end()) todo.push_back(p);
+    if (!entries_.count(p) && std::find(unread.begin(), unread.end(), p) == unread.end()) unread.push_back(p);
   }
-  if (todo.size() < 2) return;
+  if (unread.empty()) return;
   std::vector<IndexedMesh> meshes;
   std::vector<std::string> errors;
-  std::vector<bool> ok = LoadIndexedMeshes(todo, meshes, errors, limits_);
-  for (size_t i = 0; i < todo.size(); ++i) {
+  std::vector<bool> ok = LoadIndexedMeshes(unread, meshes, errors, limits_);
+  for (size_t i = 0; i < unread.size(); ++i) {
     Entry e;
     if (ok[i]) {
       e.asset = MakeAsset(meshes[i]);
     } else {
       e.error = errors[i];
     }
-    entries_.emplace(todo[i], std::move(e));
+    entries_.emplace(unread[i], std::move(e));
   }
 }
 
