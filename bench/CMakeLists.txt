@@ -13,3 +13,7 @@ target_link_libraries(compare_bench PRIVATE sg_compare sg_runtime)
 add_executable(guide_bench guide_bench.cpp)
 target_link_libraries(guide_bench PRIVATE sg_extractor sg_runtime)
 target_compile_definitions(guide_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(guide_experiments guide_experiments.cpp)
+target_link_libraries(guide_experiments PRIVATE sg_extractor sg_runtime)
+target_compile_definitions(guide_experiments PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

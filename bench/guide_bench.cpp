@@ -1,8 +1,9 @@
-// Guided extraction (issue #6, started): for a few models and targets, the
-// search strategies side by side, each measured in this run: BOBYQA alone from
-// the default Θ, the coarse quasi-random stage alone, and the coarse stage
-// followed by BOBYQA restarts (what `extract --target` does). Prints Φ
-// reached, evaluations, seconds per evaluation and total time.
+// Guided extraction (issue #6): for a few models and targets, the search
+// strategies side by side, each measured in this run: BOBYQA alone from the
+// default Θ, the coarse quasi-random stage alone, the coarse stage followed by
+// BOBYQA restarts, and that followed by coordinate scans (what
+// `extract --target` does). Prints Φ reached, evaluations, seconds per
+// evaluation and total time.
 //
 //   guide_bench [MODEL TARGET]...   (default: the office tower and ../shared/data)
 #include <fmt/format.h>
@@ -52,8 +53,9 @@ int main(int argc, char** argv) {
       fmt::print(stderr, "{}: {}\n", path, error);
       return 1;
     }
-    for (int mode = 0; mode < 3; ++mode) {
+    for (int mode = 0; mode < 4; ++mode) {
       sg::extract::GuideOptions o;
+      o.scans = mode == 3;
       if (mode == 0) {
         o.coarse = 0;
         o.restarts = 1;
@@ -61,7 +63,9 @@ int main(int argc, char** argv) {
         o.restarts = 0;
       }
       sg::extract::GuideResult g = sg::extract::Guide(m, t, sg::extract::Params(), o);
-      const char* name = mode == 0 ? "BOBYQA from the defaults" : mode == 1 ? "coarse stage only" : "coarse + BOBYQA restarts";
+      const char* names[] = {"BOBYQA from the defaults", "coarse stage only", "coarse + BOBYQA restarts",
+                             "coarse + BOBYQA + scans"};
+      const char* name = names[mode];
       fmt::print("{:<22} {:<58} {:<28} {:>7.4f} {:>6} {:>8.1f} {:>8.2f}\n", fs::path(path).filename().string(), target_text,
                  name, g.phi, g.evaluations, 1e3 * g.seconds / std::max(1, g.evaluations), g.seconds);
       std::fflush(stdout);

@@ -19,6 +19,7 @@
 #include "driver/lots.h"
 #include "driver/lsp/server.h"
 #include "driver/roundtrip.h"
+#include "driver/suggest.h"
 #include "extractor/extract.h"
 #include "extractor/guide.h"
 #include "runtime/export/export.h"
@@ -447,24 +448,10 @@ int RunExtract(const ExtractArgs& a, Console& con) {
   o.load.up = a.up;
   o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
   std::string error;
-  if (!a.from.empty()) {
-    // Start from the parameters an earlier extraction recorded (`@Extracted`).
-    DiagnosticEngine diags;
-    Compilation c = CompileFile(a.from, diags);
-    if (c.program == nullptr || diags.has_errors()) {
-      con.err << fmt::format("splitgram extract: error: --from `{}` does not compile\n", a.from);
-      return kExitUsage;
-    }
-    if (c.program->extracted_params.empty()) {
-      con.err << fmt::format("splitgram extract: error: --from `{}` records no parameters (no `@Extracted` on its start rule)\n", a.from);
-      return kExitUsage;
-    }
-    for (const auto& [name, value] : c.program->extracted_params) {
-      if (!o.params.Set(fmt::format("{}={}", name, value), error)) {
-        con.err << fmt::format("splitgram extract: error: --from `{}`: {}\n", a.from, error);
-        return kExitUsage;
-      }
-    }
+  // Start from the parameters an earlier extraction recorded (`@Extracted`).
+  if (!a.from.empty() && !extract::ParamsFromGrammar(a.from, o.params, error)) {
+    con.err << fmt::format("splitgram extract: error: --from {}\n", error);
+    return kExitUsage;
   }
   // --param wins over what a --from grammar recorded.
   for (const std::string& p : a.params) {
@@ -531,14 +518,9 @@ int RunExtract(const ExtractArgs& a, Console& con) {
         con.err << "splitgram extract: error: " << why << "\n";
         return kExitUsage;
       }
-      Mesh labelled = extract::LabelledMesh(e);
       for (const char* view : {"iso", "front"}) {
-        RenderOptions ro;
-        ro.view = std::string(view) == "iso" ? View::Iso : View::Front;
-        ro.color_by = ColorBy::Rule;
-        Image image;
         std::string png = (std::filesystem::path(a.report_dir) / fmt::format("{}_labels_{}.png", stem, view)).string();
-        if (!Render(labelled, ro, image, why) || !WritePng(image, png, why)) {
+        if (!WriteLabelPng(e, std::string(view) == "iso" ? View::Iso : View::Front, png, why)) {
           con.err << "splitgram extract: error: " << why << "\n";
           return kExitUsage;
         }
@@ -653,6 +635,21 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   extract_cmd->add_option("--max-mesh-seconds", ea.limits.max_mesh_seconds, "Longest the mesh reader may take")
       ->capture_default_str();
 
+  SuggestArgs sa;
+  CLI::App* suggest_cmd = app.add_subcommand(
+      "suggest", "Write the N most different grammars of a model, each with a picture, and DIR/index.html to pick one");
+  suggest_cmd->add_option("model", sa.model, "Mesh file")->required();
+  suggest_cmd->add_option("-o,--output", sa.out_dir, "Output folder: DIR/index.html and DIR/grammar-K/")->required();
+  suggest_cmd->add_option("-n", sa.count, "How many grammars")->capture_default_str();
+  suggest_cmd->add_option("--samples", sa.samples, "Points of the parameter space sampled")->capture_default_str();
+  suggest_cmd->add_option("--min-difference", sa.min_difference,
+                          "Smallest distance between two suggestions (0.2: about 20% in each grammar value)")
+      ->capture_default_str();
+  suggest_cmd->add_option("--param", sa.params, "Start from this parameter value: NAME=VALUE (repeatable)");
+  suggest_cmd->add_option("--from", sa.from, "Start from the parameters an extracted grammar records");
+  suggest_cmd->add_option("--up", sa.up, "The model's up axis")->check(CLI::IsMember({"auto", "y", "z"}))->capture_default_str();
+  suggest_cmd->add_flag("--json", sa.json, "Print the suggestions as JSON");
+
   CompareArgs ca;
   CLI::App* compare_cmd = app.add_subcommand("compare", "Distances between two meshes (or grammars, derived first)");
   compare_cmd->add_option("a", ca.a, "Reference mesh or grammar")->required();
@@ -733,6 +730,9 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   if (render->parsed()) {
     con.json = rd.grammar.diagnostics == "json";
     return RunRender(rd, ra, con);
+  }
+  if (suggest_cmd->parsed()) {
+    return RunSuggest(sa, out, err);
   }
   if (extract_cmd->parsed()) {
     return RunExtract(ea, con);

@@ -167,7 +167,9 @@ bool EvenlySpaced(const std::vector<double>& means, double tol, double& step) {
 void FindPatterns(std::vector<Placement> pls, int label, const Params& params, std::vector<Pattern>& patterns,
                   std::vector<Placement>& singles, int depth = 0) {
   const int min_count = static_cast<int>(params[ParamId::Pat]);
-  if (static_cast<int>(pls.size()) < min_count) {
+  // Every recursion below searches fewer placements or a lower depth, but a
+  // bound keeps a pathological layout from exhausting the stack.
+  if (static_cast<int>(pls.size()) < min_count || depth > 32) {
     singles.insert(singles.end(), pls.begin(), pls.end());
     return;
   }
@@ -258,7 +260,10 @@ void FindPatterns(std::vector<Placement> pls, int label, const Params& params, s
           if (chain.size() > best.size()) best = std::move(chain);
         }
       }
-      if (best.size() >= 3 && static_cast<int>(best.size()) >= min_count) {
+      // (A run of all of them that EvenlySpaced rejected, its spacing
+      // drifting by less than the tolerance per step but more overall, is
+      // not searched again: that would find the same run forever.)
+      if (best.size() >= 3 && static_cast<int>(best.size()) >= min_count && best.size() < v.size()) {
         std::vector<Placement> run, rest;
         std::vector<bool> in_run(v.size(), false);
         for (size_t c : best) in_run[c] = true;

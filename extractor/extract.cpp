@@ -40,6 +40,26 @@ std::string GrammarStem(const std::string& model_path) {
   return stem;
 }
 
+bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error) {
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(path, diags);
+  if (c.program == nullptr || diags.has_errors()) {
+    error = fmt::format("`{}` does not compile", path);
+    return false;
+  }
+  if (c.program->extracted_params.empty()) {
+    error = fmt::format("`{}` records no parameters (no `@Extracted` on its start rule)", path);
+    return false;
+  }
+  for (const auto& [name, value] : c.program->extracted_params) {
+    if (!out.Set(fmt::format("{}={}", name, value), error)) {
+      error = fmt::format("`{}`: {}", path, error);
+      return false;
+    }
+  }
+  return true;
+}
+
 bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& error, DeriveResult* derived) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(path, diags);

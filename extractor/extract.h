@@ -49,6 +49,11 @@ bool Extract(const std::string& model_path, const std::string& out_dir, const Ex
 // letters, digits, - and _ turned into _.
 std::string GrammarStem(const std::string& model_path);
 
+// Sets the parameters an extracted grammar records (`@Extracted` on its
+// start rule) in `out`; false with a reason when it does not compile or
+// records none.
+bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error);
+
 // Grammar values of a grammar file: compiled, derived on its recorded start
 // shape (`@StartScope`) or the default lot, evaluated. `derived` receives the
 // derivation when not null.

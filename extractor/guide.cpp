@@ -80,6 +80,69 @@ void Constructs(const Discovery& d, const LabelRule& parent, const Pattern& p, c
   }
 }
 
+// The k-th point (k >= 1) of a Halton sequence over the unit box of Θ.
+std::vector<double> HaltonPoint(int k) {
+  static const int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
+  std::vector<double> x(kParamCount);
+  for (int i = 0; i < kParamCount; ++i) {
+    double f = 1, r = 0;
+    int n = k, base = kPrimes[i % 16];
+    while (n > 0) {
+      f /= base;
+      r += f * (n % base);
+      n /= base;
+    }
+    x[static_cast<size_t>(i)] = r;
+  }
+  return x;
+}
+
+// Θ at a point of the unit box (integer parameters rounded); the inverse.
+Params FromUnit(const std::vector<double>& x, const Params& base) {
+  Params p = base;
+  for (int i = 0; i < kParamCount; ++i) {
+    const ParamInfo& info = InfoOf(static_cast<ParamId>(i));
+    double v = info.lo + std::clamp(x[static_cast<size_t>(i)], 0.0, 1.0) * (info.hi - info.lo);
+    p.values[static_cast<size_t>(i)] = info.integer ? std::round(v) : v;
+  }
+  return p;
+}
+
+std::vector<double> ToUnit(const Params& p) {
+  std::vector<double> x(kParamCount);
+  for (int i = 0; i < kParamCount; ++i) {
+    const ParamInfo& info = InfoOf(static_cast<ParamId>(i));
+    x[static_cast<size_t>(i)] = info.hi > info.lo ? (p.values[static_cast<size_t>(i)] - info.lo) / (info.hi - info.lo) : 0;
+  }
+  return x;
+}
+
+// f(Θ) with segmentations cached by Θ_S, so that evaluations that change
+// only Θ_D do not run S again.
+class Evaluator {
+ public:
+  explicit Evaluator(const Model& model) : model_(model) {}
+  GrammarValues operator()(const Params& p) {
+    std::vector<double> key;
+    for (int i = 0; i < kParamCount; ++i) {
+      if (InfoOf(static_cast<ParamId>(i)).stage == 'S') key.push_back(p.values[static_cast<size_t>(i)]);
+    }
+    auto it = cache_.find(key);
+    if (it == cache_.end()) {
+      if (cache_.size() > 64) cache_.clear();
+      it = cache_.emplace(key, std::make_shared<const Segmentation>(Segment(model_, p))).first;
+      ++segmentations;
+    }
+    ++evaluations;
+    return Approximate(model_, Discover(model_, *it->second, p), p);
+  }
+  int evaluations = 0, segmentations = 0;
+
+ private:
+  const Model& model_;
+  std::map<std::vector<double>, std::shared_ptr<const Segmentation>> cache_;
+};
+
 }  // namespace
 
 bool ParseTarget(const std::string& text, Target& out, std::string& error) {
@@ -176,49 +239,17 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
   GuideResult best;
   best.params = start;
   best.phi = 1e300;
-  // Segmentations are cached by Θ_S, so that steps that change only Θ_D do
-  // not run S again.
-  std::map<std::vector<double>, std::shared_ptr<const Segmentation>> cache;
-  int evaluations = 0, segmentations = 0;
-  auto to_params = [&](const std::vector<double>& x) {
-    Params p = start;
-    for (int i = 0; i < kParamCount; ++i) {
-      const ParamInfo& info = InfoOf(static_cast<ParamId>(i));
-      double v = info.lo + std::clamp(x[static_cast<size_t>(i)], 0.0, 1.0) * (info.hi - info.lo);
-      p.values[static_cast<size_t>(i)] = info.integer ? std::round(v) : v;
-    }
-    return p;
-  };
+  Evaluator f(model);
   auto evaluate = [&](const Params& p) {
-    std::vector<double> key;
-    for (int i = 0; i < kParamCount; ++i) {
-      if (InfoOf(static_cast<ParamId>(i)).stage == 'S') key.push_back(p.values[static_cast<size_t>(i)]);
-    }
-    auto it = cache.find(key);
-    if (it == cache.end()) {
-      if (cache.size() > 64) cache.clear();
-      it = cache.emplace(key, std::make_shared<const Segmentation>(Segment(model, p))).first;
-      ++segmentations;
-    }
-    Discovery d = Discover(model, *it->second, p);
-    GrammarValues g = Approximate(model, d, p);
+    GrammarValues g = f(p);
     double phi = Phi(g, target);
-    ++evaluations;
     if (phi < best.phi) {
       best.phi = phi;
       best.params = p;
       best.reached = g;
     }
-    if (options.progress) options.progress(evaluations, best.phi);
+    if (options.progress) options.progress(f.evaluations, best.phi);
     return phi;
-  };
-  auto to_unit = [&](const Params& p) {
-    std::vector<double> x(kParamCount);
-    for (int i = 0; i < kParamCount; ++i) {
-      const ParamInfo& info = InfoOf(static_cast<ParamId>(i));
-      x[static_cast<size_t>(i)] = info.hi > info.lo ? (p.values[static_cast<size_t>(i)] - info.lo) / (info.hi - info.lo) : 0;
-    }
-    return x;
   };
   // Φ is piecewise constant in Θ (thresholds), so BOBYQA's quadratic model
   // sees flat plateaus from any one point. A coarse stage of quasi-random
@@ -230,25 +261,19 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
     std::vector<double> x;
   };
   std::vector<Candidate> coarse;
-  coarse.push_back({evaluate(start), to_unit(start)});
-  static const int kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53};
-  for (int k = 1; k <= options.coarse && evaluations < options.max_evaluations && best.phi > 0; ++k) {
-    std::vector<double> x(kParamCount);
-    for (int i = 0; i < kParamCount; ++i) {
-      double f = 1, r = 0;
-      int n = k, base = kPrimes[i % 16];
-      while (n > 0) {
-        f /= base;
-        r += f * (n % base);
-        n /= base;
-      }
-      x[static_cast<size_t>(i)] = r;
-    }
-    coarse.push_back({evaluate(to_params(x)), x});
+  coarse.push_back({evaluate(start), ToUnit(start)});
+  for (int k = 1; k <= options.coarse && f.evaluations < options.max_evaluations && best.phi > 0; ++k) {
+    std::vector<double> x = HaltonPoint(k);
+    coarse.push_back({evaluate(FromUnit(x, start)), x});
   }
   std::sort(coarse.begin(), coarse.end(), [](const Candidate& a, const Candidate& b) { return a.phi < b.phi; });
-  for (int r = 0; r < options.restarts && r < static_cast<int>(coarse.size()) && best.phi > 0; ++r) {
-    int budget = (options.max_evaluations - evaluations) / (options.restarts - r);
+  // The first `restarts` local searches share the budget; when they converge
+  // early, further ones start from the next coarse points until it is spent.
+  // Local searches get the budget up to `local_end`; coordinate scans the rest.
+  const int local_end = options.scans ? f.evaluations + (options.max_evaluations - f.evaluations) * 3 / 5
+                                      : options.max_evaluations;
+  for (int r = 0; options.restarts > 0 && r < static_cast<int>(coarse.size()) && best.phi > 0; ++r) {
+    int budget = (local_end - f.evaluations) / std::max(1, options.restarts - r);
     if (budget < 2 * kParamCount + 2) break;
     nlopt::opt opt(nlopt::LN_BOBYQA, kParamCount);
     opt.set_lower_bounds(std::vector<double>(kParamCount, 0.0));
@@ -257,11 +282,13 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
     opt.set_maxeval(budget);
     opt.set_stopval(0);
     opt.set_xtol_rel(1e-4);
-    std::function<double(const std::vector<double>&)> fn = [&](const std::vector<double>& x) { return evaluate(to_params(x)); };
+    std::function<double(const std::vector<double>&)> fn = [&](const std::vector<double>& x) {
+      return evaluate(FromUnit(x, start));
+    };
     opt.set_min_objective(
         [](unsigned n, const double* x, double*, void* data) {
-          auto* f = static_cast<std::function<double(const std::vector<double>&)>*>(data);
-          return (*f)(std::vector<double>(x, x + n));
+          auto* fp = static_cast<std::function<double(const std::vector<double>&)>*>(data);
+          return (*fp)(std::vector<double>(x, x + n));
         },
         &fn);
     std::vector<double> x = coarse[static_cast<size_t>(r)].x;
@@ -273,10 +300,70 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
       // the best point seen is kept by evaluate() either way.
     }
   }
-  best.evaluations = evaluations;
-  best.segmentations = segmentations;
+  // Coordinate scans from the best point: each parameter in turn over 9
+  // values of its range (others fixed), keeping any value that lowers Φ;
+  // rounds repeat while one improves. A threshold's effect shows up as a
+  // step along its own axis, which a scan crosses and a quadratic model
+  // from nearby points may not.
+  bool improved = options.scans;
+  while (improved && best.phi > 0 && f.evaluations < options.max_evaluations) {
+    improved = false;
+    for (int i = 0; i < kParamCount && best.phi > 0 && f.evaluations < options.max_evaluations; ++i) {
+      std::vector<double> x = ToUnit(best.params);
+      const double before = best.phi, here = x[static_cast<size_t>(i)];
+      for (int k = 0; k <= 8 && f.evaluations < options.max_evaluations; ++k) {
+        x[static_cast<size_t>(i)] = k / 8.0;
+        if (std::fabs(k / 8.0 - here) < 1e-12) continue;
+        evaluate(FromUnit(x, start));
+      }
+      improved |= best.phi < before;
+    }
+  }
+  best.evaluations = f.evaluations;
+  best.segmentations = f.segmentations;
   best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return best;
+}
+
+double GrammarDistance(const GrammarValues& a, const GrammarValues& b) {
+  double sum = 0;
+  for (int i = 0; i < 4; ++i) {
+    double d = std::log1p(Get(a, i)) - std::log1p(Get(b, i));
+    sum += d * d;
+  }
+  return std::sqrt(sum / 4);
+}
+
+std::vector<GrammarSample> SampleGrammars(const Model& model, const Params& start, int count,
+                                          const std::function<void(int)>& progress) {
+  Evaluator f(model);
+  std::vector<GrammarSample> out;
+  out.push_back({start, f(start)});
+  for (int k = 1; k <= count; ++k) {
+    Params p = FromUnit(HaltonPoint(k), start);
+    out.push_back({p, f(p)});
+    if (progress) progress(k);
+  }
+  return out;
+}
+
+std::vector<size_t> DistinctGrammars(const std::vector<GrammarSample>& samples, int n, double min_separation) {
+  std::vector<size_t> chosen;
+  if (samples.empty() || n <= 0) return chosen;
+  chosen.push_back(0);
+  std::vector<double> nearest(samples.size(), 1e300);
+  while (static_cast<int>(chosen.size()) < n) {
+    const GrammarValues& last = samples[chosen.back()].values;
+    size_t far = samples.size();
+    for (size_t i = 0; i < samples.size(); ++i) {
+      nearest[i] = std::min(nearest[i], GrammarDistance(samples[i].values, last));
+      // Ties go to the earlier sample, so the choice is repeatable.
+      if (nearest[i] >= min_separation && (far == samples.size() || nearest[i] > nearest[far])) far = i;
+    }
+    if (far == samples.size()) break;
+    chosen.push_back(far);
+  }
+  return chosen;
 }
 
 }  // namespace sg::extract

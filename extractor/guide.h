@@ -10,6 +10,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "extractor/discover.h"
 #include "extractor/evaluate.h"
@@ -42,9 +43,16 @@ double Phi(const GrammarValues& reached, const Target& target);
 struct GuideOptions {
   // Evaluations of f in all (coarse stage plus local searches).
   int max_evaluations = 400;
-  // Quasi-random points of the coarse stage, and local searches from the best of them.
+  // Quasi-random points of the coarse stage (a larger budget goes to the
+  // local stages, so that it refines what a smaller one found), and the local
+  // searches from the best of them that share the budget (0: none); when those
+  // converge early, further local searches start from the next best points
+  // until their share is spent.
   int coarse = 48;
   int restarts = 3;
+  // Coordinate scans from the best point after the local searches (which
+  // then get three fifths of what the coarse stage left).
+  bool scans = true;
   // Called after each evaluation with (evaluations, best Φ).
   std::function<void(int, double)> progress;
 };
@@ -60,5 +68,25 @@ struct GuideResult {
 
 // Searches Θ from `start` for the grammar closest to the target.
 GuideResult Guide(const Model& model, const Target& target, const Params& start, const GuideOptions& options);
+
+// How much two grammars' values differ: the root mean square, over the
+// four values, of ln(1 + a) - ln(1 + b) (0.2 is about 20 % apart in each;
+// counts are compared by ratio, so 5 against 6 rules is as far as 50 against
+// 60 components).
+double GrammarDistance(const GrammarValues& a, const GrammarValues& b);
+
+// The family of grammars of a model (the paper's section 7, "suggestions"):
+// f at `start` and at `count` points of a Halton sequence over Θ's box.
+struct GrammarSample {
+  Params params;
+  GrammarValues values;
+};
+std::vector<GrammarSample> SampleGrammars(const Model& model, const Params& start, int count,
+                                          const std::function<void(int)>& progress = {});
+
+// Up to n samples whose grammars differ most (farthest-point selection by
+// GrammarDistance, from samples[0]); none closer than `min_separation` to
+// another chosen. Indices into `samples`, in the order chosen.
+std::vector<size_t> DistinctGrammars(const std::vector<GrammarSample>& samples, int n, double min_separation);
 
 }  // namespace sg::extract

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <random>
+#include <unordered_map>
 #include <unordered_set>
 
 #include <fmt/format.h>
@@ -124,6 +127,47 @@ bool BuildModel(IndexedMesh m, UpAxis up, Model& out, std::string& error) {
   }
   out.diagonal = geo::Length(out.bounds.max - out.bounds.min);
   return true;
+}
+
+void DisplaceVertices(Model& m, double rho, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double reach = rho * m.diagonal;
+  // One displacement per distinct position, drawn in the order positions
+  // first appear, so coincident vertices stay together and the result is
+  // repeatable.
+  struct Bits {
+    uint64_t x, y, z;
+    bool operator==(const Bits& o) const { return x == o.x && y == o.y && z == o.z; }
+  };
+  struct BitsHash {
+    size_t operator()(const Bits& b) const {
+      return static_cast<size_t>(b.x * 0x9E3779B97F4A7C15ull ^ b.y * 0xC2B2AE3D27D4EB4Full ^ b.z * 0x165667B19E3779F9ull);
+    }
+  };
+  std::unordered_map<Bits, geo::Vec3, BitsHash> moved;
+  for (geo::Vec3& p : m.positions) {
+    Bits key;
+    std::memcpy(&key.x, &p.x, 8);
+    std::memcpy(&key.y, &p.y, 8);
+    std::memcpy(&key.z, &p.z, 8);
+    auto [it, fresh] = moved.emplace(key, geo::Vec3{});
+    if (fresh) {
+      // A direction uniform on the sphere, a length uniform in (0, reach].
+      double z = 2 * unit(rng) - 1, phi = 2 * 3.14159265358979323846 * unit(rng);
+      double r = std::sqrt(std::max(0.0, 1 - z * z)), len = reach * (1 - unit(rng));
+      it->second = geo::Vec3{r * std::cos(phi), r * std::sin(phi), z} * len;
+    }
+    p = p + it->second;
+  }
+  m.bounds = geo::Bounds();
+  m.area = 0;
+  for (const auto& t : m.triangles) {
+    for (uint32_t v : t) m.bounds.Add(m.positions[v]);
+    const geo::Vec3& a = m.positions[t[0]];
+    m.area += 0.5 * geo::Length(geo::Cross(m.positions[t[1]] - a, m.positions[t[2]] - a));
+  }
+  m.diagonal = geo::Length(m.bounds.max - m.bounds.min);
 }
 
 }  // namespace sg::extract

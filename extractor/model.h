@@ -47,6 +47,11 @@ bool LoadModel(const std::string& path, const LoadOptions& options, Model& out, 
 // turns a z-up mesh y-up, triangulates, drops degenerate and repeated faces.
 bool BuildModel(IndexedMesh mesh, UpAxis up, Model& out, std::string& error);
 
+// The paper's noise (section 5.2): every vertex moves by a random vector of
+// length in (0, rho * diagonal], coincident vertices by the same vector (so
+// parts stay connected); the same seed gives the same model.
+void DisplaceVertices(Model& model, double rho, uint64_t seed = 1);
+
 // Turns a y-up point back into the file's frame.
 geo::Vec3 ToFileFrame(const geo::Vec3& p, UpAxis up);
 

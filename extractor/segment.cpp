@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <numeric>
 #include <unordered_map>
@@ -47,37 +48,75 @@ struct CellHash {
   }
 };
 
-// Welded vertex id of each triangle corner: vertices of one file part that
-// fall in the same cell of size `cell` are one vertex.
+// Welded vertex id of each triangle corner: vertices of one file part closer
+// than `cell` to each other are one vertex (transitively: a chain of close
+// vertices is one vertex); with `cell` 0, only equal positions are. Returns a
+// position index per welded id.
 std::vector<uint32_t> Weld(const Model& m, double cell, std::vector<std::array<uint32_t, 3>>& tris) {
-  std::unordered_map<CellKey, uint32_t, CellHash> ids;
+  // Distinct (part, position index) pairs first.
   std::unordered_map<uint64_t, uint32_t> by_index;
-  std::vector<uint32_t> rep;  // a position index per welded id
+  std::vector<std::pair<uint32_t, uint32_t>> vertex;  // (part, position index) per distinct vertex
   tris.resize(m.triangles.size());
   for (size_t t = 0; t < m.triangles.size(); ++t) {
     uint32_t part = m.triangle_part[t];
     for (int k = 0; k < 3; ++k) {
       uint32_t v = m.triangles[t][k];
-      uint64_t key = (static_cast<uint64_t>(part) << 32) | v;
-      auto it = by_index.find(key);
-      if (it == by_index.end()) {
-        const Vec3& p = m.positions[v];
-        CellKey c{part, 0, 0, 0};
-        if (cell > 0) {
-          c.x = static_cast<int64_t>(std::llround(p.x / cell));
-          c.y = static_cast<int64_t>(std::llround(p.y / cell));
-          c.z = static_cast<int64_t>(std::llround(p.z / cell));
-        } else {
-          std::memcpy(&c.x, &p.x, 8);
-          std::memcpy(&c.y, &p.y, 8);
-          std::memcpy(&c.z, &p.z, 8);
-        }
-        auto [cit, fresh] = ids.emplace(c, static_cast<uint32_t>(rep.size()));
-        if (fresh) rep.push_back(v);
-        it = by_index.emplace(key, cit->second).first;
-      }
+      auto [it, fresh] = by_index.emplace((static_cast<uint64_t>(part) << 32) | v, static_cast<uint32_t>(vertex.size()));
+      if (fresh) vertex.push_back({part, v});
       tris[t][k] = it->second;
     }
+  }
+  // Vertices of a part in one grid cell of size `cell` (or at one position);
+  // each is united with those within `cell` in the 27 cells around it.
+  auto key_of = [&](uint32_t i) {
+    const Vec3& p = m.positions[vertex[i].second];
+    CellKey c{vertex[i].first, 0, 0, 0};
+    if (cell > 0) {
+      c.x = static_cast<int64_t>(std::floor(p.x / cell));
+      c.y = static_cast<int64_t>(std::floor(p.y / cell));
+      c.z = static_cast<int64_t>(std::floor(p.z / cell));
+    } else {
+      std::memcpy(&c.x, &p.x, 8);
+      std::memcpy(&c.y, &p.y, 8);
+      std::memcpy(&c.z, &p.z, 8);
+    }
+    return c;
+  };
+  UnionFind uf(vertex.size());
+  std::unordered_map<CellKey, std::vector<uint32_t>, CellHash> grid;
+  for (uint32_t i = 0; i < vertex.size(); ++i) {
+    CellKey c = key_of(i);
+    if (cell > 0) {
+      const Vec3& p = m.positions[vertex[i].second];
+      for (int dx = -1; dx <= 1; ++dx) {
+        for (int dy = -1; dy <= 1; ++dy) {
+          for (int dz = -1; dz <= 1; ++dz) {
+            auto it = grid.find(CellKey{c.part, c.x + dx, c.y + dy, c.z + dz});
+            if (it == grid.end()) continue;
+            for (uint32_t j : it->second) {
+              if (geo::Length(m.positions[vertex[j].second] - p) <= cell) uf.Unite(i, j);
+            }
+          }
+        }
+      }
+    } else {
+      auto it = grid.find(c);
+      if (it != grid.end()) uf.Unite(i, it->second.front());
+    }
+    grid[c].push_back(i);
+  }
+  // Compact the roots into ids 0..n-1.
+  std::vector<uint32_t> id(vertex.size(), UINT32_MAX), rep;
+  for (uint32_t i = 0; i < vertex.size(); ++i) {
+    uint32_t r = uf.Find(i);
+    if (id[r] == UINT32_MAX) {
+      id[r] = static_cast<uint32_t>(rep.size());
+      rep.push_back(vertex[r].second);
+    }
+    id[i] = id[r];
+  }
+  for (auto& t : tris) {
+    for (uint32_t& v : t) v = id[v];
   }
   return rep;
 }

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "bench/pane_facade.h"
 #include "compiler/check/check.h"
 #include "driver/lots.h"
 #include "extractor/extract.h"
@@ -424,6 +425,56 @@ TEST(ExtractCli, ExtractAndStatsAgreeOnGrammarValues) {
   EXPECT_EQ(b["repetitions"], 36);  // the three turning rows of 36 floors
 }
 
+// `suggest` writes N grammars that differ, each with its pictures, and a
+// contact sheet that shows them; each grammar's Γ (written, compiled and
+// derived) is the one the sampling promised, and the suggestions are at
+// least --min-difference apart.
+TEST(ExtractCli, SuggestWritesDistinctGrammarsAndAContactSheet) {
+  fs::path dir = TestDir();
+  std::string obj = (dir / "facade.obj").string();
+  std::ofstream(obj) << ObjText(MakePaneFacade({}));
+  fs::path out = dir / "suggestions";
+  int code = -1;
+  RunBinary("suggest " + obj + " -n 4 --samples 60 --min-difference 0.3 --json -o " + out.string(), dir, code);
+  ASSERT_EQ(code, 0);
+  std::ifstream in(out / "suggestions.json");
+  nlohmann::json listing = nlohmann::json::parse(in);
+  ASSERT_EQ(listing.size(), 4u);
+  std::stringstream html;
+  html << std::ifstream(out / "index.html").rdbuf();
+  std::vector<extract::GrammarValues> values;
+  for (const auto& s : listing) {
+    std::string grammar = s["grammar"];
+    EXPECT_NE(html.str().find("href=\"" + grammar + "\""), std::string::npos) << grammar;
+    for (const std::string image : s["images"]) {
+      EXPECT_TRUE(fs::file_size(out / image) > 1000) << image;
+      EXPECT_NE(html.str().find(image), std::string::npos) << image;
+    }
+    extract::GrammarValues g;
+    std::string error;
+    ASSERT_TRUE(extract::EvaluateFile((out / grammar).string(), g, error)) << error;
+    EXPECT_EQ(g.alphabet, s["values"]["alphabet"]);
+    EXPECT_EQ(g.components, s["values"]["components"]);
+    EXPECT_NEAR(g.repetitions, s["values"]["repetitions"].get<double>(), 1e-9);
+    values.push_back(g);
+  }
+  for (size_t i = 0; i < values.size(); ++i) {
+    for (size_t j = i + 1; j < values.size(); ++j) EXPECT_GE(extract::GrammarDistance(values[i], values[j]), 0.3);
+  }
+  // The first suggestion is the default extraction.
+  EXPECT_NE(listing[0]["params"].get<std::string>().find("weld=1e-06"), std::string::npos);
+  // Running again replaces the suggestions; a bad request changes nothing.
+  RunBinary("suggest " + obj + " -n 2 --samples 30 -o " + out.string(), dir, code);
+  ASSERT_EQ(code, 0);
+  EXPECT_FALSE(fs::exists(out / "grammar-3"));
+  RunBinary("suggest " + obj + " -n 0 -o " + out.string(), dir, code);
+  EXPECT_EQ(code, 2);
+  RunBinary("suggest " + (dir / "missing.obj").string() + " -o " + (dir / "none").string(), dir, code);
+  EXPECT_EQ(code, 2);
+  EXPECT_FALSE(fs::exists(dir / "none"));
+  EXPECT_TRUE(fs::exists(out / "grammar-2" / "facade.sg"));
+}
+
 // The CI gate: an extracted grammar passes `roundtrip --grammar`; widening the
 // windows by hand makes it fail and name the metric; undoing the edit makes
 // it pass again.
@@ -547,6 +598,33 @@ TEST(Guided, FindsAReachableTarget) {
   EXPECT_DOUBLE_EQ(e.values.alphabet, wanted.values.alphabet);
   EXPECT_DOUBLE_EQ(e.values.components, wanted.values.components);
   EXPECT_NEAR(e.values.repetitions, wanted.values.repetitions, 1e-9);
+}
+
+// The paper's Figure 7: on a facade of double windows with 2 x 2 panes, the
+// target decides the decomposition (ClassifyPaneFacade reads it from the
+// discovery).
+TEST(Guided, TargetsChooseTheTerminalsOfTheFigure7Facade) {
+  extract::Model m;
+  std::string error;
+  ASSERT_TRUE(extract::BuildModel(MakePaneFacade({}), extract::UpAxis::Y, m, error)) << error;
+  // What a user asks for: about 90 parts with windows as rules; about 20
+  // parts, or about 10, in rows of 3.
+  const std::pair<const char*, PaneDecomposition> cases[] = {
+      {"components=90,nonterminals=2", PaneDecomposition::Panes},
+      {"components=20,repetitions=3", PaneDecomposition::Windows},
+      {"components=10,repetitions=3", PaneDecomposition::DoubleWindows}};
+  for (const auto& [target_text, want] : cases) {
+    SCOPED_TRACE(target_text);
+    extract::Target target;
+    ASSERT_TRUE(extract::ParseTarget(target_text, target, error)) << error;
+    extract::GuideResult g = extract::Guide(m, target, extract::Params(), {});
+    std::string why;
+    EXPECT_EQ(ClassifyPaneFacade(m, g.params, why), want) << why << "; Γ' " << extract::FormatValues(g.reached) << " at "
+                                                       << g.params.ToString();
+  }
+  // And the defaults alone give one of them (panes: nothing is welded across a gap).
+  std::string why;
+  EXPECT_EQ(ClassifyPaneFacade(m, extract::Params(), why), PaneDecomposition::Panes) << why;
 }
 
 // Γ of hand-written grammars: 4 floors of 5 windows on a 10 x 10 lot.

@@ -1,0 +1,228 @@
+// The experiments of issue #6 (the paper's sections 3, 5.2 and 6.3), each
+// printing its table from measurements taken in this run:
+//
+//   guide_experiments figure7
+//       Targets change the grammar: on the 2 x 2-pane facade of
+//       bench/pane_facade.h, three targets and the decomposition each gives.
+//   guide_experiments noise [MODEL...]
+//       Robustness to noise: Γ of the clean model's default extraction is the
+//       target Γ*; every vertex is displaced by up to rho = 0.1 % and 1 % of
+//       the diagonal (3 seeds each), and the noisy model is extracted with the
+//       default Θ (unguided) and guided towards Γ*. Default models: the office
+//       tower derived from examples/ and ../shared/data/meshes/easy3d_house.obj.
+//   guide_experiments sweep MODEL OUT.csv
+//       Γ' against Γ* for targets of alphabet and of components (one value
+//       at a time) from a third of the smallest value 64 samples of Θ reach to
+//       twice the largest, as CSV for bench/plot_sweep.py.
+//
+// bench/guide_experiments.sh runs all three and draws the sweep plot.
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "bench/pane_facade.h"
+#include "compiler/check/check.h"
+#include "extractor/guide.h"
+#include "runtime/export/export.h"
+#include "runtime/interp/derive.h"
+
+namespace fs = std::filesystem;
+using namespace sg;
+
+namespace {
+
+// What "within ε" means in the noise table: Φ, the weighted mean relative
+// error of the four values, at most 5 %.
+constexpr double kEpsilon = 0.05;
+
+std::string Short(const extract::GrammarValues& g) {
+  return fmt::format("{:g}/{:g}/{:.2f}/{:g}", g.alphabet, g.nonterminals, g.repetitions, g.components);
+}
+
+extract::Target TargetOf(const extract::GrammarValues& g) {
+  extract::Target t;
+  t.value = {g.alphabet, g.nonterminals, g.repetitions, g.components};
+  return t;
+}
+
+bool Load(const std::string& path, extract::Model& m) {
+  std::string error;
+  if (!extract::LoadModel(path, {}, m, error)) {
+    fmt::print(stderr, "{}: {}\n", path, error);
+    return false;
+  }
+  return true;
+}
+
+int Figure7() {
+  extract::Model m;
+  std::string error;
+  if (!extract::BuildModel(MakePaneFacade({}), extract::UpAxis::Y, m, error)) {
+    fmt::print(stderr, "{}\n", error);
+    return 1;
+  }
+  fmt::print("Figure 7: the 2 x 2-pane facade ({} triangles: 3 floors x 3 double windows)\n", m.triangles.size());
+  fmt::print("{:<32} {:<22} {:<8} {:<28} {:>6} {:>7}  {}\n", "target", "reached a/n/r/c", "phi", "decomposition", "evals",
+             "s", "weld");
+  auto row = [&](const std::string& label, const extract::Params& p, const extract::GrammarValues& g, double phi,
+                 int evals, double seconds) {
+    std::string why;
+    PaneDecomposition d = ClassifyPaneFacade(m, p, why);
+    fmt::print("{:<32} {:<22} {:<8.4f} {:<28} {:>6} {:>7.2f}  {:g}\n", label, Short(g), phi, PaneDecompositionName(d),
+               evals, seconds, p[extract::ParamId::Weld]);
+  };
+  {
+    extract::Params defaults;
+    extract::Segmentation s = extract::Segment(m, defaults);
+    extract::GrammarValues g = extract::Approximate(m, extract::Discover(m, s, defaults), defaults);
+    row("(default Θ, no target)", defaults, g, 0, 1, 0);
+  }
+  for (const char* text : {"components=90,nonterminals=2", "components=20,repetitions=3", "components=10,repetitions=3"}) {
+    extract::Target t;
+    extract::ParseTarget(text, t, error);
+    extract::GuideResult g = extract::Guide(m, t, extract::Params(), {});
+    row(text, g.params, g.reached, g.phi, g.evaluations, g.seconds);
+  }
+  return 0;
+}
+
+int Noise(std::vector<std::string> models, const fs::path& tmp) {
+  if (models.empty()) {
+    DiagnosticEngine diags;
+    Compilation c = CompileFile(std::string(SG_SOURCE_DIR) + "/examples/office_tower.sg", diags);
+    StartShape lot;
+    lot.footprint = {{0, 0, 0}, {30, 0, 0}, {30, 0, 20}, {0, 0, 20}};
+    DeriveResult r = Derive(*c.program, {lot}, {});
+    std::string path = (tmp / "office_tower.glb").string(), error;
+    if (!WriteMesh(r.mesh, path, MeshFormat::Glb, error)) {
+      fmt::print(stderr, "{}\n", error);
+      return 1;
+    }
+    models.push_back(path);
+    fs::path house = fs::path(SG_SOURCE_DIR) / ".." / "shared" / "data" / "meshes" / "easy3d_house.obj";
+    if (fs::exists(house)) {
+      models.push_back(house.string());
+    } else {
+      fmt::print("(../shared/data not found: easy3d_house.obj is skipped)\n");
+    }
+  }
+  fmt::print("Robustness to noise: Γ* = Γ of the clean model's default extraction; within ε means Φ <= {:g}\n",
+             kEpsilon);
+  fmt::print("Γ is written alphabet/nonterminals/repetitions/components.\n");
+  fmt::print("Guided runs at the default budget (400 evaluations) and at 1200.\n");
+  fmt::print("{:<18} {:>5} {:>4}  {:<20} {:<20} {:>7}  {:<20} {:>7} {:>6}  {:<20} {:>7} {:>6}\n", "model", "rho%",
+             "seed", "Γ* (clean)", "unguided Γ", "Φ", "guided Γ' (400)", "Φ", "s", "guided Γ' (1200)", "Φ", "s");
+  for (const std::string& path : models) {
+    extract::Model clean;
+    if (!Load(path, clean)) return 1;
+    extract::Params defaults;
+    extract::Segmentation s = extract::Segment(clean, defaults);
+    extract::GrammarValues star = extract::Approximate(clean, extract::Discover(clean, s, defaults), defaults);
+    extract::Target target = TargetOf(star);
+    int within400 = 0, within1200 = 0, unguided_within = 0, runs = 0;
+    for (double rho : {0.001, 0.01}) {
+      for (uint64_t seed = 1; seed <= 3; ++seed) {
+        extract::Model noisy = clean;
+        extract::DisplaceVertices(noisy, rho, seed);
+        extract::Segmentation ns = extract::Segment(noisy, defaults);
+        extract::GrammarValues plain = extract::Approximate(noisy, extract::Discover(noisy, ns, defaults), defaults);
+        double plain_phi = extract::Phi(plain, target);
+        extract::GuideOptions o400, o1200;
+        o1200.max_evaluations = 1200;
+        extract::GuideResult g = extract::Guide(noisy, target, defaults, o400);
+        extract::GuideResult h = extract::Guide(noisy, target, defaults, o1200);
+        ++runs;
+        within400 += g.phi <= kEpsilon;
+        within1200 += h.phi <= kEpsilon;
+        unguided_within += plain_phi <= kEpsilon;
+        fmt::print("{:<18} {:>5.1f} {:>4}  {:<20} {:<20} {:>7.4f}  {:<20} {:>7.4f} {:>6.1f}  {:<20} {:>7.4f} {:>6.1f}\n",
+                   fs::path(path).filename().string(), 100 * rho, seed, Short(star), Short(plain), plain_phi,
+                   Short(g.reached), g.phi, g.seconds, Short(h.reached), h.phi, h.seconds);
+        std::fflush(stdout);
+      }
+    }
+    fmt::print("{:<18} within ε: unguided {}/{}, guided {}/{} (400 evaluations), {}/{} (1200)\n",
+               fs::path(path).filename().string(), unguided_within, runs, within400, runs, within1200, runs);
+  }
+  return 0;
+}
+
+int Sweep(const std::string& path, const std::string& csv_path) {
+  extract::Model m;
+  if (!Load(path, m)) return 1;
+  // The reachable range of each value, from f at 64 points of Θ's box.
+  std::vector<extract::GrammarSample> samples = extract::SampleGrammars(m, extract::Params(), 64);
+  std::ofstream csv(csv_path);
+  csv << "value,target,reached,phi,evaluations,seconds\n";
+  fmt::print("Sweep on {}: each target alone, Γ' reached\n", fs::path(path).filename().string());
+  fmt::print("{:<12} {:>10} {:>10} {:>8} {:>6} {:>7}\n", "value", "target", "reached", "phi", "evals", "s");
+  const char* names[] = {"alphabet", "components"};
+  for (int which = 0; which < 2; ++which) {
+    double lo = 1e300, hi = 0;
+    for (const extract::GrammarSample& s : samples) {
+      double v = which == 0 ? s.values.alphabet : s.values.components;
+      lo = std::min(lo, std::max(v, 1.0));
+      hi = std::max(hi, v);
+    }
+    // From a third of the smallest value sampled to twice the largest, so
+    // the plot also shows where the model stops giving what is asked.
+    lo = std::max(1.0, lo / 3);
+    hi *= 2;
+    const int steps = 10;
+    for (int k = 0; k < steps; ++k) {
+      double want = std::round(lo * std::pow(hi / lo, k / double(steps - 1)));
+      extract::Target t;
+      t.value[which == 0 ? 0 : 3] = want;
+      extract::GuideResult g = extract::Guide(m, t, extract::Params(), {});
+      double got = which == 0 ? g.reached.alphabet : g.reached.components;
+      fmt::print("{:<12} {:>10g} {:>10g} {:>8.4f} {:>6} {:>7.2f}\n", names[which], want, got, g.phi, g.evaluations,
+                 g.seconds);
+      csv << fmt::format("{},{},{},{},{},{}\n", names[which], want, got, g.phi, g.evaluations, g.seconds);
+      std::fflush(stdout);
+    }
+  }
+  return csv.good() ? 0 : 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string what = argc > 1 ? argv[1] : "";
+  fs::path tmp = fs::temp_directory_path() / fmt::format("guide_experiments_{}", ::getpid());
+  fs::create_directories(tmp);
+  int rc = 2;
+  if (what == "figure7") {
+    rc = Figure7();
+  } else if (what == "noise") {
+    rc = Noise(std::vector<std::string>(argv + 2, argv + argc), tmp);
+  } else if (what == "displace" && argc == 6) {
+    // The noisy model itself, as OBJ, to look at or to extract with the CLI.
+    extract::Model m;
+    if (!Load(argv[2], m)) return 1;
+    extract::DisplaceVertices(m, std::atof(argv[3]), std::strtoull(argv[4], nullptr, 10));
+    IndexedMesh out;
+    out.positions = m.positions;
+    out.part_names = m.part_names;
+    for (size_t t = 0; t < m.triangles.size(); ++t) {
+      out.face_first.push_back(static_cast<uint32_t>(out.face_indices.size()));
+      out.face_indices.insert(out.face_indices.end(), m.triangles[t].begin(), m.triangles[t].end());
+      out.face_part.push_back(m.triangle_part[t]);
+    }
+    std::ofstream(argv[5]) << ObjText(out);
+    rc = 0;
+  } else if (what == "sweep" && argc == 4) {
+    rc = Sweep(argv[2], argv[3]);
+  } else {
+    fmt::print(stderr,
+               "usage: guide_experiments figure7 | noise [MODEL...] | sweep MODEL OUT.csv | displace MODEL RHO SEED "
+               "OUT.obj\n");
+  }
+  fs::remove_all(tmp);
+  return rc;
+}
