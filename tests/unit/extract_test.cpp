@@ -600,6 +600,38 @@ TEST(Guided, FindsAReachableTarget) {
   EXPECT_NEAR(e.values.repetitions, wanted.values.repetitions, 1e-9);
 }
 
+// A row whose every step is within the instance tolerance of the first one,
+// but whose mean step is not within it of every step (what noise makes):
+// the longest-run search must not search that same run forever (it
+// overflowed the stack), and every box stays placed.
+TEST(ExtractSynthetic, DriftingRowIsPlacedWithoutEndlessSearch) {
+  IndexedMesh mesh;
+  mesh.part_names = {"row"};
+  const double tol = 0.05 * 0.5;  // ins (default) times the boxes' width
+  std::vector<double> gaps = {1.0, 1.0 - 0.96 * tol};
+  for (int i = 0; i < 10; ++i) gaps.push_back(1.0 + 0.96 * tol);
+  double x = 0;
+  pane_facade_detail::Box(mesh, x, x + 0.5, 0, 0.5, 0, 0.5);
+  for (double g : gaps) {
+    x += g;
+    pane_facade_detail::Box(mesh, x, x + 0.5, 0, 0.5, 0, 0.5);
+  }
+  extract::Model m;
+  std::string error;
+  ASSERT_TRUE(extract::BuildModel(mesh, extract::UpAxis::Y, m, error)) << error;
+  extract::Params params;
+  extract::Segmentation seg = extract::Segment(m, params);
+  ASSERT_EQ(seg.components.size(), gaps.size() + 1);
+  extract::Discovery d = extract::Discover(m, seg, params);
+  size_t placed = 0;
+  for (int l : extract::ReachableLabels(d)) {
+    const extract::LabelRule& r = d.rules[static_cast<size_t>(l)];
+    for (const extract::Pattern& p : r.patterns) placed += p.members.size();
+    placed += r.singles.size();
+  }
+  EXPECT_EQ(placed, gaps.size() + 1);
+}
+
 // The paper's Figure 7: on a facade of double windows with 2 x 2 panes, the
 // target decides the decomposition (ClassifyPaneFacade reads it from the
 // discovery).
