@@ -65,5 +65,24 @@ int main(int argc, char** argv) {
              2 * samples, 2.0 * static_cast<double>(samples) / median / 1e6, median < 5 ? "met" : "NOT met");
   fmt::print("chamfer {:.6f}, hausdorff {:.6f}, F-score {:.4f} at tau {:.4f}, normal consistency {:.4f}\n", result.chamfer,
              result.hausdorff, result.fscore, result.tau, result.normal_consistency);
+  // What `compare --iou closed` adds: the closedness test of both meshes
+  // and, when both are closed, the volumetric IoU.
+  std::vector<double> with_volume;
+  for (int r = 0; r < runs; ++r) {
+    sg::CompareOptions o;
+    o.samples = samples;
+    o.volume = sg::CompareOptions::Volume::WhenClosed;
+    std::string error;
+    auto t0 = std::chrono::steady_clock::now();
+    if (!sg::CompareMeshes(a.mesh, b.mesh, o, result, error)) return 1;
+    with_volume.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  std::sort(with_volume.begin(), with_volume.end());
+  double v = with_volume[with_volume.size() / 2];
+  fmt::print("with --iou closed: median {:.3f} s ({:.2f}x the distances alone); A {}, B {}", v, v / median,
+             result.closed_a.closed ? "closed" : fmt::format("open ({} edges)", result.closed_a.open_edges),
+             result.closed_b.closed ? "closed" : fmt::format("open ({} edges)", result.closed_b.open_edges));
+  if (result.has_iou) fmt::print("; IoU {:.4f} ± {:.4f} over {} points", result.iou, result.iou_error, result.volume_samples);
+  fmt::print("\n");
   return 0;
 }

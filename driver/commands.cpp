@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <thread>
 
@@ -658,6 +659,14 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   compare_cmd->add_option("--seed", ca.options.seed, "Sampling seed")->capture_default_str();
   compare_cmd->add_option("--tau", ca.tau, "F-score tolerance: a length, or a percentage of A's diagonal (default 0.5%)");
   compare_cmd->add_option("--threads", ca.options.threads, "Worker threads (0: all cores)")->capture_default_str();
+  const std::map<std::string, CompareOptions::Volume> volume_modes = {{"off", CompareOptions::Volume::Off},
+                                                                      {"closed", CompareOptions::Volume::WhenClosed},
+                                                                      {"always", CompareOptions::Volume::Always}};
+  compare_cmd->add_option("--iou", ca.options.volume,
+                          "Volumetric IoU: closed (when both meshes are closed), always (approximate if not), off")
+      ->transform(CLI::CheckedTransformer(volume_modes))
+      ->default_str("off");
+  compare_cmd->add_option("--volume-samples", ca.options.volume_samples, "Points tested for the IoU")->capture_default_str();
   compare_cmd->add_flag("--json", ca.json, "Print JSON");
   compare_cmd->add_option("--heatmap", ca.heatmap, "Write A coloured by its distance to B (.png, .glb, .gltf, .obj, .ply)");
 
@@ -675,6 +684,12 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   roundtrip_cmd->add_option("--max-chamfer", rt.max_chamfer, "Fail above this Chamfer distance (a length, or N% of the diagonal)");
   roundtrip_cmd->add_option("--max-hausdorff", rt.max_hausdorff, "Fail above this Hausdorff distance (a length, or N%)");
   roundtrip_cmd->add_option("--min-fscore", rt.min_fscore, "Fail below this F-score (0..1, or N%)");
+  roundtrip_cmd->add_option("--min-iou", rt.min_iou, "Fail below this volumetric IoU (0..1, or N%; measured even if not closed)");
+  roundtrip_cmd->add_option("--iou", rt.options.volume,
+                            "Volumetric IoU: closed (when both meshes are closed), always (approximate if not), off")
+      ->transform(CLI::CheckedTransformer(volume_modes))
+      ->default_str("off");
+  roundtrip_cmd->add_option("--volume-samples", rt.options.volume_samples, "Points tested for the IoU")->capture_default_str();
   roundtrip_cmd->add_option("--junit", rt.junit, "Write a JUnit XML report");
   roundtrip_cmd->add_flag("--json", rt.json, "Print JSON");
   roundtrip_cmd->add_flag("--check-idempotent", rt.check_idempotent,

@@ -62,6 +62,14 @@ bool ApplyTau(const std::string& text, CompareOptions& o, std::string& error) {
 
 std::string Pct(double v, double diag) { return diag > 0 ? fmt::format("{:.4f}%", 100.0 * v / diag) : "-"; }
 
+// Which of the meshes are not closed, for the IoU line.
+std::string ClosedNote(const Comparison& c) {
+  std::string s;
+  if (!c.closed_a.closed) s += fmt::format("A is not closed ({} open edges)", c.closed_a.open_edges);
+  if (!c.closed_b.closed) s += fmt::format("{}B is not closed ({} open edges)", s.empty() ? "" : ", ", c.closed_b.open_edges);
+  return s;
+}
+
 std::string Table(const Comparison& c) {
   std::string s;
   s += fmt::format("{:<22} {:>12} {:>12} {:>12} {:>12}\n", "", "A to B", "B to A", "both", "of diagonal");
@@ -77,6 +85,13 @@ std::string Table(const Comparison& c) {
                    "within tau", c.recall, c.precision, c.fscore, c.tau, Pct(c.tau, c.diagonal));
   s += fmt::format("{:<22} {:>12.4f} {:>12.4f} {:>12.4f}\n", "normal consistency", c.a_to_b.normal, c.b_to_a.normal,
                    c.normal_consistency);
+  if (c.has_iou) {
+    s += fmt::format("{:<22} {:>12.6g} {:>12.6g} {:>12.4f}   (volumes; IoU ± {:.4f}, {} points{})\n", "volume IoU",
+                     c.volume_a, c.volume_b, c.iou, c.iou_error, c.volume_samples,
+                     c.closed_a.closed && c.closed_b.closed ? "" : "; approximate: a mesh is not closed");
+  } else if (c.closed_a.open_edges + c.closed_b.open_edges > 0) {
+    s += fmt::format("{:<22} not computed: {} (--iou always computes it anyway)\n", "volume IoU", ClosedNote(c));
+  }
   s += fmt::format("diagonal of A {:.6g}; {} samples per mesh; {} and {} triangles\n", c.diagonal, c.samples, c.triangles_a,
                    c.triangles_b);
   return s;
@@ -112,6 +127,15 @@ nlohmann::ordered_json Json(const Comparison& c) {
   j["b_to_a"] = side(c.b_to_a);
   j["triangles_a"] = c.triangles_a;
   j["triangles_b"] = c.triangles_b;
+  j["closed_a"] = c.closed_a.closed;
+  j["closed_b"] = c.closed_b.closed;
+  if (c.has_iou) {
+    j["iou"] = c.iou;
+    j["iou_error"] = c.iou_error;
+    j["volume_a"] = c.volume_a;
+    j["volume_b"] = c.volume_b;
+    j["volume_samples"] = c.volume_samples;
+  }
   return j;
 }
 
@@ -337,13 +361,17 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
     if (!eo.params.Set(p, error)) return fail("--param " + error);
   }
   // Thresholds are parsed before any work, so a typo fails fast.
-  Amount max_chamfer, max_hausdorff, min_fscore;
+  Amount max_chamfer, max_hausdorff, min_fscore, min_iou;
   CompareOptions co = a.options;
   if (!ParseAmount("--max-chamfer", a.max_chamfer, max_chamfer, error) ||
       !ParseAmount("--max-hausdorff", a.max_hausdorff, max_hausdorff, error) ||
-      !ParseAmount("--min-fscore", a.min_fscore, min_fscore, error) || !ApplyTau(a.tau, co, error)) {
+      !ParseAmount("--min-fscore", a.min_fscore, min_fscore, error) ||
+      !ParseAmount("--min-iou", a.min_iou, min_iou, error) || !ApplyTau(a.tau, co, error)) {
     return fail(error);
   }
+  // A gate on the IoU measures it whether or not the meshes are closed (the
+  // table says when it is approximate).
+  if (min_iou.given) co.volume = CompareOptions::Volume::Always;
   fs::path temp;
   std::string out_dir = a.out_dir;
   if (a.grammar.empty() && out_dir.empty()) {
@@ -390,6 +418,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   add("chamfer", max_chamfer, c.chamfer, true, c.diagonal);
   add("hausdorff", max_hausdorff, c.hausdorff, true, c.diagonal);
   add("fscore", min_fscore, c.fscore, false, 1.0);
+  add("iou", min_iou, c.iou, false, 1.0);
   // Idempotence: extracting the derived mesh gives the same grammar values and patterns.
   std::string idempotence;
   bool idempotent = true;
@@ -444,7 +473,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
                        c.triangles_a, c.triangles_a ? static_cast<double>(fp.triangles) / static_cast<double>(c.triangles_a) : 0);
     if (!idempotence.empty()) out << idempotence << "\n";
     for (const Check& ch : checks) {
-      std::string rel = ch.metric == "fscore" ? "" : fmt::format(" ({} of the diagonal)", Pct(ch.value, diag));
+      std::string rel = ch.metric == "fscore" || ch.metric == "iou" ? "" : fmt::format(" ({} of the diagonal)", Pct(ch.value, diag));
       out << fmt::format("{} {}: {:.6g}{} {} {:.6g} (given {})\n", ch.pass() ? "PASS" : "FAIL", ch.metric, ch.value, rel,
                          ch.at_most ? (ch.pass() ? "<=" : ">") : (ch.pass() ? ">=" : "<"), ch.limit, ch.shown_limit);
     }

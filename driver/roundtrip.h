@@ -29,7 +29,7 @@ struct RoundtripArgs {
   std::string up = "auto";
   CompareOptions options;
   std::string tau;
-  std::string max_chamfer, max_hausdorff, min_fscore;
+  std::string max_chamfer, max_hausdorff, min_fscore, min_iou;
   std::string junit;
   bool json = false;
   bool check_idempotent = false;

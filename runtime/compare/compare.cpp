@@ -6,8 +6,13 @@
 #include <CGAL/Simple_cartesian.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <thread>
+#include <unordered_map>
 
 #include <fmt/format.h>
 
@@ -184,7 +189,125 @@ double Diagonal(const Mesh& m) {
   return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
 
+// Whether p is inside the closed surface of `tree`: the winding number
+// along one ray, each crossing counted +1 where the surface faces along the
+// ray (leaving the solid) and -1 where it faces against it. Overlapping
+// closed parts each add one, so "at least 1" is inside their union. The
+// direction is skewed so that rays from random points miss edges and
+// vertices (with probability one).
+bool Inside(const Tree& tree, const Point& p) {
+  static const K::Vector_3 dir(0.8660254037844387, 0.3141592653589793, 0.2718281828459045);
+  K::Ray_3 ray(p, dir);
+  std::vector<Tree::Primitive_id> hits;
+  tree.all_intersected_primitives(ray, std::back_inserter(hits));
+  int winding = 0;
+  for (const Tree::Primitive_id& id : hits) {
+    const Triangle& t = *id;
+    K::Vector_3 n = CGAL::cross_product(t[1] - t[0], t[2] - t[0]);
+    winding += n * dir > 0 ? 1 : -1;
+  }
+  return winding >= 1;
+}
+
 }  // namespace
+
+namespace {
+
+// Directed edges per undirected edge, from vertex ids: the edges whose uses
+// in one direction do not match those in the other, as (lo << 32 | hi) keys.
+std::vector<uint64_t> OpenEdges(const Mesh& m, const std::vector<uint32_t>& id_of, size_t& edges) {
+  std::vector<uint64_t> uses;  // key << 1 | (1 when used lo -> hi)
+  uses.reserve(m.indices.size());
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t c[3];
+    for (int k = 0; k < 3; ++k) c[k] = id_of[m.indices[3 * t + k]];
+    if (c[0] == c[1] || c[1] == c[2] || c[0] == c[2]) continue;  // degenerate: bounds nothing
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = c[k], b = c[(k + 1) % 3];
+      uint64_t key = a < b ? (static_cast<uint64_t>(a) << 32 | b) : (static_cast<uint64_t>(b) << 32 | a);
+      uses.push_back(key << 1 | (a < b ? 1u : 0u));  // ids < 2^31: the shift keeps every bit
+    }
+  }
+  std::sort(uses.begin(), uses.end());
+  std::vector<uint64_t> open;
+  edges = 0;
+  for (size_t i = 0; i < uses.size();) {
+    size_t j = i;
+    long balance = 0;
+    while (j < uses.size() && (uses[j] >> 1) == (uses[i] >> 1)) balance += (uses[j++] & 1) ? 1 : -1;
+    ++edges;
+    if (balance != 0) open.push_back(uses[i] >> 1);
+    i = j;
+  }
+  return open;
+}
+
+}  // namespace
+
+Closedness CheckClosed(const Mesh& m) {
+  Closedness out;
+  const size_t n = m.vertex_count();
+  if (n == 0 || n >= (1u << 31)) return out;
+  // Vertices equal by position are one (-0 and 0 too).
+  auto pos = [&](size_t v, int k) {
+    float x = m.positions[3 * v + static_cast<size_t>(k)];
+    return x == 0 ? 0.0f : x;
+  };
+  std::vector<uint32_t> order(n);
+  for (uint32_t v = 0; v < n; ++v) order[v] = v;
+  auto less = [&](uint32_t a, uint32_t b) {
+    for (int k = 0; k < 3; ++k) {
+      if (pos(a, k) != pos(b, k)) return pos(a, k) < pos(b, k);
+    }
+    return false;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<uint32_t> id_of(n);
+  uint32_t ids = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (i > 0 && less(order[i - 1], order[i])) ++ids;
+    id_of[order[i]] = ids;
+  }
+  size_t edges = 0;
+  std::vector<uint64_t> open = OpenEdges(m, id_of, edges);
+  // Placed copies of one asset meet at positions that differ in the last
+  // bits: when few edges are open, the vertices on them that lie within a
+  // millionth of the diagonal of each other are one, and edges are counted
+  // again. (Many open edges is an open surface or T-junctions, which no
+  // tolerance closes.)
+  if (!open.empty() && open.size() * 20 <= edges) {
+    const double eps = std::max(1e-6 * Diagonal(m), 1e-12);
+    std::vector<uint32_t> loose;  // ids on open edges
+    for (uint64_t e : open) {
+      loose.push_back(static_cast<uint32_t>(e >> 32));
+      loose.push_back(static_cast<uint32_t>(e & 0xffffffffu));
+    }
+    std::sort(loose.begin(), loose.end());
+    loose.erase(std::unique(loose.begin(), loose.end()), loose.end());
+    std::vector<uint32_t> vertex_of(ids + 1);
+    for (size_t v = 0; v < n; ++v) vertex_of[id_of[v]] = static_cast<uint32_t>(v);
+    // Along x first, then the full distance: ids within eps become the smallest of them.
+    std::sort(loose.begin(), loose.end(), [&](uint32_t a, uint32_t b) { return pos(vertex_of[a], 0) < pos(vertex_of[b], 0); });
+    std::vector<uint32_t> merged(ids + 1);
+    for (uint32_t i = 0; i <= ids; ++i) merged[i] = i;
+    for (size_t i = 0; i < loose.size(); ++i) {
+      for (size_t j = i + 1; j < loose.size(); ++j) {
+        uint32_t a = vertex_of[loose[i]], b = vertex_of[loose[j]];
+        if (pos(b, 0) - pos(a, 0) > eps) break;
+        double d1 = pos(a, 1) - pos(b, 1), d2 = pos(a, 2) - pos(b, 2);
+        if (d1 * d1 + d2 * d2 <= eps * eps) {
+          uint32_t lo = std::min(merged[loose[i]], merged[loose[j]]);
+          merged[loose[i]] = merged[loose[j]] = lo;
+        }
+      }
+    }
+    for (uint32_t& id : id_of) id = merged[id];
+    open = OpenEdges(m, id_of, edges);
+  }
+  out.open_edges = open.size();
+  out.closed = open.empty() && edges > 0;
+  return out;
+}
 
 bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, Comparison& out, std::string& error) {
   Surface sa = SurfaceOf(a), sb = SurfaceOf(b);
@@ -222,6 +345,44 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   out.precision = out.b_to_a.within;
   out.fscore = out.precision + out.recall > 0 ? 2 * out.precision * out.recall / (out.precision + out.recall) : 0;
   out.normal_consistency = 0.5 * (out.a_to_b.normal + out.b_to_a.normal);
+  if (options.volume == CompareOptions::Volume::Off || options.volume_samples == 0) return true;
+  {
+    std::thread other([&] { out.closed_b = CheckClosed(b); });
+    out.closed_a = CheckClosed(a);
+    other.join();
+  }
+  if (options.volume == CompareOptions::Volume::WhenClosed && !(out.closed_a.closed && out.closed_b.closed)) return true;
+  // Monte Carlo over the union of the two bounding boxes.
+  CGAL::Bbox_3 box = ta.bbox() + tb.bbox();
+  const double lo[3] = {box.xmin(), box.ymin(), box.zmin()}, hi[3] = {box.xmax(), box.ymax(), box.zmax()};
+  const uint64_t n = options.volume_samples;
+  std::atomic<uint64_t> in_a{0}, in_b{0}, both{0};
+  ParallelRanges(n, threads, [&](size_t first, size_t last) {
+    uint64_t na = 0, nb = 0, nab = 0;
+    for (size_t i = first; i < last; ++i) {
+      // The i-th point depends on the seed and i only, not on the threads.
+      uint64_t state = options.seed * 0x9E3779B97F4A7C15ull + i;
+      double c[3];
+      for (int k = 0; k < 3; ++k) c[k] = lo[k] + Uniform(state) * (hi[k] - lo[k]);
+      Point p(c[0], c[1], c[2]);
+      bool ia = Inside(ta, p), ib = Inside(tb, p);
+      na += ia;
+      nb += ib;
+      nab += ia && ib;
+    }
+    in_a += na;
+    in_b += nb;
+    both += nab;
+  });
+  const double box_volume = (hi[0] - lo[0]) * (hi[1] - lo[1]) * (hi[2] - lo[2]);
+  const uint64_t either = in_a + in_b - both;
+  out.has_iou = true;
+  out.volume_samples = n;
+  out.volume_a = box_volume * static_cast<double>(in_a) / static_cast<double>(n);
+  out.volume_b = box_volume * static_cast<double>(in_b) / static_cast<double>(n);
+  out.iou = either > 0 ? static_cast<double>(both) / static_cast<double>(either) : 1.0;
+  // Binomial standard error of the ratio over the points in the union.
+  out.iou_error = either > 0 ? std::sqrt(out.iou * (1 - out.iou) / static_cast<double>(either)) : 0;
   return true;
 }
 

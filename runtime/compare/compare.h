@@ -4,7 +4,8 @@
 // tree (compare.cpp is the only file that includes CGAL here), and the usual
 // metrics: Chamfer, Hausdorff (both one-sided values), percentiles, F-score
 // at a tolerance, normal consistency, each also relative to the bounding-box
-// diagonal of the reference mesh A.
+// diagonal of the reference mesh A; and the volumetric IoU of closed meshes
+// (Monte Carlo with a fixed seed, inside by the winding number along a ray).
 #pragma once
 
 #include <cstdint>
@@ -23,7 +24,24 @@ struct CompareOptions {
   double tau = -0.005;
   // Worker threads for the queries; 0 uses every core.
   int threads = 0;
+  // Volumetric IoU: Off (the default: it costs a closedness test and a ray
+  // per point and mesh), WhenClosed when both meshes are closed, Always
+  // (approximate when one is not).
+  enum class Volume { Off, WhenClosed, Always } volume = Volume::Off;
+  // Points of the two meshes' common bounding box tested for the IoU.
+  uint64_t volume_samples = 100'000;
 };
+
+// Whether a mesh bounds a volume: every edge (vertices equal by position)
+// is used as often in one direction as in the other, so the surface has no
+// border and consistent orientation. Meshes that meet along T-junctions (a
+// split facade beside an unsplit roof) are not closed by this test even when
+// they have no gap.
+struct Closedness {
+  bool closed = false;
+  size_t open_edges = 0;  // edges with unmatched uses
+};
+Closedness CheckClosed(const Mesh& m);
 
 // Distances from the samples of one mesh to the other.
 struct OneSided {
@@ -47,6 +65,13 @@ struct Comparison {
   double fscore = 0;
   double normal_consistency = 0;
   size_t triangles_a = 0, triangles_b = 0;
+  // Volumetric IoU (when computed): |A ∩ B| / |A ∪ B| over volume_samples
+  // points of the boxes' union, with its standard error; the volumes in
+  // model units cubed.
+  bool has_iou = false;
+  double iou = 0, iou_error = 0, volume_a = 0, volume_b = 0;
+  Closedness closed_a, closed_b;
+  uint64_t volume_samples = 0;
 };
 
 // False with a reason when a mesh has no triangle with area.

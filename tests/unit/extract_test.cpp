@@ -540,6 +540,47 @@ TEST(Compare, RepeatableAndMeasuresAKnownOffset) {
   EXPECT_TRUE(fs::exists(dir / "heat.png"));
 }
 
+// Volumetric IoU of closed meshes: a cube against itself moved by half its
+// size (1/3), against two overlapping cubes in one file (their union counts
+// once: 2/3); with `--iou closed` not for an open mesh, with `always` even
+// then; off by default.
+TEST(Compare, VolumetricIoUOfClosedMeshes) {
+  fs::path dir = TestDir();
+  auto cubes = [&](const std::string& name, const std::vector<double>& xs) {
+    IndexedMesh m;
+    m.part_names = {"cube"};
+    for (double x : xs) pane_facade_detail::Box(m, x, x + 1, 0, 1, 0, 1);
+    std::ofstream(dir / name) << ObjText(m);
+    return (dir / name).string();
+  };
+  std::string a = cubes("a.obj", {0}), b = cubes("b.obj", {0.5}), ab = cubes("ab.obj", {0, 0.5});
+  int code = -1;
+  auto iou = [&](const std::string& x, const std::string& y, const std::string& flags = "") {
+    nlohmann::json j =
+        nlohmann::json::parse(RunBinary("compare --json --samples 2000 " + (flags.empty() ? "--iou closed" : flags) + " " + x + " " + y, dir, code));
+    EXPECT_EQ(code, 0);
+    return j;
+  };
+  nlohmann::json j = iou(a, b);
+  ASSERT_TRUE(j.contains("iou"));
+  EXPECT_TRUE(j["closed_a"].get<bool>());
+  EXPECT_NEAR(j["iou"].get<double>(), 1.0 / 3, 4 * j["iou_error"].get<double>() + 1e-3);
+  EXPECT_NEAR(j["volume_a"].get<double>(), 1.0, 0.05);
+  j = iou(a, ab);
+  EXPECT_NEAR(j["iou"].get<double>(), 2.0 / 3, 4 * j["iou_error"].get<double>() + 1e-3);
+  EXPECT_NEAR(j["volume_b"].get<double>(), 1.5, 0.05);
+  EXPECT_EQ(iou(a, a)["iou"].get<double>(), 1.0);
+  // The same seed gives the same figure.
+  EXPECT_EQ(iou(a, b)["iou"], iou(a, b)["iou"]);
+  std::ofstream(dir / "open.obj") << "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3 4\n";
+  j = iou(a, (dir / "open.obj").string());
+  EXPECT_FALSE(j.contains("iou"));
+  EXPECT_FALSE(j["closed_b"].get<bool>());
+  EXPECT_TRUE(iou(a, (dir / "open.obj").string(), "--iou always").contains("iou"));
+  EXPECT_FALSE(iou(a, b, "--iou off").contains("iou"));
+  EXPECT_FALSE(nlohmann::json::parse(RunBinary("compare --json --samples 2000 " + a + " " + b, dir, code)).contains("iou"));
+}
+
 // f, the fast approximation of E∘P, gives exactly what E finds in the
 // written and derived grammar, at the defaults and across the parameter box.
 TEST(Guided, ApproximationEqualsTheWrittenGrammarsValues) {
