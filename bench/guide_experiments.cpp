@@ -115,9 +115,9 @@ int Noise(std::vector<std::string> models, const fs::path& tmp) {
   fmt::print("Robustness to noise: Γ* = Γ of the clean model's default extraction; within ε means Φ <= {:g}\n",
              kEpsilon);
   fmt::print("Γ is written alphabet/nonterminals/repetitions/components.\n");
-  fmt::print("Guided runs at the default budget (400 evaluations) and at 1200.\n");
+  fmt::print("Guided runs with a budget of 400 evaluations and with the default, 1000.\n");
   fmt::print("{:<18} {:>5} {:>4}  {:<20} {:<20} {:>7}  {:<20} {:>7} {:>6}  {:<20} {:>7} {:>6}\n", "model", "rho%",
-             "seed", "Γ* (clean)", "unguided Γ", "Φ", "guided Γ' (400)", "Φ", "s", "guided Γ' (1200)", "Φ", "s");
+             "seed", "Γ* (clean)", "unguided Γ", "Φ", "guided Γ' (400)", "Φ", "s", "guided Γ' (1000)", "Φ", "s");
   for (const std::string& path : models) {
     extract::Model clean;
     if (!Load(path, clean)) return 1;
@@ -125,7 +125,7 @@ int Noise(std::vector<std::string> models, const fs::path& tmp) {
     extract::Segmentation s = extract::Segment(clean, defaults);
     extract::GrammarValues star = extract::Approximate(clean, extract::Discover(clean, s, defaults), defaults);
     extract::Target target = TargetOf(star);
-    int within400 = 0, within1200 = 0, unguided_within = 0, runs = 0;
+    int within400 = 0, within1000 = 0, unguided_within = 0, runs = 0;
     for (double rho : {0.001, 0.01}) {
       for (uint64_t seed = 1; seed <= 3; ++seed) {
         extract::Model noisy = clean;
@@ -133,13 +133,13 @@ int Noise(std::vector<std::string> models, const fs::path& tmp) {
         extract::Segmentation ns = extract::Segment(noisy, defaults);
         extract::GrammarValues plain = extract::Approximate(noisy, extract::Discover(noisy, ns, defaults), defaults);
         double plain_phi = extract::Phi(plain, target);
-        extract::GuideOptions o400, o1200;
-        o1200.max_evaluations = 1200;
+        extract::GuideOptions o400, o1000;
+        o400.max_evaluations = 400;
         extract::GuideResult g = extract::Guide(noisy, target, defaults, o400);
-        extract::GuideResult h = extract::Guide(noisy, target, defaults, o1200);
+        extract::GuideResult h = extract::Guide(noisy, target, defaults, o1000);
         ++runs;
         within400 += g.phi <= kEpsilon;
-        within1200 += h.phi <= kEpsilon;
+        within1000 += h.phi <= kEpsilon;
         unguided_within += plain_phi <= kEpsilon;
         fmt::print("{:<18} {:>5.1f} {:>4}  {:<20} {:<20} {:>7.4f}  {:<20} {:>7.4f} {:>6.1f}  {:<20} {:>7.4f} {:>6.1f}\n",
                    fs::path(path).filename().string(), 100 * rho, seed, Short(star), Short(plain), plain_phi,
@@ -147,8 +147,8 @@ int Noise(std::vector<std::string> models, const fs::path& tmp) {
         std::fflush(stdout);
       }
     }
-    fmt::print("{:<18} within ε: unguided {}/{}, guided {}/{} (400 evaluations), {}/{} (1200)\n",
-               fs::path(path).filename().string(), unguided_within, runs, within400, runs, within1200, runs);
+    fmt::print("{:<18} within ε: unguided {}/{}, guided {}/{} (400 evaluations), {}/{} (1000)\n",
+               fs::path(path).filename().string(), unguided_within, runs, within400, runs, within1000, runs);
   }
   return 0;
 }

@@ -432,7 +432,7 @@ struct ExtractArgs {
   bool list_params = false;
   bool json = false;
   std::string target, weights, from;
-  int max_evaluations = 400;
+  int max_evaluations = 1000;
   DeriveLimits limits;
 };
 

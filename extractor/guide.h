@@ -42,7 +42,7 @@ double Phi(const GrammarValues& reached, const Target& target);
 
 struct GuideOptions {
   // Evaluations of f in all (coarse stage plus local searches).
-  int max_evaluations = 400;
+  int max_evaluations = 1000;
   // Quasi-random points of the coarse stage (a larger budget goes to the
   // local stages, so that it refines what a smaller one found), and the local
   // searches from the best of them that share the budget (0: none); when those
