@@ -210,6 +210,7 @@ struct DeriveArgs {
   int threads = 0;
   DeriveLimits limits;
   bool summary = false;
+  bool instance_nodes = false;
   uint64_t max_output_bytes = 4ull << 30;
 };
 
@@ -364,7 +365,9 @@ int RunDerive(const DeriveArgs& a, Console& con) {
   }
   MeshSummary summary = Summarize(r.mesh);
   std::string error;
-  if (!WriteMesh(r.mesh, a.output, *format, error)) {
+  ExportOptions eo;
+  eo.instance_nodes = a.instance_nodes;
+  if (!WriteMesh(r.mesh, a.output, *format, error, eo)) {
     con.err << "splitgram: error: " << error << "\n";
     return kExitUsage;
   }
@@ -596,6 +599,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   AddDeriveOptions(derive, d);
   derive->add_option("--max-output-bytes", d.max_output_bytes, "Largest output file written")->capture_default_str();
   derive->add_flag("--summary", d.summary, "Print vertex and triangle counts, bounds and terminals per name");
+  derive->add_flag("--instance-nodes", d.instance_nodes,
+                   "One glTF node (OBJ object) per terminal instance, not per terminal: parts stay apart when read again");
 
   DeriveArgs rd;
   RenderArgs ra;

@@ -427,7 +427,11 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
     fs::create_directories(again_dir, ec);
     std::string again_mesh = (again_dir / "derived.glb").string();
     extract::Extraction second;
-    if (!WriteMesh(derived.mesh, again_mesh, MeshFormat::Glb, error)) return fail(error);
+    // One node per terminal instance, as the original model kept its parts
+    // apart: touching copies of a terminal must not weld into one part.
+    ExportOptions instances;
+    instances.instance_nodes = true;
+    if (!WriteMesh(derived.mesh, again_mesh, MeshFormat::Glb, error, instances)) return fail(error);
     if (!extract::Extract(again_mesh, (again_dir / "out").string(), eo, second, error)) return fail(error);
     // Against the first extraction's values and patterns; for --grammar, against the grammar's values.
     const extract::GrammarValues& g1 = a.grammar.empty() ? first.values : values;

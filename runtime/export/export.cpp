@@ -109,6 +109,49 @@ GroupOrder SortByGroup(const Mesh& mesh) {
   return g;
 }
 
+// A node's triangles: positions [k0, k1) of GroupOrder::order, and with one
+// node per instance, the instance's vertices [v0, v1) (the node gets its own
+// vertex accessors over that range, so a reader does not load every vertex
+// for every node).
+struct NodeRun {
+  size_t k0 = 0, k1 = 0;
+  uint32_t v0 = 0, v1 = 0;
+  bool own_vertices = false;
+};
+
+// The runs of group gi: one per terminal instance when the mesh records its
+// instances and `split` asks for them, else the whole group.
+std::vector<NodeRun> InstanceRuns(const Mesh& mesh, const GroupOrder& order, size_t gi, bool split) {
+  std::vector<NodeRun> runs;
+  size_t k0 = order.start[gi], k1 = order.start[gi + 1];
+  if (k0 == k1) return runs;
+  if (!split || mesh.instance_starts.empty()) {
+    runs.push_back({k0, k1, 0, 0, false});
+    return runs;
+  }
+  const uint32_t* b = mesh.instance_starts.data();
+  const size_t n = mesh.instance_starts.size();
+  auto instance_of = [&](size_t k) {
+    uint32_t v = mesh.indices[3 * static_cast<size_t>(order.order[k])];
+    return static_cast<size_t>(std::upper_bound(b, b + n, v) - b) - 1;
+  };
+  auto add = [&](size_t from, size_t to, size_t i) {
+    uint32_t v1 = i + 1 < n ? b[i + 1] : static_cast<uint32_t>(mesh.vertex_count());
+    runs.push_back({from, to, b[i], v1, true});
+  };
+  size_t start = k0, current = instance_of(k0);
+  for (size_t k = k0 + 1; k < k1; ++k) {
+    size_t i = instance_of(k);
+    if (i != current) {
+      add(start, k, current);
+      start = k;
+      current = i;
+    }
+  }
+  add(start, k1, current);
+  return runs;
+}
+
 std::string Sanitize(const std::string& s) {
   std::string out;
   for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.') ? c : '_';
@@ -125,7 +168,7 @@ std::string GroupName(const Mesh& mesh, const MeshGroup& g) {
   return fmt::format("{}_line{}", Sanitize(s.name), s.line);
 }
 
-bool WriteObj(const Mesh& mesh, const std::string& path, std::string& error) {
+bool WriteObj(const Mesh& mesh, const std::string& path, bool instance_nodes, std::string& error) {
   fs::path p(path);
   std::string mtl_name = p.stem().string() + ".mtl";
   std::string mtl_path = (p.parent_path() / mtl_name).string();
@@ -155,9 +198,13 @@ bool WriteObj(const Mesh& mesh, const std::string& path, std::string& error) {
       const MeshSymbol& sym = mesh.symbols[grp.symbol];
       out.Print("# terminal {} from rule {} line {}\ng {}\nusemtl {}\n", sym.name, sym.rule, sym.line,
                 GroupName(mesh, grp), MaterialName(mesh, grp.material));
-      for (size_t k = g.start[gi]; k < g.start[gi + 1]; ++k) {
-        const uint32_t* t = &mesh.indices[3 * static_cast<size_t>(g.order[k])];
-        out.Print("f {0}//{0} {1}//{1} {2}//{2}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+      std::vector<NodeRun> runs = InstanceRuns(mesh, g, gi, instance_nodes);
+      for (size_t r = 0; r < runs.size(); ++r) {
+        if (instance_nodes) out.Print("o {}_{}\n", GroupName(mesh, grp), r);
+        for (size_t k = runs[r].k0; k < runs[r].k1; ++k) {
+          const uint32_t* t = &mesh.indices[3 * static_cast<size_t>(g.order[k])];
+          out.Print("f {0}//{0} {1}//{1} {2}//{2}\n", t[0] + 1, t[1] + 1, t[2] + 1);
+        }
       }
     }
   }
@@ -217,7 +264,8 @@ struct BinLayout {
 // Builds the glTF document with tinygltf. The buffer's bytes are not copied
 // into the model: they are streamed from the mesh by WriteBin, so a 5 M
 // triangle mesh is never held twice (measured in bench/derive_bench).
-std::string GltfJson(const Mesh& mesh, const GroupOrder& order, const BinLayout& bin, const std::string& uri) {
+std::string GltfJson(const Mesh& mesh, const GroupOrder& order, const BinLayout& bin, const std::string& uri,
+                     const std::vector<std::vector<NodeRun>>& runs_of_group, bool instance_nodes) {
   tinygltf::Model model;
   model.asset.version = "2.0";
   model.asset.generator = "splitgram";
@@ -271,32 +319,52 @@ std::string GltfJson(const Mesh& mesh, const GroupOrder& order, const BinLayout&
   tinygltf::Node root;
   root.name = "splitgram";
   for (size_t gi = 0; gi < mesh.groups.size(); ++gi) {
-    size_t count = order.start[gi + 1] - order.start[gi];
-    if (count == 0) continue;
     const MeshGroup& g = mesh.groups[gi];
     const MeshSymbol& sym = mesh.symbols[g.symbol];
-    tinygltf::Primitive prim;
-    prim.attributes["POSITION"] = pos_acc;
-    prim.attributes["NORMAL"] = nrm_acc;
-    prim.indices = add_accessor(idx_view, order.start[gi] * 12, count * 3, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                                TINYGLTF_TYPE_SCALAR);
-    prim.material = static_cast<int>(g.material);
-    prim.mode = TINYGLTF_MODE_TRIANGLES;
-    tinygltf::Mesh gm;
-    gm.name = GroupName(mesh, g);
-    gm.primitives.push_back(prim);
-    model.meshes.push_back(gm);
-    tinygltf::Node node;
-    node.name = sym.name;
-    node.mesh = static_cast<int>(model.meshes.size() - 1);
-    tinygltf::Value::Object extras;
-    extras["terminal"] = tinygltf::Value(sym.name);
-    extras["rule"] = tinygltf::Value(sym.rule);
-    extras["line"] = tinygltf::Value(static_cast<int>(sym.line));
-    extras["material"] = tinygltf::Value(MaterialName(mesh, g.material));
-    node.extras = tinygltf::Value(extras);
-    model.nodes.push_back(node);
-    root.children.push_back(static_cast<int>(model.nodes.size() - 1));
+    // One node per group, or with instance_nodes one per terminal instance.
+    const std::vector<NodeRun>& runs = runs_of_group[gi];
+    for (size_t r = 0; r < runs.size(); ++r) {
+      const NodeRun& run = runs[r];
+      size_t count = run.k1 - run.k0;
+      tinygltf::Primitive prim;
+      if (run.own_vertices) {
+        // The instance's own vertex range; its indices are written relative to v0.
+        int p = add_accessor(pos_view, size_t{run.v0} * 12, run.v1 - run.v0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+        std::vector<double> lo(3, INFINITY), hi(3, -INFINITY);
+        for (size_t i = 3 * size_t{run.v0}; i < 3 * size_t{run.v1}; ++i) {
+          lo[i % 3] = std::min<double>(lo[i % 3], mesh.positions[i]);
+          hi[i % 3] = std::max<double>(hi[i % 3], mesh.positions[i]);
+        }
+        model.accessors[static_cast<size_t>(p)].minValues = lo;
+        model.accessors[static_cast<size_t>(p)].maxValues = hi;
+        prim.attributes["POSITION"] = p;
+        prim.attributes["NORMAL"] =
+            add_accessor(nrm_view, size_t{run.v0} * 12, run.v1 - run.v0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+      } else {
+        prim.attributes["POSITION"] = pos_acc;
+        prim.attributes["NORMAL"] = nrm_acc;
+      }
+      prim.indices = add_accessor(idx_view, run.k0 * 12, count * 3, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                                  TINYGLTF_TYPE_SCALAR);
+      prim.material = static_cast<int>(g.material);
+      prim.mode = TINYGLTF_MODE_TRIANGLES;
+      tinygltf::Mesh gm;
+      gm.name = instance_nodes ? fmt::format("{}_{}", GroupName(mesh, g), r) : GroupName(mesh, g);
+      gm.primitives.push_back(prim);
+      model.meshes.push_back(gm);
+      tinygltf::Node node;
+      node.name = instance_nodes ? fmt::format("{}_{}", sym.name, r) : sym.name;
+      node.mesh = static_cast<int>(model.meshes.size() - 1);
+      tinygltf::Value::Object extras;
+      extras["terminal"] = tinygltf::Value(sym.name);
+      extras["rule"] = tinygltf::Value(sym.rule);
+      extras["line"] = tinygltf::Value(static_cast<int>(sym.line));
+      extras["material"] = tinygltf::Value(MaterialName(mesh, g.material));
+      if (instance_nodes) extras["instance"] = tinygltf::Value(static_cast<int>(r));
+      node.extras = tinygltf::Value(extras);
+      model.nodes.push_back(node);
+      root.children.push_back(static_cast<int>(model.nodes.size() - 1));
+    }
   }
   model.nodes.push_back(root);
   tinygltf::Scene scene;
@@ -316,25 +384,35 @@ std::string GltfJson(const Mesh& mesh, const GroupOrder& order, const BinLayout&
   return doc.dump();
 }
 
-void WriteBin(const Mesh& mesh, const GroupOrder& order, AtomicFile& f) {
+void WriteBin(const Mesh& mesh, const GroupOrder& order, const std::vector<std::vector<NodeRun>>& runs_of_group,
+              AtomicFile& f) {
   f.Write(mesh.positions.data(), mesh.positions.size() * sizeof(float));
   f.Write(mesh.normals.data(), mesh.normals.size() * sizeof(float));
   std::vector<uint32_t> block;
   constexpr size_t kBlock = 1 << 16;
   block.reserve(3 * kBlock);
-  for (size_t k = 0; k < order.order.size(); ++k) {
-    const uint32_t* t = &mesh.indices[3 * static_cast<size_t>(order.order[k])];
-    block.insert(block.end(), t, t + 3);
-    if (block.size() >= 3 * kBlock) {
-      f.Write(block.data(), block.size() * sizeof(uint32_t));
-      block.clear();
+  for (const std::vector<NodeRun>& runs : runs_of_group) {
+    for (const NodeRun& run : runs) {
+      const uint32_t base = run.own_vertices ? run.v0 : 0;
+      for (size_t k = run.k0; k < run.k1; ++k) {
+        const uint32_t* t = &mesh.indices[3 * static_cast<size_t>(order.order[k])];
+        block.insert(block.end(), {t[0] - base, t[1] - base, t[2] - base});
+        if (block.size() >= 3 * kBlock) {
+          f.Write(block.data(), block.size() * sizeof(uint32_t));
+          block.clear();
+        }
+      }
     }
   }
   f.Write(block.data(), block.size() * sizeof(uint32_t));
 }
 
-bool WriteGltf(const Mesh& mesh, const std::string& path, bool binary, std::string& error) {
+bool WriteGltf(const Mesh& mesh, const std::string& path, bool binary, bool instance_nodes, std::string& error) {
   GroupOrder order = SortByGroup(mesh);
+  // Groups are in order of their triangles in GroupOrder, so the runs of all
+  // groups, in order, cover every position of it once.
+  std::vector<std::vector<NodeRun>> runs(mesh.groups.size());
+  for (size_t gi = 0; gi < mesh.groups.size(); ++gi) runs[gi] = InstanceRuns(mesh, order, gi, instance_nodes);
   BinLayout bin{mesh.positions.size() * sizeof(float), mesh.normals.size() * sizeof(float),
                 mesh.indices.size() * sizeof(uint32_t)};
   if (!binary) {
@@ -342,12 +420,12 @@ bool WriteGltf(const Mesh& mesh, const std::string& path, bool binary, std::stri
     fs::path p(path);
     std::string bin_name = p.stem().string() + ".bin";
     AtomicFile bin_file((p.parent_path() / bin_name).string());
-    WriteBin(mesh, order, bin_file);
+    WriteBin(mesh, order, runs, bin_file);
     AtomicFile doc(path);
-    doc.Write(GltfJson(mesh, order, bin, bin_name));
+    doc.Write(GltfJson(mesh, order, bin, bin_name, runs, instance_nodes));
     return bin_file.Commit(error) && doc.Commit(error);
   }
-  std::string json = GltfJson(mesh, order, bin, "");
+  std::string json = GltfJson(mesh, order, bin, "", runs, instance_nodes);
   json.append((4 - json.size() % 4) % 4, ' ');
   size_t bin_padded = (bin.size() + 3) / 4 * 4;
   size_t total = 12 + 8 + json.size() + 8 + bin_padded;
@@ -365,7 +443,7 @@ bool WriteGltf(const Mesh& mesh, const std::string& path, bool binary, std::stri
   f.Write(json);
   u32(static_cast<uint32_t>(bin_padded));
   f.Write("BIN\0", 4);
-  WriteBin(mesh, order, f);
+  WriteBin(mesh, order, runs, f);
   static const char kZeros[4] = {0, 0, 0, 0};
   f.Write(kZeros, bin_padded - bin.size());
   return f.Commit(error);
@@ -383,16 +461,17 @@ std::optional<MeshFormat> FormatFromPath(const std::string& path) {
   return std::nullopt;
 }
 
-bool WriteMesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string& error) {
+bool WriteMesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string& error,
+               const ExportOptions& options) {
   switch (format) {
     case MeshFormat::Obj:
-      return WriteObj(mesh, path, error);
+      return WriteObj(mesh, path, options.instance_nodes, error);
     case MeshFormat::Ply:
       return WritePly(mesh, path, error);
     case MeshFormat::Gltf:
-      return WriteGltf(mesh, path, false, error);
+      return WriteGltf(mesh, path, false, options.instance_nodes, error);
     case MeshFormat::Glb:
-      return WriteGltf(mesh, path, true, error);
+      return WriteGltf(mesh, path, true, options.instance_nodes, error);
   }
   return false;
 }

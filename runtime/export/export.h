@@ -16,9 +16,17 @@ enum class MeshFormat { Obj, Ply, Gltf, Glb };
 // The format named by a path's extension, if it is one we write.
 std::optional<MeshFormat> FormatFromPath(const std::string& path);
 
+struct ExportOptions {
+  // One glTF node (one OBJ object) per terminal instance instead of one per
+  // terminal symbol and material, so that touching copies stay apart when
+  // the file is read again (extracting a derived mesh); PLY ignores it.
+  bool instance_nodes = false;
+};
+
 // glTF and GLB stream their binary buffer straight from the mesh, so writing
 // never holds a second copy of it. `.gltf` puts the buffer in a `.bin` beside it.
-bool WriteMesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string& error);
+bool WriteMesh(const Mesh& mesh, const std::string& path, MeshFormat format, std::string& error,
+               const ExportOptions& options = {});
 
 // About how many bytes `WriteMesh` would write (for the output-size limit).
 uint64_t EstimatedBytes(const Mesh& mesh, MeshFormat format);

@@ -68,11 +68,13 @@ struct LotContext {
 struct Arena {
   BlockBuffer<float> positions, normals;
   BlockBuffer<uint32_t> indices, tri_group;
+  // First vertex (chunk-local) of each terminal instance with geometry.
+  BlockBuffer<uint32_t> instances;
 };
 
 // Where one chunk's output lies in its thread's arena.
 struct ArenaRange {
-  size_t positions = 0, indices = 0, tri_group = 0;
+  size_t positions = 0, indices = 0, tri_group = 0, instances = 0;
 };
 
 // Output of one piece of the derivation, in depth-first order; the pieces
@@ -137,13 +139,13 @@ class Worker {
  public:
   Worker(Shared& shared, Chunk& out, Arena& arena) : s_(shared), p_(shared.program), out_(out), arena_(arena) {
     out_.symbol_instances.assign(p_.symbols.size(), 0);
-    out_.begin = {arena_.positions.size(), arena_.indices.size(), arena_.tri_group.size()};
+    out_.begin = {arena_.positions.size(), arena_.indices.size(), arena_.tri_group.size(), arena_.instances.size()};
     out_.end = out_.begin;
   }
 
   ~Worker() {
     Flush();
-    out_.end = {arena_.positions.size(), arena_.indices.size(), arena_.tri_group.size()};
+    out_.end = {arena_.positions.size(), arena_.indices.size(), arena_.tri_group.size(), arena_.instances.size()};
   }
 
   // Runs one task: picks its branch, executes its sequence, pushes its
@@ -1155,6 +1157,7 @@ void Worker::Emit(const ShapeState& shape, uint32_t symbol, Span span) {
   uint32_t group = GroupOf(symbol, shape);
   const Scope& sc = shape.scope;
   uint64_t tris = 0;
+  arena_.instances.push_back(static_cast<uint32_t>((arena_.positions.size() - out_.begin.positions) / 3));
   for (const geo::Face& f : shape.geom.faces) {
     const Vec3* p = shape.geom.FaceVerts(f);
     Vec3 n = geo::PolygonNormal(p, f.count);
@@ -1288,6 +1291,8 @@ void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& 
       a.indices.CopyRange(c->begin.indices, c->end.indices, mesh.indices, [base](uint32_t i) { return i + base; });
       a.tri_group.CopyRange(c->begin.tri_group, c->end.tri_group, mesh.triangle_group,
                             [&group_map](uint32_t g) { return group_map[g]; });
+      a.instances.CopyRange(c->begin.instances, c->end.instances, mesh.instance_starts,
+                            [base](uint32_t v) { return v + base; });
     }
     for (size_t i = 0; i < c->symbol_instances.size(); ++i) mesh.symbol_instances[i] += c->symbol_instances[i];
     log.insert(log.end(), c->log.begin(), c->log.end());

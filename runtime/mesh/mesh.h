@@ -45,6 +45,10 @@ struct Mesh {
   std::vector<MeshSymbol> symbols;
   // Terminal shapes emitted per symbol (the "count per rule" of a summary).
   std::vector<uint64_t> symbol_instances;
+  // First vertex of each terminal instance with geometry, ascending: an
+  // instance's vertices and triangles are contiguous, so this separates
+  // touching copies of one terminal (export can write one node per instance).
+  BigVector<uint32_t> instance_starts;
 
   size_t vertex_count() const { return positions.size() / 3; }
   size_t triangle_count() const { return indices.size() / 3; }

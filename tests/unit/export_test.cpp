@@ -69,6 +69,51 @@ TEST(Export, GltfNodesAreNamedByTerminalWithRuleProvenance) {
   EXPECT_NE(bytes.find("\"line\":2"), std::string::npos);
 }
 
+// With instance_nodes, every terminal instance is its own node (own mesh,
+// own vertex range) and reads back with the same triangles where they were:
+// touching windows of one facade stay separate parts for the extractor.
+TEST(Export, InstanceNodesKeepEveryTerminalInstanceApart) {
+  Derived d = DeriveText(kHouse);
+  const Mesh& mesh = d.result.mesh;
+  size_t instances = 0;
+  for (uint64_t n : mesh.symbol_instances) instances += n;
+  ASSERT_EQ(mesh.instance_starts.size(), instances);
+  for (auto [ext, fmt] : {std::pair{"glb", MeshFormat::Glb}, {"gltf", MeshFormat::Gltf}, {"obj", MeshFormat::Obj}}) {
+    std::string path = testing::TempDir() + "/instances." + ext, error;
+    ExportOptions o;
+    o.instance_nodes = true;
+    ASSERT_TRUE(WriteMesh(mesh, path, fmt, error, o)) << error;
+    Assimp::Importer imp;
+    const aiScene* s = imp.ReadFile(path, aiProcess_Triangulate);
+    ASSERT_NE(s, nullptr) << imp.GetErrorString();
+    EXPECT_EQ(s->mNumMeshes, instances) << ext;
+    // Each mesh's vertices are the positions of one instance's triangles.
+    size_t tris = 0;
+    double worst = 0;
+    for (unsigned m = 0; m < s->mNumMeshes; ++m) {
+      const aiMesh* am = s->mMeshes[m];
+      tris += am->mNumFaces;
+      aiVector3D lo = am->mVertices[0], hi = lo;
+      for (unsigned v = 0; v < am->mNumVertices; ++v) {
+        lo.x = std::min(lo.x, am->mVertices[v].x), hi.x = std::max(hi.x, am->mVertices[v].x);
+        lo.y = std::min(lo.y, am->mVertices[v].y), hi.y = std::max(hi.y, am->mVertices[v].y);
+      }
+      // A window or a wall tile is under 3 wide (and the roof is flat): a mesh
+      // holding more than its instance would span the 10 x 6 facade.
+      worst = std::max(worst, static_cast<double>(std::min(hi.x - lo.x, hi.y - lo.y)));
+    }
+    EXPECT_EQ(tris, d.summary.triangles) << ext;
+    EXPECT_LT(worst, 3.0) << ext;
+  }
+  // Without it, one node per terminal and material.
+  std::string path = testing::TempDir() + "/grouped.glb", error;
+  ASSERT_TRUE(WriteMesh(mesh, path, MeshFormat::Glb, error)) << error;
+  Assimp::Importer imp;
+  const aiScene* s = imp.ReadFile(path, aiProcess_Triangulate);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->mNumMeshes, mesh.groups.size());
+}
+
 TEST(Export, AnUnwritablePathFailsWithoutLeavingFiles) {
   Derived d = DeriveText(kHouse);
   std::string error;
