@@ -269,12 +269,8 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
   std::sort(coarse.begin(), coarse.end(), [](const Candidate& a, const Candidate& b) { return a.phi < b.phi; });
   // The first `restarts` local searches share the budget; when they converge
   // early, further ones start from the next coarse points until it is spent.
-  // Local searches get the budget up to `local_end`; coordinate scans the rest.
-  const int local_end = options.scans ? f.evaluations + (options.max_evaluations - f.evaluations) * 3 / 5
-                                      : options.max_evaluations;
-  for (int r = 0; options.restarts > 0 && r < static_cast<int>(coarse.size()) && best.phi > 0; ++r) {
-    int budget = (local_end - f.evaluations) / std::max(1, options.restarts - r);
-    if (budget < 2 * kParamCount + 2) break;
+  // A local search with BOBYQA from coarse point r, for at most `budget` evaluations.
+  auto bobyqa = [&](size_t r, int budget) {
     nlopt::opt opt(nlopt::LN_BOBYQA, kParamCount);
     opt.set_lower_bounds(std::vector<double>(kParamCount, 0.0));
     opt.set_upper_bounds(std::vector<double>(kParamCount, 1.0));
@@ -291,7 +287,7 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
           return (*fp)(std::vector<double>(x, x + n));
         },
         &fn);
-    std::vector<double> x = coarse[static_cast<size_t>(r)].x;
+    std::vector<double> x = coarse[r].x;
     double value = 0;
     try {
       opt.optimize(x, value);
@@ -299,25 +295,47 @@ GuideResult Guide(const Model& model, const Target& target, const Params& start,
       // nlopt stops with an exception on roundoff-limited or forced stops;
       // the best point seen is kept by evaluate() either way.
     }
-  }
+  };
   // Coordinate scans from the best point: each parameter in turn over 9
   // values of its range (others fixed), keeping any value that lowers Φ;
   // rounds repeat while one improves. A threshold's effect shows up as a
   // step along its own axis, which a scan crosses and a quadratic model
   // from nearby points may not.
-  bool improved = options.scans;
-  while (improved && best.phi > 0 && f.evaluations < options.max_evaluations) {
-    improved = false;
-    for (int i = 0; i < kParamCount && best.phi > 0 && f.evaluations < options.max_evaluations; ++i) {
-      std::vector<double> x = ToUnit(best.params);
-      const double before = best.phi, here = x[static_cast<size_t>(i)];
-      for (int k = 0; k <= 8 && f.evaluations < options.max_evaluations; ++k) {
-        x[static_cast<size_t>(i)] = k / 8.0;
-        if (std::fabs(k / 8.0 - here) < 1e-12) continue;
-        evaluate(FromUnit(x, start));
+  auto scan = [&] {
+    bool improved = true;
+    while (improved && best.phi > 0 && f.evaluations < options.max_evaluations) {
+      improved = false;
+      for (int i = 0; i < kParamCount && best.phi > 0 && f.evaluations < options.max_evaluations; ++i) {
+        std::vector<double> x = ToUnit(best.params);
+        const double before = best.phi, here = x[static_cast<size_t>(i)];
+        for (int k = 0; k <= 8 && f.evaluations < options.max_evaluations; ++k) {
+          x[static_cast<size_t>(i)] = k / 8.0;
+          if (std::fabs(k / 8.0 - here) < 1e-12) continue;
+          evaluate(FromUnit(x, start));
+        }
+        improved |= best.phi < before;
       }
-      improved |= best.phi < before;
     }
+  };
+  // The first `restarts` local searches share what the coarse stage left,
+  // less one round of scans (9 values of each parameter); when they converge
+  // early, further ones start from the next coarse points. Then scans from
+  // the best point; while budget remains, another local search and scans.
+  const int scan_round = 8 * kParamCount + 16;
+  const int local_end = options.scans ? std::max(f.evaluations, options.max_evaluations - scan_round)
+                                      : options.max_evaluations;
+  const int min_budget = 2 * kParamCount + 2;
+  size_t r = 0;
+  for (; options.restarts > 0 && r < coarse.size() && best.phi > 0; ++r) {
+    int budget = (local_end - f.evaluations) / std::max(1, options.restarts - static_cast<int>(r));
+    if (budget < min_budget) break;
+    bobyqa(r, budget);
+  }
+  while (options.scans && best.phi > 0) {
+    scan();
+    int left = options.max_evaluations - f.evaluations;
+    if (options.restarts == 0 || r >= coarse.size() || left < min_budget || best.phi == 0) break;
+    bobyqa(r++, left);
   }
   best.evaluations = f.evaluations;
   best.segmentations = f.segmentations;

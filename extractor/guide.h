@@ -51,7 +51,8 @@ struct GuideOptions {
   int coarse = 48;
   int restarts = 3;
   // Coordinate scans from the best point after the local searches (which
-  // then get three fifths of what the coarse stage left).
+  // leave them one round's worth of the budget); when both converge with
+  // budget left, further local searches and scans alternate.
   bool scans = true;
   // Called after each evaluation with (evaluations, best Φ).
   std::function<void(int, double)> progress;
