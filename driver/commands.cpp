@@ -452,17 +452,10 @@ int RunExtract(const ExtractArgs& a, Console& con) {
   o.load.up = a.up;
   o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
   std::string error;
-  // Start from the parameters an earlier extraction recorded (`@Extracted`).
-  if (!a.from.empty() && !extract::ParamsFromGrammar(a.from, o.params, error)) {
-    con.err << fmt::format("splitgram extract: error: --from {}\n", error);
+  // Start from the parameters an earlier extraction recorded (`@Extracted`), then --param.
+  if (!extract::StartParams(a.from, a.params, o.params, error)) {
+    con.err << "splitgram extract: error: " << error << "\n";
     return kExitUsage;
-  }
-  // --param wins over what a --from grammar recorded.
-  for (const std::string& p : a.params) {
-    if (!o.params.Set(p, error)) {
-      con.err << "splitgram extract: error: --param " << error << "\n";
-      return kExitUsage;
-    }
   }
   if (!a.target.empty()) {
     extract::Target target;

@@ -228,7 +228,9 @@ bool GrammarFootprint(const std::string& grammar, Footprint& f, std::string& err
   return true;
 }
 
-std::string XmlEscape(const std::string& s) {
+}  // namespace
+
+std::string EscapeMarkup(const std::string& s) {
   std::string o;
   for (char ch : s) {
     switch (ch) {
@@ -241,6 +243,8 @@ std::string XmlEscape(const std::string& s) {
   }
   return o;
 }
+
+namespace {
 
 struct Check {
   std::string metric;
@@ -494,19 +498,19 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
     size_t failures = 0;
     std::string cases;
     for (const Check& ch : checks) {
-      cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"{}\" time=\"0\">", XmlEscape(name), ch.metric);
+      cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"{}\" time=\"0\">", EscapeMarkup(name), ch.metric);
       if (!ch.pass()) {
         ++failures;
         cases += fmt::format("<failure message=\"{} {:.6g} against the limit {:.6g} ({})\"/>", ch.metric, ch.value, ch.limit,
-                             XmlEscape(ch.shown_limit));
+                             EscapeMarkup(ch.shown_limit));
       }
       cases += "</testcase>\n";
     }
     if (a.check_idempotent) {
-      cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"idempotence\" time=\"0\">", XmlEscape(name));
+      cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"idempotence\" time=\"0\">", EscapeMarkup(name));
       if (!idempotent) {
         ++failures;
-        cases += fmt::format("<failure message=\"{}\"/>", XmlEscape(idempotence));
+        cases += fmt::format("<failure message=\"{}\"/>", EscapeMarkup(idempotence));
       }
       cases += "</testcase>\n";
     }
@@ -515,7 +519,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"splitgram roundtrip {}\" tests=\"{}\" failures=\"{}\">\n"
         "  <properties><property name=\"chamfer\" value=\"{}\"/><property name=\"hausdorff\" value=\"{}\"/>"
         "<property name=\"fscore\" value=\"{}\"/><property name=\"diagonal\" value=\"{}\"/></properties>\n{}</testsuite>\n",
-        XmlEscape(name), tests, failures, c.chamfer, c.hausdorff, c.fscore, c.diagonal, cases);
+        EscapeMarkup(name), tests, failures, c.chamfer, c.hausdorff, c.fscore, c.diagonal, cases);
     if (!WriteFileAtomic(a.junit, xml, error)) return fail(error);
   }
   return pass ? kExitOk : kExitFailed;

@@ -36,6 +36,9 @@ struct RoundtripArgs {
   DeriveLimits limits;
 };
 
+// & < > " as entities, for XML (JUnit reports) and HTML (suggest's contact sheet).
+std::string EscapeMarkup(const std::string& s);
+
 int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err);
 int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
 

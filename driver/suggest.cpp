@@ -8,6 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "driver/roundtrip.h"
 #include "extractor/guide.h"
 #include "runtime/export/export.h"
 
@@ -16,20 +17,6 @@ namespace sg {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string Html(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
 
 // The parameters that differ from the defaults, as `name=value` pairs.
 std::string Changed(const extract::Params& p) {
@@ -76,15 +63,9 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
   o.load.up = a.up;
   o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
   std::string error;
-  if (!a.from.empty() && !extract::ParamsFromGrammar(a.from, o.params, error)) {
-    err << fmt::format("splitgram suggest: error: --from {}\n", error);
+  if (!extract::StartParams(a.from, a.params, o.params, error)) {
+    err << "splitgram suggest: error: " << error << "\n";
     return kUsage;
-  }
-  for (const std::string& p : a.params) {
-    if (!o.params.Set(p, error)) {
-      err << "splitgram suggest: error: --param " << error << "\n";
-      return kUsage;
-    }
   }
   extract::Model model;
   if (!extract::LoadModel(a.model, o.load, model, error)) {
@@ -165,8 +146,8 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
         "<figcaption><b>{2}</b>: |&Sigma;| {3:g}, |N| {4:g}, repetitions {5:.2f}, |C| {6:g}; {7} rules, {8} patterns"
         "<br><small>&Theta;: {9}</small><br><code>splitgram extract {10} -o OUT --from {11}/{0}</code></figcaption>\n"
         "</figure>\n",
-        Html(grammar), Html(name + "/labels"), name, g.alphabet, g.nonterminals, g.repetitions, g.components, g.rules,
-        g.patterns, Html(Changed(s.params)), Html(a.model), Html(a.out_dir));
+        EscapeMarkup(grammar), EscapeMarkup(name + "/labels"), name, g.alphabet, g.nonterminals, g.repetitions, g.components, g.rules,
+        g.patterns, EscapeMarkup(Changed(s.params)), EscapeMarkup(a.model), EscapeMarkup(a.out_dir));
   }
   std::string html = fmt::format(
       "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>Grammars of {0}</title>\n<style>\n"
@@ -177,7 +158,7 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
       "<h1>Grammars of {0}</h1>\n<p>{1} grammars sampled; these {2} are the most different, each at least {3:g} from the others (the root mean square of the log ratios of the four grammar values). Each "
       "picture shows the model coloured by the rule its parts went to; the command under it extracts that grammar "
       "again.</p>\n<div class=\"sheet\">\n{4}</div>\n</body></html>\n",
-      Html(a.model), samples.size(), chosen.size(), a.min_difference, cards);
+      EscapeMarkup(a.model), samples.size(), chosen.size(), a.min_difference, cards);
   if (!WriteFileAtomic((staging / "index.html").string(), html, error)) return fail(error);
   if (!WriteFileAtomic((staging / "suggestions.json").string(), listing.dump(2) + "\n", error)) return fail(error);
   // Into place: earlier suggestions in DIR are replaced, other files kept.

@@ -60,6 +60,22 @@ bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error)
   return true;
 }
 
+bool StartParams(const std::string& from, const std::vector<std::string>& params, Params& out, std::string& error) {
+  out = Params();
+  if (!from.empty() && !ParamsFromGrammar(from, out, error)) {
+    error = "--from " + error;
+    return false;
+  }
+  // --param wins over what a --from grammar recorded.
+  for (const std::string& p : params) {
+    if (!out.Set(p, error)) {
+      error = "--param " + error;
+      return false;
+    }
+  }
+  return true;
+}
+
 bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& error, DeriveResult* derived) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(path, diags);

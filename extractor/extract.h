@@ -54,6 +54,11 @@ std::string GrammarStem(const std::string& model_path);
 // records none.
 bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error);
 
+// The Θ a command starts from: the defaults, then what `from` records (when
+// given), then each NAME=VALUE of `params`; false with a reason that names
+// the flag (`--from ...`, `--param ...`).
+bool StartParams(const std::string& from, const std::vector<std::string>& params, Params& out, std::string& error);
+
 // Grammar values of a grammar file: compiled, derived on its recorded start
 // shape (`@StartScope`) or the default lot, evaluated. `derived` receives the
 // derivation when not null.
