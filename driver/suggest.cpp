@@ -59,6 +59,13 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
     err << fmt::format("splitgram suggest: error: --min-difference {} is not between 0 and 10\n", a.min_difference);
     return kUsage;
   }
+  {
+    std::error_code ec;
+    if (fs::exists(a.out_dir, ec) && !fs::is_directory(a.out_dir, ec)) {
+      err << fmt::format("splitgram suggest: error: `{}` exists and is not a folder\n", a.out_dir);
+      return kUsage;
+    }
+  }
   extract::ExtractOptions o;
   o.load.up = a.up;
   o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
@@ -85,7 +92,8 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
   }
   // Everything is written into a staging folder beside DIR and moved into
   // place at the end, so a failure leaves no half-written suggestions.
-  fs::path dir(a.out_dir);
+  fs::path dir = fs::path(a.out_dir).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();  // "out/" is "out"
   fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
   fs::path staging = parent / fmt::format(".{}.suggest-{}", dir.filename().string(), ::getpid());
   std::error_code ec;
