@@ -170,14 +170,21 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
   if (!WriteFileAtomic((staging / "index.html").string(), html, error)) return fail(error);
   if (!WriteFileAtomic((staging / "suggestions.json").string(), listing.dump(2) + "\n", error)) return fail(error);
   // Into place: earlier suggestions in DIR are replaced, other files kept.
+  // (Entries are listed before any is removed or moved: a folder is not
+  // changed while it is being read.)
+  auto list = [&](const fs::path& folder) {
+    std::vector<fs::path> entries;
+    for (const fs::directory_entry& e : fs::directory_iterator(folder, ec)) entries.push_back(e.path());
+    return entries;
+  };
   fs::create_directories(dir, ec);
-  for (const fs::directory_entry& old : fs::directory_iterator(dir, ec)) {
-    std::string n = old.path().filename().string();
-    if (n == "index.html" || n == "suggestions.json" || n.rfind("grammar-", 0) == 0) fs::remove_all(old.path(), ec);
+  for (const fs::path& old : list(dir)) {
+    std::string n = old.filename().string();
+    if (n == "index.html" || n == "suggestions.json" || n.rfind("grammar-", 0) == 0) fs::remove_all(old, ec);
   }
-  for (const fs::directory_entry& entry : fs::directory_iterator(staging, ec)) {
-    fs::rename(entry.path(), dir / entry.path().filename(), ec);
-    if (ec) return fail(fmt::format("cannot move `{}` into `{}`: {}", entry.path().string(), dir.string(), ec.message()));
+  for (const fs::path& entry : list(staging)) {
+    fs::rename(entry, dir / entry.filename(), ec);
+    if (ec) return fail(fmt::format("cannot move `{}` into `{}`: {}", entry.string(), dir.string(), ec.message()));
   }
   fs::remove_all(staging, ec);
   if (a.json) out << listing.dump(2) << "\n";
