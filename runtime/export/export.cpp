@@ -119,8 +119,16 @@ struct NodeRun {
   bool own_vertices = false;
 };
 
-// The runs of group gi: one per terminal instance when the mesh records its
-// instances and `split` asks for them, else the whole group.
+// Whether the mesh records its instances usably: starting at the first
+// vertex and ascending (a mesh not made by Derive may record none, or only
+// some); otherwise each group is written as one node.
+bool InstancesRecorded(const Mesh& mesh) {
+  const uint32_t* b = mesh.instance_starts.data();
+  return !mesh.instance_starts.empty() && b[0] == 0 && std::is_sorted(b, b + mesh.instance_starts.size());
+}
+
+// The runs of group gi: one per terminal instance when `split` asks for them
+// (and InstancesRecorded holds), else the whole group.
 std::vector<NodeRun> InstanceRuns(const Mesh& mesh, const GroupOrder& order, size_t gi, bool split) {
   std::vector<NodeRun> runs;
   size_t k0 = order.start[gi], k1 = order.start[gi + 1];
@@ -169,6 +177,7 @@ std::string GroupName(const Mesh& mesh, const MeshGroup& g) {
 }
 
 bool WriteObj(const Mesh& mesh, const std::string& path, bool instance_nodes, std::string& error) {
+  instance_nodes = instance_nodes && InstancesRecorded(mesh);
   fs::path p(path);
   std::string mtl_name = p.stem().string() + ".mtl";
   std::string mtl_path = (p.parent_path() / mtl_name).string();
@@ -408,6 +417,7 @@ void WriteBin(const Mesh& mesh, const GroupOrder& order, const std::vector<std::
 }
 
 bool WriteGltf(const Mesh& mesh, const std::string& path, bool binary, bool instance_nodes, std::string& error) {
+  instance_nodes = instance_nodes && InstancesRecorded(mesh);
   GroupOrder order = SortByGroup(mesh);
   // Groups are in order of their triangles in GroupOrder, so the runs of all
   // groups, in order, cover every position of it once.

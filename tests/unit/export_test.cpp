@@ -105,6 +105,20 @@ TEST(Export, InstanceNodesKeepEveryTerminalInstanceApart) {
     EXPECT_EQ(tris, d.summary.triangles) << ext;
     EXPECT_LT(worst, 3.0) << ext;
   }
+  // A mesh that records only some instances (not from the first vertex) is
+  // written one node per group, as without the option.
+  {
+    Mesh partial = mesh;
+    partial.instance_starts.erase(partial.instance_starts.begin());
+    std::string path = testing::TempDir() + "/partial.glb", error;
+    ExportOptions o;
+    o.instance_nodes = true;
+    ASSERT_TRUE(WriteMesh(partial, path, MeshFormat::Glb, error, o)) << error;
+    Assimp::Importer imp;
+    const aiScene* s = imp.ReadFile(path, aiProcess_Triangulate);
+    ASSERT_NE(s, nullptr);
+    EXPECT_EQ(s->mNumMeshes, mesh.groups.size());
+  }
   // Without it, one node per terminal and material.
   std::string path = testing::TempDir() + "/grouped.glb", error;
   ASSERT_TRUE(WriteMesh(mesh, path, MeshFormat::Glb, error)) << error;
