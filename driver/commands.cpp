@@ -450,24 +450,30 @@ int RunExtract(const ExtractArgs& a, Console& con) {
   }
   extract::ExtractOptions o;
   o.load.up = a.up;
-  o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
+  o.load.limits = a.limits.mesh();
   std::string error;
   // Start from the parameters an earlier extraction recorded (`@Extracted`), then --param.
   if (!extract::StartParams(a.from, a.params, o.params, error)) {
     con.err << "splitgram extract: error: " << error << "\n";
     return kExitUsage;
   }
+  // A guided search reads the model; the extraction then uses it as read.
+  extract::Model model;
+  bool loaded = false;
+  double read_seconds = 0;
   if (!a.target.empty()) {
     extract::Target target;
     if (!extract::ParseTarget(a.target, target, error) || (!a.weights.empty() && !extract::ParseWeights(a.weights, target, error))) {
       con.err << "splitgram extract: error: --target/--weights: " << error << "\n";
       return kExitUsage;
     }
-    extract::Model model;
+    auto t0 = std::chrono::steady_clock::now();
     if (!extract::LoadModel(a.model, o.load, model, error)) {
       con.err << fmt::format("splitgram extract: error: cannot read `{}`: {}\n", a.model, error);
       return kExitUsage;
     }
+    read_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    loaded = true;
     extract::GuideOptions go;
     go.max_evaluations = a.max_evaluations;
     bool tty = ::isatty(2) != 0;
@@ -484,7 +490,8 @@ int RunExtract(const ExtractArgs& a, Console& con) {
     o.params = g.params;
   }
   extract::Extraction e;
-  if (!extract::Extract(a.model, a.out_dir, o, e, error)) {
+  if (!(loaded ? extract::ExtractModel(std::move(model), read_seconds, a.out_dir, o, e, error)
+               : extract::Extract(a.model, a.out_dir, o, e, error))) {
     con.err << "splitgram extract: error: " << error << "\n";
     return kExitUsage;
   }

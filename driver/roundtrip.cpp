@@ -270,7 +270,7 @@ std::vector<std::string> PatternSignature(const extract::Extraction& e) {
 
 bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error) {
   geo::Geometry g;
-  if (!LoadMeshFile(path, g, error, MeshLimits{limits.max_mesh_bytes, limits.max_mesh_vertices, limits.max_mesh_seconds})) {
+  if (!LoadMeshFile(path, g, error, limits.mesh())) {
     return false;
   }
   mesh.materials.push_back({});
@@ -360,7 +360,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   if (!fs::exists(a.model)) return fail(fmt::format("cannot read `{}`: no such file", a.model));
   extract::ExtractOptions eo;
   eo.load.up = a.up;
-  eo.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
+  eo.load.limits = a.limits.mesh();
   for (const std::string& p : a.params) {
     if (!eo.params.Set(p, error)) return fail("--param " + error);
   }

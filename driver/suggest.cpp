@@ -68,7 +68,7 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
   }
   extract::ExtractOptions o;
   o.load.up = a.up;
-  o.load.limits = MeshLimits{a.limits.max_mesh_bytes, a.limits.max_mesh_vertices, a.limits.max_mesh_seconds};
+  o.load.limits = a.limits.mesh();
   std::string error;
   if (!extract::StartParams(a.from, a.params, o.params, error)) {
     err << "splitgram suggest: error: " << error << "\n";
@@ -120,7 +120,7 @@ int RunSuggest(const SuggestArgs& a, std::ostream& out, std::ostream& err) {
     ko.params = s.params;
     ko.stem = stem;
     extract::Extraction e;
-    if (!extract::Extract(a.model, (staging / name).string(), ko, e, error)) return fail(error);
+    if (!extract::ExtractModel(model, 0, (staging / name).string(), ko, e, error)) return fail(error);
     for (const auto& [view, file] : {std::pair{View::Iso, "labels_iso.png"}, std::pair{View::Front, "labels_front.png"}}) {
       if (!WriteLabelPng(e, view, (staging / name / file).string(), error)) return fail(error);
     }

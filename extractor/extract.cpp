@@ -40,6 +40,10 @@ std::string GrammarStem(const std::string& model_path) {
   return stem;
 }
 
+namespace {
+
+// Sets the parameters an extracted grammar records (`@Extracted` on its
+// start rule); false with a reason when it does not compile or records none.
 bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(path, diags);
@@ -59,6 +63,8 @@ bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error)
   }
   return true;
 }
+
+}  // namespace
 
 bool StartParams(const std::string& from, const std::vector<std::string>& params, Params& out, std::string& error) {
   out = Params();
@@ -115,16 +121,23 @@ bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& erro
 bool Extract(const std::string& model_path, const std::string& out_dir, const ExtractOptions& options,
              Extraction& e, std::string& error) {
   auto t0 = std::chrono::steady_clock::now();
-  if (!LoadModel(model_path, options.load, e.model, error)) {
+  Model model;
+  if (!LoadModel(model_path, options.load, model, error)) {
     error = fmt::format("cannot read `{}`: {}", model_path, error);
     return false;
   }
+  return ExtractModel(std::move(model), Since(t0), out_dir, options, e, error);
+}
+
+bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, const ExtractOptions& options,
+                  Extraction& e, std::string& error) {
+  e.model = std::move(model);
   const Model& m = e.model;
-  e.stages.push_back({"read", Since(t0),
+  e.stages.push_back({"read", read_seconds,
                       fmt::format("{} triangles ({} degenerate and {} duplicate dropped), {} parts, {}-up, diagonal {:.4g}",
                                   m.triangles.size(), m.dropped_degenerate, m.dropped_duplicate, m.part_names.size(),
                                   m.up == UpAxis::Z ? "z" : "y", m.diagonal)});
-  t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   e.segmentation = Segment(m, options.params);
   e.stages.push_back({"segment", Since(t0),
                       fmt::format("{} connected parts ({} grown into regions), {} components, {} labels",
@@ -149,7 +162,7 @@ bool Extract(const std::string& model_path, const std::string& out_dir, const Ex
                                   e.discovery.nodes.size(), depth, e.discovery.rules.size() - 1,
                                   e.discovery.relabelled, reach.size(), patterns, singles)});
   t0 = std::chrono::steady_clock::now();
-  std::string stem = options.stem.empty() ? GrammarStem(model_path) : options.stem;
+  std::string stem = options.stem.empty() ? GrammarStem(m.path) : options.stem;
   e.emitted = Emit(m, e.segmentation, e.discovery, options.params, stem);
   if (!WriteGrammar(e.emitted, out_dir, stem, error)) return false;
   std::string grammar = (fs::path(out_dir) / (stem + ".sg")).string();

@@ -45,17 +45,18 @@ struct ExtractOptions {
 bool Extract(const std::string& model_path, const std::string& out_dir, const ExtractOptions& options,
              Extraction& out, std::string& error);
 
+// The same for a model already read (its `path` names the grammar and
+// `@Extracted`): what a caller that searched Θ on the model writes, without
+// reading the file again. `read_seconds` is reported as the read stage.
+bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, const ExtractOptions& options,
+                  Extraction& out, std::string& error);
+
 // The grammar's file name for a model: its stem, with characters other than
 // letters, digits, - and _ turned into _.
 std::string GrammarStem(const std::string& model_path);
 
-// Sets the parameters an extracted grammar records (`@Extracted` on its
-// start rule) in `out`; false with a reason when it does not compile or
-// records none.
-bool ParamsFromGrammar(const std::string& path, Params& out, std::string& error);
-
-// The Θ a command starts from: the defaults, then what `from` records (when
-// given), then each NAME=VALUE of `params`; false with a reason that names
+// The Θ a command starts from: the defaults, then what the extracted grammar
+// `from` records in `@Extracted` (when given), then each NAME=VALUE of `params`; false with a reason that names
 // the flag (`--from ...`, `--param ...`).
 bool StartParams(const std::string& from, const std::vector<std::string>& params, Params& out, std::string& error);
 

@@ -23,14 +23,22 @@ target_compile_definitions(sg_unit_tests PRIVATE
 add_dependencies(sg_unit_tests splitgram)
 gtest_discover_tests(sg_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 
+# A test manifest (JSON with a `cases` array): its text into JSON_VAR and the
+# index of its last case into LAST_VAR; CMake reconfigures when it changes.
+function(sg_read_manifest path json_var last_var)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${path})
+  file(READ ${path} text)
+  string(JSON count LENGTH "${text}" cases)
+  math(EXPR last "${count} - 1")
+  set(${json_var} "${text}" PARENT_SCOPE)
+  set(${last_var} ${last} PARENT_SCOPE)
+endfunction()
+
 # Bad-input corpora: one ctest test per case of tests/bad/manifest.json.
 add_executable(sg_bad_inputs bad_inputs_runner.cpp)
 target_link_libraries(sg_bad_inputs PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 set(SG_BAD_MANIFEST ${CMAKE_CURRENT_SOURCE_DIR}/bad/manifest.json)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SG_BAD_MANIFEST})
-file(READ ${SG_BAD_MANIFEST} SG_BAD_JSON)
-string(JSON SG_BAD_COUNT LENGTH "${SG_BAD_JSON}" cases)
-math(EXPR SG_BAD_LAST "${SG_BAD_COUNT} - 1")
+sg_read_manifest(${SG_BAD_MANIFEST} SG_BAD_JSON SG_BAD_LAST)
 foreach(i RANGE ${SG_BAD_LAST})
   string(JSON case_name GET "${SG_BAD_JSON}" cases ${i} name)
   add_test(NAME bad/${case_name} COMMAND sg_bad_inputs $<TARGET_FILE:splitgram> ${SG_BAD_MANIFEST} ${case_name})
@@ -60,10 +68,7 @@ gtest_discover_tests(sg_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIME
 add_executable(sg_roundtrip roundtrip_runner.cpp)
 target_link_libraries(sg_roundtrip PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
 set(SG_ROUNDTRIP_MANIFEST ${CMAKE_CURRENT_SOURCE_DIR}/roundtrip/manifest.json)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SG_ROUNDTRIP_MANIFEST})
-file(READ ${SG_ROUNDTRIP_MANIFEST} SG_RT_JSON)
-string(JSON SG_RT_COUNT LENGTH "${SG_RT_JSON}" cases)
-math(EXPR SG_RT_LAST "${SG_RT_COUNT} - 1")
+sg_read_manifest(${SG_ROUNDTRIP_MANIFEST} SG_RT_JSON SG_RT_LAST)
 foreach(i RANGE ${SG_RT_LAST})
   string(JSON rt_name GET "${SG_RT_JSON}" cases ${i} name)
   string(JSON rt_model ERROR_VARIABLE rt_no_model GET "${SG_RT_JSON}" cases ${i} model)

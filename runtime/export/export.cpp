@@ -302,20 +302,27 @@ std::string GltfJson(const Mesh& mesh, const GroupOrder& order, const BinLayout&
     model.accessors.push_back(a);
     return static_cast<int>(model.accessors.size() - 1);
   };
-  int pos_acc = add_accessor(pos_view, 0, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
-  // Bounds are required on POSITION.
-  std::vector<double> mn(3, 0), mx(3, 0);
-  if (nv > 0) {
-    mn.assign(3, INFINITY);
-    mx.assign(3, -INFINITY);
-    for (size_t i = 0; i < mesh.positions.size(); ++i) {
-      mn[i % 3] = std::min<double>(mn[i % 3], mesh.positions[i]);
-      mx[i % 3] = std::max<double>(mx[i % 3], mesh.positions[i]);
+  // A POSITION accessor over vertices [v0, v1), with the bounds glTF requires on it.
+  auto add_positions = [&](size_t v0, size_t v1) {
+    int acc = add_accessor(pos_view, v0 * 12, v1 - v0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+    std::vector<double> mn(3, 0), mx(3, 0);
+    if (v1 > v0) {
+      mn.assign(3, INFINITY);
+      mx.assign(3, -INFINITY);
+      for (size_t i = 3 * v0; i < 3 * v1; ++i) {
+        mn[i % 3] = std::min<double>(mn[i % 3], mesh.positions[i]);
+        mx[i % 3] = std::max<double>(mx[i % 3], mesh.positions[i]);
+      }
     }
-  }
-  model.accessors[pos_acc].minValues = mn;
-  model.accessors[pos_acc].maxValues = mx;
-  int nrm_acc = add_accessor(nrm_view, 0, nv, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+    model.accessors[static_cast<size_t>(acc)].minValues = mn;
+    model.accessors[static_cast<size_t>(acc)].maxValues = mx;
+    return acc;
+  };
+  auto add_normals = [&](size_t v0, size_t v1) {
+    return add_accessor(nrm_view, v0 * 12, v1 - v0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+  };
+  int pos_acc = add_positions(0, nv);
+  int nrm_acc = add_normals(0, nv);
   for (uint32_t i = 0; i < mesh.materials.size(); ++i) {
     tinygltf::Material m;
     m.name = MaterialName(mesh, i);
@@ -338,17 +345,8 @@ std::string GltfJson(const Mesh& mesh, const GroupOrder& order, const BinLayout&
       tinygltf::Primitive prim;
       if (run.own_vertices) {
         // The instance's own vertex range; its indices are written relative to v0.
-        int p = add_accessor(pos_view, size_t{run.v0} * 12, run.v1 - run.v0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
-        std::vector<double> lo(3, INFINITY), hi(3, -INFINITY);
-        for (size_t i = 3 * size_t{run.v0}; i < 3 * size_t{run.v1}; ++i) {
-          lo[i % 3] = std::min<double>(lo[i % 3], mesh.positions[i]);
-          hi[i % 3] = std::max<double>(hi[i % 3], mesh.positions[i]);
-        }
-        model.accessors[static_cast<size_t>(p)].minValues = lo;
-        model.accessors[static_cast<size_t>(p)].maxValues = hi;
-        prim.attributes["POSITION"] = p;
-        prim.attributes["NORMAL"] =
-            add_accessor(nrm_view, size_t{run.v0} * 12, run.v1 - run.v0, TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_TYPE_VEC3);
+        prim.attributes["POSITION"] = add_positions(run.v0, run.v1);
+        prim.attributes["NORMAL"] = add_normals(run.v0, run.v1);
       } else {
         prim.attributes["POSITION"] = pos_acc;
         prim.attributes["NORMAL"] = nrm_acc;

@@ -112,7 +112,7 @@ struct Shared {
   WorkPool* pool = nullptr;
 
   Shared(const ir::Program& p, const DeriveOptions& o)
-      : program(p), options(o), assets(MeshLimits{o.limits.max_mesh_bytes, o.limits.max_mesh_vertices, o.limits.max_mesh_seconds}) {}
+      : program(p), options(o), assets(o.limits.mesh()) {}
 
   void Fail(DiagKind kind, Span span, std::string message) {
     std::lock_guard<std::mutex> lock(error_mutex);

@@ -14,6 +14,7 @@
 #include "compiler/base/diagnostics.h"
 #include "compiler/ir/ir.h"
 #include "runtime/geometry/vec.h"
+#include "runtime/interp/assets.h"
 #include "runtime/mesh/mesh.h"
 
 namespace sg {
@@ -44,6 +45,8 @@ struct DeriveLimits {
   uint64_t max_mesh_bytes = 1ull << 30;
   uint64_t max_mesh_vertices = 20'000'000;
   double max_mesh_seconds = 60;
+  // The three mesh limits, as the mesh reader takes them.
+  MeshLimits mesh() const { return MeshLimits{max_mesh_bytes, max_mesh_vertices, max_mesh_seconds}; }
 };
 
 struct DeriveOptions {
