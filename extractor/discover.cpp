@@ -90,13 +90,27 @@ double LargestExtent(const Node& a, const Node& b) {
   return std::max({ea.x, ea.y, ea.z, eb.x, eb.y, eb.z, 1e-12});
 }
 
-// Do two children (of two nodes) have one label and centres, in their parents'
-// frames, within `tol` of each other along every axis?
-bool SamePlace(const Discovery& d, int x, int y, double tol) {
-  if (d.nodes[static_cast<size_t>(x)].label != d.nodes[static_cast<size_t>(y)].label) return false;
+// How far apart two children (of two nodes) are: the largest difference of
+// their centres along an axis, in their parents' frames; infinite when their
+// labels differ.
+double PlaceDistance(const Discovery& d, int x, int y) {
+  if (d.nodes[static_cast<size_t>(x)].label != d.nodes[static_cast<size_t>(y)].label) return HUGE_VAL;
   Vec3 px = Center(Place(d, x)), py = Center(Place(d, y));
-  return std::fabs(px.x - py.x) <= tol && std::fabs(px.y - py.y) <= tol && std::fabs(px.z - py.z) <= tol;
+  return std::max({std::fabs(px.x - py.x), std::fabs(px.y - py.y), std::fabs(px.z - py.z)});
 }
+
+// Are two boxes the same size, up to what coordinates stored as floats and
+// a grammar's rounding of numbers blur (a thousandth of the size)? The
+// grammar derives a pattern's members, and a label's children, at one size.
+bool SameSize(const Vec3& a, const Vec3& b, double diagonal) {
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(a[k] - b[k]) > 1e-3 * std::max(a[k], b[k]) + 1e-6 * diagonal) return false;
+  }
+  return true;
+}
+
+// Do two children have one label and centres within `tol` along every axis?
+bool SamePlace(const Discovery& d, int x, int y, double tol) { return PlaceDistance(d, x, y) <= tol; }
 
 // Are two nodes of one label alike as subtrees (θ_sub, θ_sym, θ_ele, θ_box)?
 bool SimilarSubtrees(const Discovery& d, const Segmentation& seg, int a, int b, const Params& params) {
@@ -518,22 +532,28 @@ std::map<int, int> Representatives(const Discovery& d) {
 
 namespace {
 
-// Members of one label may differ as subtrees (within θ_sub), yet the grammar
-// gives every member its representative's children: a child that not every
-// member has would be lost at some members, or appear at others where the
-// input has nothing. So each label keeps as its children only the core, the
-// representative's children that every member has (same label, centre within
-// θ_sym of the parent's size); the other children of every member move to the
-// root, which places them where they are. Returns how many moved.
-int LiftUncommonChildren(Discovery& d, const Params& params) {
+// Members of one label may differ as subtrees (within θ_sub and θ_sym), yet
+// the grammar gives every member its representative's children: a child that
+// not every member has would be lost at some members, or appear at others
+// where the input has nothing, and one that a member has elsewhere, or at
+// another size, would be derived in the representative's place and size. So
+// each label keeps as its children only the core, the representative's
+// children that every member has alike: same label, same size and same place
+// up to what floats and the grammar's rounding blur (SameSize; a thousandth
+// of the child's size for the centre). Unlike a pattern's members, whose
+// places are averaged within θ_ins, these are not averaged but copied, so any
+// difference would be an error in the derived model. The other children of
+// every member move to the root, which places them where they are. Returns
+// how many moved.
+int LiftUncommonChildren(Discovery& d, double diagonal) {
   const std::map<int, int> reps = Representatives(d);
   std::map<int, std::vector<int>> members;
   for (size_t i = 1; i < d.nodes.size(); ++i) members[d.nodes[i].label].push_back(static_cast<int>(i));
-  // For member m, the child matching each of the representative's children (-1: none).
+  // For member m, the child matching each of the representative's children
+  // (-1: none): the nearest unused one in the same place.
   auto correspond = [&](int rep, int m) {
     const Node& r = d.nodes[static_cast<size_t>(rep)];
     const Node& n = d.nodes[static_cast<size_t>(m)];
-    double tol = params[ParamId::Sym] * LargestExtent(r, n);
     std::vector<int> match(r.children.size(), -1);
     std::vector<bool> used(n.children.size(), false);
     for (size_t i = 0; i < r.children.size(); ++i) {
@@ -542,12 +562,22 @@ int LiftUncommonChildren(Discovery& d, const Params& params) {
         match[i] = rc;
         continue;
       }
+      double best = HUGE_VAL;
+      size_t best_j = 0;
       for (size_t j = 0; j < n.children.size(); ++j) {
-        if (!used[j] && SamePlace(d, rc, n.children[j], tol)) {
-          used[j] = true;
-          match[i] = n.children[j];
-          break;
+        if (used[j]) continue;
+        int mc = n.children[j];
+        double tol = 1e-3 * LargestExtent(d.nodes[static_cast<size_t>(rc)], d.nodes[static_cast<size_t>(mc)]) + 1e-6 * diagonal;
+        double dist = PlaceDistance(d, rc, mc);
+        if (dist <= tol && dist < best &&
+            SameSize(d.nodes[static_cast<size_t>(rc)].frame.size, d.nodes[static_cast<size_t>(mc)].frame.size, diagonal)) {
+          best = dist;
+          best_j = j;
         }
+      }
+      if (best < HUGE_VAL) {
+        used[best_j] = true;
+        match[i] = n.children[best_j];
       }
     }
     return match;
@@ -618,12 +648,18 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   root.frame.origin = model.bounds.min;
   root.frame.size = model.bounds.max - model.bounds.min;
   d.nodes.push_back(root);
-  // Components by decreasing size, each under the tightest node that contains it.
+  // Components by decreasing size, each under the tightest node that
+  // contains it, in an order that does not depend on the file's (OrderKey):
+  // it is the nodes' order, which subtree similarity's leaders, the
+  // representatives and the yaw groups of patterns follow on ties.
   std::vector<size_t> order(seg.components.size());
   std::iota(order.begin(), order.end(), size_t{0});
-  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
-    return Volume(seg.components[a].frame) > Volume(seg.components[b].frame);
-  });
+  {
+    const double quantum = std::max(1e-4 * model.diagonal, 1e-12);
+    std::vector<PlaceKey> keys;
+    for (const Component& c : seg.components) keys.push_back(OrderKey(c, Volume(c.frame), quantum));
+    std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
+  }
   const double tol = params[ParamId::Con];
   // Candidate parents come from a hash grid of the placed nodes' world boxes
   // (a parent's box overlaps its child's), so the tree costs about n, not n².
@@ -774,7 +810,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   d.root_label = static_cast<int>(remap.size());
   d.nodes[0].label = d.root_label;
   d.rules.resize(remap.size() + 1);
-  d.lifted = LiftUncommonChildren(d, params);
+  d.lifted = LiftUncommonChildren(d, model.diagonal);
   // Representatives: the member whose size is nearest the label's mean.
   std::vector<std::vector<int>> members(d.rules.size());
   for (size_t i = 0; i < d.nodes.size(); ++i) members[static_cast<size_t>(d.nodes[i].label)].push_back(static_cast<int>(i));
@@ -799,17 +835,19 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
         r.patterns.push_back(std::move(turning));
         continue;
       }
-      // Same yaw (within θ_ins quarter turns) first.
+      // Same yaw (within θ_ins quarter turns) and same size first: a pattern
+      // derives every member at one size, so members of other sizes are
+      // searched apart; θ_ins lets their places, not their sizes, stray.
       double ytol = params[ParamId::Ins] * 90.0;
       std::vector<std::vector<Placement>> groups;
-      std::vector<double> group_yaw;
       for (const Placement& p : pls) {
         size_t g = 0;
-        while (g < groups.size() && std::fabs(WrapDegrees(p.yaw - group_yaw[g])) > ytol) ++g;
-        if (g == groups.size()) {
-          groups.emplace_back();
-          group_yaw.push_back(p.yaw);
+        for (; g < groups.size(); ++g) {
+          const Placement& q = groups[g].front();
+          if (std::fabs(WrapDegrees(p.yaw - q.yaw)) > ytol) continue;
+          if (SameSize(p.size, q.size, model.diagonal)) break;
         }
+        if (g == groups.size()) groups.emplace_back();
         groups[g].push_back(p);
       }
       for (auto& g : groups) FindPatterns(std::move(g), label, params, r.patterns, r.singles);

@@ -205,8 +205,12 @@ class Builder {
     return Num(fallback);
   }
 
-  // t(o) r(0, yaw, 0) s(size) Child: a child placed in its parent's (or tile's) scope.
-  void Place(std::vector<ast::Element>& out, int label, const Vec3& origin, double yaw, std::vector<ast::ExprPtr> t) {
+  // t(o) r(0, yaw, 0) s(size) Child: a child placed in its parent's (or tile's)
+  // scope. Along an axis where this placement's size differs from its label's
+  // mean, the size is written as the label's size attr plus the difference, so
+  // the box is the instance's own and editing the attr still moves every one.
+  void Place(std::vector<ast::Element>& out, int label, const Vec3& origin, double yaw, const Vec3& size,
+             std::vector<ast::ExprPtr> t) {
     if (t.empty()) {
       for (int k = 0; k < 3; ++k) t.push_back(Num(origin[k]));
     }
@@ -222,7 +226,15 @@ class Builder {
     }
     const LabelRule& rule = d_.rules[static_cast<size_t>(label)];
     std::vector<ast::ExprPtr> s;
-    for (int k = 0; k < 3; ++k) s.push_back(SizeExpr(label, k, rule.mean_size[k]));
+    for (int k = 0; k < 3; ++k) {
+      double diff = Round(size[k] - rule.mean_size[k]);
+      ast::ExprPtr mean = SizeExpr(label, k, rule.mean_size[k]);
+      if (diff == 0 || mean->kind == ast::ExprKind::Number) {
+        s.push_back(diff == 0 ? std::move(mean) : Num(size[k]));
+      } else {
+        s.push_back(Bin(diff > 0 ? ast::Op::Add : ast::Op::Sub, std::move(mean), Num(std::fabs(diff))));
+      }
+    }
     out.push_back(Op("s", std::move(s)));
     out.push_back(Successor(rule.name));
   }
@@ -248,7 +260,7 @@ class Builder {
       }
     }
     std::vector<ast::Element> body;
-    Place(body, p.label, f.origin, f.yaw, std::move(t));
+    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t));
     return body;
   }
 
@@ -431,7 +443,7 @@ class Builder {
     for (const Pattern& p : r.patterns) EmitPattern(r, p, body);
     for (const Placement& s : r.singles) {
       std::vector<ast::Element> push;
-      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, {});
+      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, s.size, {});
       body.push_back(Push(std::move(push)));
     }
     if (body.empty()) body.push_back(Nil());

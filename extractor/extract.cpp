@@ -208,6 +208,20 @@ std::string ExplainLabels(const Extraction& e) {
     out += fmt::format("{:<24} {:>9} {:>10} {:>6}  {}\n", r.name, comps.size(), tris,
                        r.terminal() ? "Σ" : "N", from);
   }
+  // The repetitions each rule places, in its representative's frame.
+  out += fmt::format("\n{:<24} {:<24} {:>9}  {}\n", "rule", "places", "count", "step along axes");
+  const char axis[3] = {'x', 'y', 'z'};
+  for (int l : ReachableLabels(d)) {
+    const LabelRule& r = d.rules[static_cast<size_t>(l)];
+    for (const Pattern& p : r.patterns) {
+      std::string step;
+      for (int i = 0; i < p.dims; ++i) step += fmt::format("{}{} {:.5g}", i ? ", " : "", axis[p.axis[i]], p.step[i]);
+      if (p.yaw_step != 0) step += fmt::format(", turning {:.5g}°", p.yaw_step);
+      std::string count = p.dims == 2 ? fmt::format("{}x{}", p.count[0], p.count[1]) : fmt::format("{}", p.count[0]);
+      out += fmt::format("{:<24} {:<24} {:>9}  {}\n", r.name, d.rules[static_cast<size_t>(p.label)].name, count, step);
+    }
+    if (!r.singles.empty()) out += fmt::format("{:<24} {:<24} {:>9}  single placements\n", r.name, "", r.singles.size());
+  }
   return out;
 }
 

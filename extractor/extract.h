@@ -65,7 +65,8 @@ bool StartParams(const std::string& from, const std::vector<std::string>& params
 // derivation when not null.
 bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& error, DeriveResult* derived = nullptr);
 
-// The per-label table of --explain: members, file parts they came from.
+// The tables of --explain: each label's members and the file parts they came
+// from, then the patterns and single placements of each rule.
 std::string ExplainLabels(const Extraction& e);
 
 // The model's triangles grouped by rule (one group per label), for a PNG

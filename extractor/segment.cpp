@@ -262,6 +262,12 @@ double WrapDegrees(double deg) {
   return deg;
 }
 
+PlaceKey OrderKey(const Component& c, double size, double quantum) {
+  auto q = [&](double v) { return static_cast<long long>(std::llround(v / quantum)); };
+  Vec3 mid = (c.box.min + c.box.max) * 0.5;
+  return {-q(size), q(mid.x), q(mid.y), q(mid.z), ((std::llround(c.frame.yaw * 10) % 3600) + 3600) % 3600};
+}
+
 void Frame::SetYaw(double degrees) {
   yaw = degrees;
   cos_yaw = std::cos(yaw * kDeg);
@@ -541,11 +547,22 @@ Segmentation Segment(const Model& m, const Params& params) {
       }
     }
   }
-  // Larger components first, so that each label's leader is its largest member.
-  std::stable_sort(out.components.begin(), out.components.end(), [](const Component& a, const Component& b) {
-    if (a.desc.area != b.desc.area) return a.desc.area > b.desc.area;
-    return a.triangles.front() < b.triangles.front();
-  });
+  // Larger components first (by the square root of the area, a length), so
+  // that each label's leader is its largest member; in an order that does not
+  // depend on the file's (OrderKey).
+  {
+    const double quantum = std::max(1e-4 * m.diagonal, 1e-12);
+    std::vector<std::pair<PlaceKey, size_t>> keyed;
+    for (size_t i = 0; i < out.components.size(); ++i) {
+      const Component& c = out.components[i];
+      keyed.push_back({OrderKey(c, std::sqrt(std::max(c.desc.area, 0.0)), quantum), i});
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<Component> sorted;
+    sorted.reserve(out.components.size());
+    for (const auto& [key, i] : keyed) sorted.push_back(std::move(out.components[i]));
+    out.components = std::move(sorted);
+  }
   std::vector<size_t> leaders;
   for (size_t i = 0; i < out.components.size(); ++i) {
     Component& c = out.components[i];

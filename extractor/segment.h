@@ -66,6 +66,17 @@ Segmentation Segment(const Model& model, const Params& params);
 // An angle in degrees in (-180, 180], with -0 and round-off near 0 as 0.
 double WrapDegrees(double deg);
 
+// A key ordering components by a size (largest first), then the centre of the
+// box, then the yaw, none of which depend on the file's order of parts or of
+// triangles. Each is compared in steps of `quantum` (a length; the yaw in
+// tenths of a degree), coarse enough that float noise and a grammar's
+// rounding of numbers do not reorder two copies of one part. The steps that
+// break ties by order (labels' leaders, subtree similarity, representatives)
+// follow this order, so that a model and the mesh derived from its grammar,
+// which lists the parts differently, give the same grammar.
+using PlaceKey = std::array<long long, 5>;
+PlaceKey OrderKey(const Component& c, double size, double quantum);
+
 // Frame and descriptor of a set of triangles (exposed for tests).
 void Describe(const Model& model, Component& c, const std::vector<uint32_t>& welded);
 // The descriptor distance used for labelling, and the topological one.

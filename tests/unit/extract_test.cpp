@@ -38,8 +38,11 @@ fs::path TestDir() {
   return dir;
 }
 
-// Derives a grammar file of examples/ on the given footprints and writes it as GLB.
-std::string DeriveExample(const std::string& name, const std::vector<std::string>& lots, const fs::path& dir) {
+// Derives a grammar file of examples/ on the given footprints (none: its
+// .geojson lots) and writes it as GLB, with one node per terminal instance
+// when `instance_nodes`, else one per terminal.
+std::string DeriveExample(const std::string& name, const std::vector<std::string>& lots, const fs::path& dir,
+                          bool instance_nodes = false) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(std::string(SG_SOURCE_DIR) + "/examples/" + name + ".sg", diags);
   EXPECT_FALSE(diags.has_errors());
@@ -58,7 +61,9 @@ std::string DeriveExample(const std::string& name, const std::vector<std::string
   DeriveResult r = Derive(*c.program, starts, {});
   EXPECT_TRUE(r.ok());
   std::string path = (dir / (name + ".glb")).string(), error;
-  EXPECT_TRUE(WriteMesh(r.mesh, path, MeshFormat::Glb, error)) << error;
+  ExportOptions options;
+  options.instance_nodes = instance_nodes;
+  EXPECT_TRUE(WriteMesh(r.mesh, path, MeshFormat::Glb, error, options)) << error;
   return path;
 }
 
@@ -419,6 +424,75 @@ TEST(ExtractSynthetic, AChildNotEveryInstanceHasIsKept) {
     found |= geo::Length(p - Vec3{16.15, 1.15, 0.65}) < 1e-4;
   }
   EXPECT_TRUE(found);
+}
+
+// Members whose children differ from the representative's by more than
+// float noise, in place or in size, would be derived with the
+// representative's children: 4 cabinets with a knob each, the third's knob
+// 5 cm to the side (within θ_sym, so the cabinets keep one label, but beyond
+// θ_ins, so no row averages it back), the fourth's 3 mm wider (within θ_geo
+// and θ_box, so the knobs keep one label). Every input vertex must be derived
+// where it is.
+TEST(ExtractSynthetic, AChildElsewhereOrOfAnotherSizeIsDerivedWhereItIs) {
+  extract::Model m;
+  m.path = "knobs.obj";
+  for (int k = 0; k < 4; ++k) {
+    Vec3 at{5.0 * k, 0, 0};
+    AddBox(m, {2, 2, 1}, 0, at, false, false);
+    AddBox(m, {k == 3 ? 0.303 : 0.3, 0.3, 0.3}, 0, at + Vec3{k == 2 ? 0.25 : 0.2, 0.2, 0.35}, false, false);
+  }
+  Finish(m);
+  fs::path dir = TestDir();
+  extract::Extraction e;
+  std::string error;
+  extract::ExtractOptions options;
+  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  int cabinets = 0, knobs = 0;
+  for (const extract::LabelRule& r : e.discovery.rules) {
+    if (r.instances == 4) (r.mean_size.x > 1 ? cabinets : knobs) = r.instances;
+  }
+  EXPECT_EQ(cabinets, 4) << "the cabinets keep one label";
+  EXPECT_EQ(knobs, 4) << "the knobs keep one label";
+  // No member has the representative's knob alike, so every knob is placed
+  // by the root.
+  EXPECT_EQ(e.discovery.lifted, 4);
+  extract::GrammarValues g;
+  DeriveResult derived;
+  ASSERT_TRUE(extract::EvaluateFile((dir / "knobs.sg").string(), g, error, &derived)) << error;
+  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
+  for (const Vec3& p : m.positions) {
+    double nearest = 1e300;
+    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
+      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
+      nearest = std::min(nearest, geo::Length(p - q));
+    }
+    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
+  }
+}
+
+// A model and the mesh derived from its grammar list their parts in another
+// order; every step that breaks ties by order follows a geometric one, so
+// the same parts in reverse order give the same grammar, to the letter. The
+// row houses have what makes this matter: coincident walls of neighbours,
+// labels whose members chain by similarity, patterns found among ties.
+TEST(ExtractSynthetic, TheOrderOfPartsInTheFileDoesNotChangeTheGrammar) {
+  fs::path dir = TestDir();
+  std::string glb = DeriveExample("row_houses", {}, dir, true);
+  extract::Model m;
+  std::string error;
+  ASSERT_TRUE(extract::LoadModel(glb, {}, m, error)) << error;
+  extract::Model reversed = m;
+  reversed.triangles.assign(m.triangles.rbegin(), m.triangles.rend());
+  reversed.part_names.assign(m.part_names.rbegin(), m.part_names.rend());
+  reversed.triangle_part.clear();
+  const uint32_t parts = static_cast<uint32_t>(m.part_names.size());
+  for (auto it = m.triangle_part.rbegin(); it != m.triangle_part.rend(); ++it) reversed.triangle_part.push_back(parts - 1 - *it);
+  extract::ExtractOptions options;
+  extract::Extraction a, b;
+  ASSERT_TRUE(extract::ExtractModel(m, 0, (dir / "a").string(), options, a, error)) << error;
+  ASSERT_TRUE(extract::ExtractModel(reversed, 0, (dir / "b").string(), options, b, error)) << error;
+  EXPECT_GT(a.discovery.relabelled, 0) << "subtree similarity has ties to break";
+  EXPECT_EQ(a.emitted.text, b.emitted.text);
 }
 
 TEST(ExtractSynthetic, ExtractingTheRederivedModelGivesTheSameValues) {
