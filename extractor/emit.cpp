@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -59,6 +60,34 @@ class Builder {
                                        fmt::format("{} of {} (mean of {} instances)", kSizeName[k], r.name, r.instances));
         }
       }
+    }
+    // One asset per surface (labels whose representatives are one surface
+    // scaled share it), named after its labels when they share a name, else
+    // Shared<n>.
+    std::vector<std::vector<std::string>> users;
+    for (int l : labels) {
+      if (l == d_.root_label) continue;
+      const LabelRule& r = d_.rules[static_cast<size_t>(l)];
+      size_t a = AssetIndex(r);
+      asset_of_[l] = a;
+      users.resize(assets_.size());
+      users[a].push_back(r.name);
+    }
+    std::set<std::string> names;
+    for (int l : labels) names.insert(d_.rules[static_cast<size_t>(l)].name);
+    auto base = [](const std::string& n) { return n.substr(0, n.find_last_not_of("0123456789") + 1); };
+    int shared = 0;
+    for (size_t a = 0; a < assets_.size(); ++a) {
+      std::string name = users[a].front();
+      for (const std::string& u : users[a]) {
+        if (base(u) != base(name)) {
+          do {
+            name = fmt::format("Shared{}", ++shared);
+          } while (names.count(name));
+          break;
+        }
+      }
+      assets_[a].path = fmt::format("assets/{}/{}.glb", stem_, name);
     }
     for (int l : labels) rules_.push_back(RuleDecl(d_.rules[static_cast<size_t>(l)]));
     ast::File file;
@@ -430,7 +459,7 @@ class Builder {
       const Vec3& o = d_.nodes[0].frame.origin;
       if (geo::Length(o) > 0) body.push_back(Op("t", Nums(o.x, o.y, o.z)));
     } else {
-      std::string asset = WriteAsset(r);
+      const std::string& asset = assets_[asset_of_.at(r.label)].path;
       if (r.terminal()) {
         body.push_back(Op("i", Strs(asset)));
       } else {
@@ -464,12 +493,116 @@ class Builder {
     return v;
   }
 
-  // The representative's triangles in its own frame, as an OBJ asset.
-  std::string WriteAsset(const LabelRule& r) {
+  // The representative's triangles in its own frame, each corner divided by
+  // the frame's size: what i() fits to a scope.
+  std::vector<std::array<Vec3, 3>> Normalized(const Node& n, const Component& c) const {
+    std::vector<std::array<Vec3, 3>> out;
+    out.reserve(c.triangles.size());
+    for (uint32_t t : c.triangles) {
+      std::array<Vec3, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        Vec3 p = n.frame.ToLocal(m_.positions[m_.triangles[t][k]]);
+        for (int j = 0; j < 3; ++j) tri[static_cast<size_t>(k)][j] = n.frame.size[j] > Tiny() ? p[j] / n.frame.size[j] : 0.0;
+      }
+      out.push_back(tri);
+    }
+    return out;
+  }
+
+  // Are two normalized triangle sets the same surface within `tol`, however
+  // each is triangulated? Same triangle count and area, and every corner,
+  // edge midpoint and centroid of each set on the other's surface.
+  static bool SameSurface(const std::vector<std::array<Vec3, 3>>& a, const std::vector<std::array<Vec3, 3>>& b,
+                          double tol) {
+    if (a.size() != b.size() || a.empty()) return false;
+    auto area = [](const std::vector<std::array<Vec3, 3>>& s) {
+      double sum = 0;
+      for (const auto& t : s) sum += 0.5 * geo::Length(geo::Cross(t[1] - t[0], t[2] - t[0]));
+      return sum;
+    };
+    double aa = area(a), ab = area(b);
+    if (std::fabs(aa - ab) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
+    return OnSurface(b, a, tol) && OnSurface(a, b, tol);
+  }
+
+  // Is every corner, edge midpoint and centroid of `from` within `tol` of a
+  // triangle of `to` (both normalized, inside the unit box)?
+  static bool OnSurface(const std::vector<std::array<Vec3, 3>>& from, const std::vector<std::array<Vec3, 3>>& to,
+                        double tol) {
+    constexpr int kCells = 32;
+    auto cell = [](double v) { return std::clamp(static_cast<int>(std::floor(v * kCells)), 0, kCells - 1); };
+    std::unordered_map<int, std::vector<uint32_t>> grid;
+    for (uint32_t i = 0; i < to.size(); ++i) {
+      int lo[3], hi[3];
+      for (int k = 0; k < 3; ++k) {
+        double mn = std::min({to[i][0][k], to[i][1][k], to[i][2][k]}), mx = std::max({to[i][0][k], to[i][1][k], to[i][2][k]});
+        lo[k] = cell(mn - tol);
+        hi[k] = cell(mx + tol);
+      }
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          for (int z = lo[2]; z <= hi[2]; ++z) grid[(x * kCells + y) * kCells + z].push_back(i);
+        }
+      }
+    }
+    for (const auto& t : from) {
+      const Vec3 probes[7] = {t[0], t[1], t[2], (t[0] + t[1]) * 0.5, (t[1] + t[2]) * 0.5, (t[2] + t[0]) * 0.5,
+                              (t[0] + t[1] + t[2]) * (1.0 / 3)};
+      for (const Vec3& p : probes) {
+        auto it = grid.find((cell(p.x) * kCells + cell(p.y)) * kCells + cell(p.z));
+        bool near = false;
+        if (it != grid.end()) {
+          for (uint32_t i : it->second) {
+            if (geo::Length(p - ClosestOnTriangle(p, to[i][0], to[i][1], to[i][2])) <= tol) {
+              near = true;
+              break;
+            }
+          }
+        }
+        if (!near) return false;
+      }
+    }
+    return true;
+  }
+
+  // The point of triangle abc nearest p (Ericson, Real-Time Collision Detection, 5.1.5).
+  static Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+    Vec3 ab = b - a, ac = c - a, ap = p - a;
+    double d1 = geo::Dot(ab, ap), d2 = geo::Dot(ac, ap);
+    if (d1 <= 0 && d2 <= 0) return a;
+    Vec3 bp = p - b;
+    double d3 = geo::Dot(ab, bp), d4 = geo::Dot(ac, bp);
+    if (d3 >= 0 && d4 <= d3) return b;
+    double vc = d1 * d4 - d3 * d2;
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+    Vec3 cp = p - c;
+    double d5 = geo::Dot(ab, cp), d6 = geo::Dot(ac, cp);
+    if (d6 >= 0 && d5 <= d6) return c;
+    double vb = d5 * d2 - d1 * d6;
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+    double va = d3 * d6 - d5 * d4;
+    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+    double denom = va + vb + vc;
+    if (!(denom > 0)) return a;  // degenerate: a point or a segment
+    double v = vb / denom, w = vc / denom;
+    return a + ab * v + ac * w;
+  }
+
+  // The asset of a label: its representative's triangles in its own frame
+  // (a binary glTF), or the asset of an earlier label whose representative is
+  // the same surface scaled (as i() fits it), however triangulated: a window
+  // type whose copies have different sashes (so their labels split), railings
+  // of several lengths, boxes, keep one copy of their geometry. Surfaces must
+  // agree within 1e-4 of the size along each axis. An index into assets_,
+  // whose path is set once every label has its asset.
+  size_t AssetIndex(const LabelRule& r) {
     const Node& n = d_.nodes[static_cast<size_t>(r.representative)];
     const Component& c = seg_.components[static_cast<size_t>(n.component)];
+    std::vector<std::array<Vec3, 3>> shape = Normalized(n, c);
+    for (size_t i = 0; i < shapes_.size(); ++i) {
+      if (SameSurface(shapes_[i], shape, 1e-4)) return i;
+    }
     AssetOut a;
-    a.path = fmt::format("assets/{}/{}.glb", stem_, r.name);
     Mesh& mesh = a.mesh;
     mesh.materials.push_back(MeshMaterial{{0.8f, 0.8f, 0.8f}, Snake(r.name)});
     mesh.symbols.push_back(MeshSymbol{r.name, r.name, "", 0});
@@ -501,7 +634,8 @@ class Builder {
       for (int j = 0; j < 3; ++j) mesh.normals.push_back(static_cast<float>(u[j]));
     }
     assets_.push_back(std::move(a));
-    return assets_.back().path;
+    shapes_.push_back(std::move(shape));
+    return assets_.size() - 1;
   }
 
   const Model& m_;
@@ -516,6 +650,8 @@ class Builder {
   std::map<std::pair<std::string, double>, std::string> attr_by_value_;
   std::map<std::pair<int, int>, std::string> size_attr_;
   std::vector<AssetOut> assets_;
+  std::vector<std::vector<std::array<Vec3, 3>>> shapes_;  // Normalized(), by asset
+  std::map<int, size_t> asset_of_;                       // label -> asset
 };
 
 }  // namespace

@@ -470,6 +470,58 @@ TEST(ExtractSynthetic, AChildElsewhereOrOfAnotherSizeIsDerivedWhereItIs) {
   }
 }
 
+// Labels whose representatives are one surface scaled, however triangulated,
+// share one asset: three boxes of different proportions (two triangulated
+// the other way) are three labels and one asset. Two boxes with two
+// opposite top corners raised, one twice as wide and triangulated the other
+// way, have the same corners (scaled) and the same area, but one has a
+// valley where the other has a ridge: two assets. The derived model is the
+// input, vertex for vertex.
+TEST(ExtractSynthetic, ScaledCopiesOfOneSurfaceShareAnAsset) {
+  extract::Model m;
+  m.path = "crates.obj";
+  AddBox(m, {1, 1, 1}, 0, {0, 0, 0}, false, false);
+  AddBox(m, {3, 0.5, 1}, 0, {4, 0, 0}, false, true);
+  AddBox(m, {0.4, 2, 0.7}, 0, {9, 0, 0}, false, true);
+  for (int k = 0; k < 2; ++k) {
+    size_t base = m.positions.size();
+    AddBox(m, {k == 0 ? 1.0 : 2.0, 1, 1}, 0, {12.0 + 4 * k, 0, 0}, false, k == 1);
+    m.positions[base + 3].y += 0.3;  // top, x = 1, z = 0
+    m.positions[base + 6].y += 0.3;  // top, x = 0, z = 1
+  }
+  Finish(m);
+  fs::path dir = TestDir();
+  extract::Extraction e;
+  std::string error;
+  extract::ExtractOptions options;
+  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  EXPECT_EQ(e.discovery.rules.size(), 6u) << "five labels and the root";
+  ASSERT_EQ(e.emitted.assets.size(), 3u);
+  std::ifstream in(dir / "crates.sg");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string grammar = text.str();
+  for (const extract::AssetOut& a : e.emitted.assets) EXPECT_TRUE(fs::exists(dir / a.path)) << a.path;
+  size_t uses = 0;
+  for (size_t at = grammar.find(e.emitted.assets[0].path); at != std::string::npos;
+       at = grammar.find(e.emitted.assets[0].path, at + 1)) {
+    ++uses;
+  }
+  EXPECT_EQ(uses, 3u) << grammar;
+  extract::GrammarValues g;
+  DeriveResult derived;
+  ASSERT_TRUE(extract::EvaluateFile((dir / "crates.sg").string(), g, error, &derived)) << error;
+  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
+  for (const Vec3& p : m.positions) {
+    double nearest = 1e300;
+    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
+      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
+      nearest = std::min(nearest, geo::Length(p - q));
+    }
+    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
+  }
+}
+
 // A model and the mesh derived from its grammar list their parts in another
 // order; every step that breaks ties by order follows a geometric one, so
 // the same parts in reverse order give the same grammar, to the letter. The
