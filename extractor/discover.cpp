@@ -661,6 +661,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
   }
   const double tol = params[ParamId::Con];
+  const double tie = 1e-4 * model.diagonal;  // as OrderKey's steps
   // Candidate parents come from a hash grid of the placed nodes' world boxes
   // (a parent's box overlaps its child's), so the tree costs about n, not n².
   std::vector<double> extents;
@@ -700,8 +701,13 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
       if (seen[static_cast<size_t>(j)] == stamp) return;
       seen[static_cast<size_t>(j)] = stamp;
       const Node& cand = d.nodes[static_cast<size_t>(j)];
+      // Sizes within float noise tie, and a tie goes to the node first in the
+      // nodes' order (two roof slabs of one size both contain the ridge beam;
+      // in the model and in the mesh derived from its grammar, noise makes
+      // one or the other a micrometre smaller).
       double sz = Volume(cand.frame);
-      if (sz < best_size && Inside(c.frame, cand.frame, tol)) {
+      bool better = best == 0 || sz < best_size - tie || (sz <= best_size + tie && j < best);
+      if (better && Inside(c.frame, cand.frame, tol)) {
         best_size = sz;
         best = j;
       }

@@ -83,13 +83,17 @@ TEST(RealData, FzkHausRaftersAndWindows) {
     if (rule.instances == rafters.largest && rule.name.rfind("Beam", 0) == 0) label = rule.label;
   }
   ASSERT_GE(label, 0);
+  // Rafter instances the derivation places through patterns: each rule's
+  // patterns count once per instance of the rule (the two roof slabs are
+  // one label, whose rule places the rafters of a slope).
   size_t in_patterns = 0;
   for (int l : extract::ReachableLabels(r.e.discovery)) {
-    for (const extract::Pattern& p : r.e.discovery.rules[static_cast<size_t>(l)].patterns) {
-      if (p.label == label) in_patterns += static_cast<size_t>(p.count[0] * p.count[1]);
+    const extract::LabelRule& rule = r.e.discovery.rules[static_cast<size_t>(l)];
+    for (const extract::Pattern& p : rule.patterns) {
+      if (p.label == label) in_patterns += static_cast<size_t>(p.count[0] * p.count[1] * rule.instances);
     }
   }
-  EXPECT_GE(in_patterns, 16u) << "the rafters of a roof slope come out as a repetition";
+  EXPECT_GE(in_patterns, 24u) << "the rafters of the roof slopes come out as repetitions";
   // The 11 windows: few labels for the windows as elements, each pure.
   const extract::ClassReport& windows = Class(r, "IfcWindow");
   EXPECT_EQ(windows.elements, 11);

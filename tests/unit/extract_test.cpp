@@ -522,6 +522,36 @@ TEST(ExtractSynthetic, ScaledCopiesOfOneSurfaceShareAnAsset) {
   }
 }
 
+// A part inside two nodes of one size (the ridge beam under both roof
+// slabs) goes under the first in the nodes' order, whichever one float noise
+// makes a micrometre smaller: in the model and in the mesh derived from its
+// grammar, noise falls either way.
+TEST(ExtractSynthetic, APartInsideTwoNodesOfOneSizeKeepsItsParent) {
+  for (int noisy = 0; noisy < 2; ++noisy) {
+    extract::Model m;
+    m.path = "roof.obj";
+    AddBox(m, {noisy == 0 ? 4.000001 : 4.0, 1, 2}, 0, {0, 0, 0}, false, false);
+    AddBox(m, {noisy == 1 ? 4.000001 : 4.0, 1, 2}, 0, {0, 0, 1}, false, false);
+    AddBox(m, {4, 0.2, 0.2}, 0, {0, 0.4, 1.4}, false, false);
+    Finish(m);
+    fs::path dir = TestDir() / std::to_string(noisy);
+    extract::Extraction e;
+    std::string error;
+    extract::ExtractOptions options;
+    options.params[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
+    ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+    ASSERT_EQ(e.segmentation.components.size(), 3u);
+    int parent = -1;
+    for (const extract::Node& n : e.discovery.nodes) {
+      if (n.component >= 0 && e.segmentation.components[static_cast<size_t>(n.component)].box.max.y < 0.7) parent = n.parent;
+    }
+    ASSERT_GT(parent, 0) << "the beam is inside a slab";
+    const extract::Node& slab = e.discovery.nodes[static_cast<size_t>(parent)];
+    EXPECT_NEAR(e.segmentation.components[static_cast<size_t>(slab.component)].box.min.z, 0, 1e-9)
+        << "the beam goes under the first slab (by the centre of its box) whichever is larger by noise";
+  }
+}
+
 // A model and the mesh derived from its grammar list their parts in another
 // order; every step that breaks ties by order follows a geometric one, so
 // the same parts in reverse order give the same grammar, to the letter. The
