@@ -68,8 +68,10 @@ class Builder {
     for (int l : labels) {
       if (l == d_.root_label) continue;
       const LabelRule& r = d_.rules[static_cast<size_t>(l)];
-      size_t a = AssetIndex(r);
+      int mirror = 0;
+      size_t a = AssetIndex(r, mirror);
       asset_of_[l] = a;
+      mirror_of_[l] = mirror;
       users.resize(assets_.size());
       users[a].push_back(r.name);
     }
@@ -459,12 +461,22 @@ class Builder {
       const Vec3& o = d_.nodes[0].frame.origin;
       if (geo::Length(o) > 0) body.push_back(Op("t", Nums(o.x, o.y, o.z)));
     } else {
-      const std::string& asset = assets_[asset_of_.at(r.label)].path;
+      std::vector<ast::Element> own;
+      own.push_back(Op("i", Strs(assets_[asset_of_.at(r.label)].path)));
+      // Another label's asset, mirrored.
+      if (int mirror = mirror_of_.at(r.label)) {
+        std::vector<ast::ExprPtr> flags;
+        for (int k = 0; k < 3; ++k) {
+          auto flag = std::make_unique<ast::Expr>();
+          flag->kind = ast::ExprKind::Bool;
+          flag->boolean = (mirror & (1 << k)) != 0;
+          flags.push_back(std::move(flag));
+        }
+        own.push_back(Op("mirror", std::move(flags)));
+      }
       if (r.terminal()) {
-        body.push_back(Op("i", Strs(asset)));
+        for (ast::Element& e : own) body.push_back(std::move(e));
       } else {
-        std::vector<ast::Element> own;
-        own.push_back(Op("i", Strs(asset)));
         own.push_back(Successor(r.name, true));
         body.push_back(Push(std::move(own)));
       }
@@ -509,19 +521,41 @@ class Builder {
     return out;
   }
 
+  // `s` mirrored across the middle of the unit box along each axis in
+  // `mask` (bit k: axis k), corners reordered when the flips are odd, as
+  // mirror() does.
+  static std::vector<std::array<Vec3, 3>> Mirrored(std::vector<std::array<Vec3, 3>> s, int mask) {
+    for (auto& t : s) {
+      for (Vec3& p : t) {
+        for (int k = 0; k < 3; ++k) {
+          if (mask & (1 << k)) p[k] = 1 - p[k];
+        }
+      }
+      if (__builtin_popcount(static_cast<unsigned>(mask)) % 2 == 1) std::swap(t[1], t[2]);
+    }
+    return s;
+  }
+
   // Are two normalized triangle sets the same surface within `tol`, however
-  // each is triangulated? Same triangle count and area, and every corner,
-  // edge midpoint and centroid of each set on the other's surface.
+  // each is triangulated? Same triangle count, area and area-weighted normal
+  // (so a face does not turn its back), and every corner, edge midpoint and
+  // centroid of each set on the other's surface.
   static bool SameSurface(const std::vector<std::array<Vec3, 3>>& a, const std::vector<std::array<Vec3, 3>>& b,
                           double tol) {
     if (a.size() != b.size() || a.empty()) return false;
-    auto area = [](const std::vector<std::array<Vec3, 3>>& s) {
-      double sum = 0;
-      for (const auto& t : s) sum += 0.5 * geo::Length(geo::Cross(t[1] - t[0], t[2] - t[0]));
-      return sum;
+    auto sums = [](const std::vector<std::array<Vec3, 3>>& s, Vec3& normal) {
+      double area = 0;
+      for (const auto& t : s) {
+        Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]) * 0.5;
+        area += geo::Length(n);
+        normal += n;
+      }
+      return area;
     };
-    double aa = area(a), ab = area(b);
+    Vec3 na, nb;
+    double aa = sums(a, na), ab = sums(b, nb);
     if (std::fabs(aa - ab) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
+    if (geo::Length(na - nb) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
     return OnSurface(b, a, tol) && OnSurface(a, b, tol);
   }
 
@@ -590,17 +624,26 @@ class Builder {
 
   // The asset of a label: its representative's triangles in its own frame
   // (a binary glTF), or the asset of an earlier label whose representative is
-  // the same surface scaled (as i() fits it), however triangulated: a window
-  // type whose copies have different sashes (so their labels split), railings
-  // of several lengths, boxes, keep one copy of their geometry. Surfaces must
-  // agree within 1e-4 of the size along each axis. An index into assets_,
-  // whose path is set once every label has its asset.
-  size_t AssetIndex(const LabelRule& r) {
+  // the same surface scaled (as i() fits it), however triangulated, or its
+  // mirror image (`mirror` gets the axes to flip, as bits): a window type
+  // whose copies have different sashes (so their labels split), railings of
+  // several lengths, boxes, left and right hands of one piece of furniture
+  // keep one copy of their geometry. Surfaces must agree within 1e-4 of the
+  // size along each axis. An index into assets_, whose path is set once every
+  // label has its asset.
+  size_t AssetIndex(const LabelRule& r, int& mirror) {
     const Node& n = d_.nodes[static_cast<size_t>(r.representative)];
     const Component& c = seg_.components[static_cast<size_t>(n.component)];
     std::vector<std::array<Vec3, 3>> shape = Normalized(n, c);
-    for (size_t i = 0; i < shapes_.size(); ++i) {
-      if (SameSurface(shapes_[i], shape, 1e-4)) return i;
+    mirror = 0;
+    for (int mask = 0; mask < 8; ++mask) {
+      for (size_t i = 0; i < shapes_.size(); ++i) {
+        if (shapes_[i].size() != shape.size()) continue;
+        if (SameSurface(mask == 0 ? shapes_[i] : Mirrored(shapes_[i], mask), shape, 1e-4)) {
+          mirror = mask;
+          return i;
+        }
+      }
     }
     AssetOut a;
     Mesh& mesh = a.mesh;
@@ -652,6 +695,7 @@ class Builder {
   std::vector<AssetOut> assets_;
   std::vector<std::vector<std::array<Vec3, 3>>> shapes_;  // Normalized(), by asset
   std::map<int, size_t> asset_of_;                       // label -> asset
+  std::map<int, int> mirror_of_;                         // label -> axes its asset is mirrored along (bits)
 };
 
 }  // namespace

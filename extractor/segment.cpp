@@ -419,6 +419,7 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
   double emax = std::max({f.size.x, f.size.y, f.size.z, 1e-12});
   Vec3 mid = f.size * 0.5;
   Vec3 mom;
+  double handed = 0;
   for (uint32_t t : c.triangles) {
     double a = 0;
     Vec3 n = TriNormal(m, t, &a);
@@ -430,11 +431,22 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
                  p[2][k] * p[0][k];
       mom[k] += a * s / 6.0;
     }
+    // ∫ x y z dA over the triangle, exactly (a cubic: Strang and Fix's
+    // four-point rule).
+    auto xyz = [](const Vec3& q) { return q.x * q.y * q.z; };
+    double cubic = -27.0 / 48.0 * xyz((p[0] + p[1] + p[2]) * (1.0 / 3.0));
+    for (int k = 0; k < 3; ++k) cubic += 25.0 / 48.0 * xyz(p[k] * 0.6 + p[(k + 1) % 3] * 0.2 + p[(k + 2) % 3] * 0.2);
+    handed += a * cubic;
     Vec3 ln{geo::Dot(n, f.Axis(0)), n.y, geo::Dot(n, f.Axis(2))};
     for (int k = 0; k < 3; ++k) d.normals[static_cast<size_t>(2 * k + (ln[k] < 0 ? 1 : 0))] += a * ln[k] * ln[k];
   }
   if (area_total > 0) {
     for (int k = 0; k < 3; ++k) d.moment[k] = mom[k] / area_total / (emax * emax);
+    // Handedness: ∫ xyz flips sign in a mirror image and keeps it under the
+    // frame's half turns; a quarter turn flips it too, so it means nothing
+    // when the footprint is square, nor when the part is flat.
+    double emin = std::min({f.size.x, f.size.y, f.size.z});
+    if (!square && emin > 1e-3 * emax) d.handedness = handed / area_total / (f.size.x * f.size.y * f.size.z);
     for (double& h : d.normals) h /= area_total;
   }
   // Topology on the welded vertices: Euler characteristic and boundary loops.
@@ -478,7 +490,12 @@ double GeometricDistance(const Descriptor& a, const Descriptor& b) {
   for (int k = 0; k < 3; ++k) d = std::max(d, 12.0 * std::fabs(a.moment[k] - b.moment[k]));
   double h = 0;
   for (size_t k = 0; k < 6; ++k) h += std::fabs(a.normals[k] - b.normals[k]);
-  return std::max(d, 0.5 * h);
+  d = std::max(d, 0.5 * h);
+  // Mirror images (a left and a right hand) are not one part at any geo.
+  if (a.handedness * b.handedness < 0 && std::min(std::fabs(a.handedness), std::fabs(b.handedness)) > kHanded) {
+    d = std::max(d, 2.0);
+  }
+  return d;
 }
 
 double TopologicalDistance(const Descriptor& a, const Descriptor& b) {

@@ -41,7 +41,13 @@ struct Descriptor {
   std::array<double, 6> normals{};
   int euler = 0;
   int boundary_loops = 0;
+  // ∫ xyz dA about the box centre over area times the three extents: its sign
+  // tells a part from its mirror image (0 when flat or square, where it
+  // cannot).
+  double handedness = 0;
 };
+// Handedness below this is symmetric, or noise.
+constexpr double kHanded = 1e-3;
 
 struct Component {
   std::vector<uint32_t> triangles;

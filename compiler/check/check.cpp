@@ -1375,6 +1375,11 @@ class Checker {
       }
     } else if (kind == 'v') {
       // Any value (print).
+    } else if (kind == 'b') {
+      if (t != Type::Bool && t != Type::Any) {
+        diags_.Emit(DiagKind::WrongArgType, a.span, i + 1, info.name, "a bool", ir::TypeName(t));
+        return false;
+      }
     } else if (kind == 's') {
       if (t != Type::String && t != Type::Any) {
         diags_.Emit(DiagKind::WrongArgType, a.span, i + 1, info.name, "a string", ir::TypeName(t));

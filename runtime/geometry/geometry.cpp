@@ -287,6 +287,18 @@ void ScaleAxes(Geometry& g, const Vec3& f) {
   }
 }
 
+void MirrorAxes(Geometry& g, const Vec3& size, const bool flip[3]) {
+  int flips = 0;
+  for (int k = 0; k < 3; ++k) {
+    if (!flip[k]) continue;
+    ++flips;
+    for (Vec3& v : g.verts) v[k] = size[k] - v[k];
+  }
+  if (flips % 2 == 1) {
+    for (const Face& f : g.faces) std::reverse(g.verts.begin() + f.first, g.verts.begin() + f.first + f.count);
+  }
+}
+
 void FitScope(Scope& scope, Geometry& g) {
   Bounds b = BoundsOf(g);
   if (b.empty()) {

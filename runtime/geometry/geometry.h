@@ -57,6 +57,10 @@ Geometry Rectangle(const Vec3& size);
 
 void Translate(Geometry& g, const Vec3& d);
 void ScaleAxes(Geometry& g, const Vec3& factors);
+// Mirrors the geometry across the middle of the box [0, size] along each axis
+// with flip[k]; an odd number of flips reverses every face, so faces keep
+// their side (mirror()).
+void MirrorAxes(Geometry& g, const Vec3& size, const bool flip[3]);
 
 // Re-fits a scope (same axes) to its geometry: the geometry's local bounds start
 // at 0 and the scope's size is their extent.

@@ -1145,6 +1145,13 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
     }
     case ir::OpKind::Insert:
       return Insert(in, cur, ctx);
+    case ir::OpKind::Mirror: {
+      bool flip[3];
+      for (int k = 0; k < 3; ++k) flip[k] = arg(static_cast<size_t>(k)) != 0;
+      if (!Check(ctx)) return false;
+      geo::MirrorAxes(cur.geom, cur.scope.size, flip);
+      return true;
+    }
     case ir::OpKind::PrimitiveCube:
       cur.geom = geo::Box(cur.scope.size);
       return true;

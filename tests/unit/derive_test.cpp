@@ -91,6 +91,50 @@ TEST(Transforms, TranslateScaleAndPrimitives) {
   ExpectMesh(r.summary, {12, {2.5, 0, 2.5}, {7.5, 2, 7.5}});
 }
 
+// mirror() flips the geometry inside its scope, not the scope: a shed roof
+// rising towards -z rises towards +z when mirrored along z, in the same box,
+// and its faces still face out (the area facing up is the same).
+TEST(Transforms, MirrorFlipsTheGeometryInItsScopeAndKeepsFacesOutward) {
+  auto high_z_and_up_area = [](const Derived& d, double& high_z, double& up) {
+    const Mesh& m = d.result.mesh;
+    double top = -1e300;
+    for (size_t v = 0; v < m.vertex_count(); ++v) {
+      if (m.positions[3 * v + 1] > top + 1e-9) {
+        top = m.positions[3 * v + 1];
+        high_z = m.positions[3 * v + 2];
+      }
+    }
+    up = 0;
+    for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+      geo::Vec3 p[3];
+      for (int k = 0; k < 3; ++k) {
+        uint32_t i = m.indices[t + static_cast<size_t>(k)];
+        p[k] = {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
+      }
+      up += 0.5 * geo::Cross(p[1] - p[0], p[2] - p[0]).y;
+    }
+  };
+  const std::vector<geo::Vec3> lot = {{0, 0, 0}, {10, 0, 0}, {10, 0, 6}, {0, 0, 6}};
+  StartShape s;
+  s.footprint = lot;
+  Derived plain = DeriveText("Lot --> roofShed(30) Roof.", {s});
+  Derived mirrored = DeriveText("Lot --> roofShed(30) mirror(false, false, true) Roof.", {s});
+  ASSERT_TRUE(plain.result.ok() && mirrored.result.ok());
+  double z0 = 0, z1 = 0, up0 = 0, up1 = 0;
+  high_z_and_up_area(plain, z0, up0);
+  high_z_and_up_area(mirrored, z1, up1);
+  ExpectMesh(mirrored.summary, {plain.summary.triangles, plain.summary.min, plain.summary.max});
+  EXPECT_NEAR(z1, plain.summary.min[2] + plain.summary.max[2] - z0, 1e-6) << "the high side moves to the other end";
+  EXPECT_GT(std::fabs(z1 - z0), 1) << "the shed is not symmetric along z";
+  EXPECT_GT(up0, 0);
+  EXPECT_NEAR(up1, up0, 1e-6) << "faces keep facing out";
+  // Mirroring along two axes turns the geometry; the faces keep their side too.
+  Derived twice = DeriveText("Lot --> roofShed(30) mirror(true, false, true) Roof.", {s});
+  double z2 = 0, up2 = 0;
+  high_z_and_up_area(twice, z2, up2);
+  EXPECT_NEAR(up2, up0, 1e-6);
+}
+
 TEST(Roofs, GableHipPyramidShedDeriveOnALot) {
   for (const char* op : {"roofGable(45)", "roofHip(45)", "roofPyramid(45)", "roofShed(45)"}) {
     Derived d = DeriveText(std::string("Lot --> ") + op + " Roof.", {Lot({{0, 0}, {10, 0}, {10, 6}, {0, 6}})});

@@ -552,6 +552,48 @@ TEST(ExtractSynthetic, APartInsideTwoNodesOfOneSizeKeepsItsParent) {
   }
 }
 
+// A part and its mirror image (a box with one top corner raised high, and
+// its reflection across x, triangles and all) are two labels, told apart by
+// their handedness, and share one asset, inserted mirrored; the derived
+// model is the input, vertex for vertex.
+TEST(ExtractSynthetic, AMirrorImageSharesTheAssetMirrored) {
+  extract::Model m;
+  m.path = "hands.obj";
+  AddBox(m, {2, 1, 1}, 0, {0, 0, 0}, false, false);
+  m.positions[3].y += 1.0;  // top, x = 2, z = 0
+  const size_t corners = m.positions.size(), triangles = m.triangles.size();
+  m.part_names.push_back("box1");
+  for (size_t v = 0; v < corners; ++v) m.positions.push_back(Vec3{6 - m.positions[v].x, m.positions[v].y, m.positions[v].z});
+  for (size_t t = 0; t < triangles; ++t) {
+    auto tri = m.triangles[t];
+    m.triangles.push_back({tri[0] + static_cast<uint32_t>(corners), tri[2] + static_cast<uint32_t>(corners),
+                           tri[1] + static_cast<uint32_t>(corners)});
+    m.triangle_part.push_back(1);
+  }
+  Finish(m);
+  fs::path dir = TestDir();
+  extract::Extraction e;
+  std::string error;
+  extract::ExtractOptions options;
+  options.params[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
+  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  EXPECT_EQ(e.discovery.rules.size(), 3u) << "two labels and the root";
+  EXPECT_EQ(e.emitted.assets.size(), 1u);
+  EXPECT_NE(e.emitted.text.find("mirror("), std::string::npos) << e.emitted.text;
+  extract::GrammarValues g;
+  DeriveResult derived;
+  ASSERT_TRUE(extract::EvaluateFile((dir / "hands.sg").string(), g, error, &derived)) << error;
+  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
+  for (const Vec3& p : m.positions) {
+    double nearest = 1e300;
+    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
+      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
+      nearest = std::min(nearest, geo::Length(p - q));
+    }
+    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
+  }
+}
+
 // A model and the mesh derived from its grammar list their parts in another
 // order; every step that breaks ties by order follows a geometric one, so
 // the same parts in reverse order give the same grammar, to the letter. The
