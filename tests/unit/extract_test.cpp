@@ -426,6 +426,24 @@ TEST(ExtractSynthetic, AChildNotEveryInstanceHasIsKept) {
   EXPECT_TRUE(found);
 }
 
+// Derives an extracted grammar and expects the model back: as many
+// triangles, and a derived vertex at every vertex of the model.
+void ExpectDerivedIsTheModel(const extract::Model& m, const fs::path& grammar) {
+  extract::GrammarValues g;
+  DeriveResult derived;
+  std::string error;
+  ASSERT_TRUE(extract::EvaluateFile(grammar.string(), g, error, &derived)) << error;
+  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
+  for (const Vec3& p : m.positions) {
+    double nearest = 1e300;
+    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
+      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
+      nearest = std::min(nearest, geo::Length(p - q));
+    }
+    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
+  }
+}
+
 // Members whose children differ from the representative's by more than
 // float noise, in place or in size, would be derived with the
 // representative's children: 4 cabinets with a knob each, the third's knob
@@ -456,18 +474,7 @@ TEST(ExtractSynthetic, AChildElsewhereOrOfAnotherSizeIsDerivedWhereItIs) {
   // No member has the representative's knob alike, so every knob is placed
   // by the root.
   EXPECT_EQ(e.discovery.lifted, 4);
-  extract::GrammarValues g;
-  DeriveResult derived;
-  ASSERT_TRUE(extract::EvaluateFile((dir / "knobs.sg").string(), g, error, &derived)) << error;
-  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
-  for (const Vec3& p : m.positions) {
-    double nearest = 1e300;
-    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
-      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
-      nearest = std::min(nearest, geo::Length(p - q));
-    }
-    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
-  }
+  ExpectDerivedIsTheModel(m, dir / "knobs.sg");
 }
 
 // Labels whose representatives are one surface scaled, however triangulated,
@@ -508,18 +515,7 @@ TEST(ExtractSynthetic, ScaledCopiesOfOneSurfaceShareAnAsset) {
     ++uses;
   }
   EXPECT_EQ(uses, 3u) << grammar;
-  extract::GrammarValues g;
-  DeriveResult derived;
-  ASSERT_TRUE(extract::EvaluateFile((dir / "crates.sg").string(), g, error, &derived)) << error;
-  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
-  for (const Vec3& p : m.positions) {
-    double nearest = 1e300;
-    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
-      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
-      nearest = std::min(nearest, geo::Length(p - q));
-    }
-    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
-  }
+  ExpectDerivedIsTheModel(m, dir / "crates.sg");
 }
 
 // A part inside two nodes of one size (the ridge beam under both roof
@@ -580,18 +576,7 @@ TEST(ExtractSynthetic, AMirrorImageSharesTheAssetMirrored) {
   EXPECT_EQ(e.discovery.rules.size(), 3u) << "two labels and the root";
   EXPECT_EQ(e.emitted.assets.size(), 1u);
   EXPECT_NE(e.emitted.text.find("mirror("), std::string::npos) << e.emitted.text;
-  extract::GrammarValues g;
-  DeriveResult derived;
-  ASSERT_TRUE(extract::EvaluateFile((dir / "hands.sg").string(), g, error, &derived)) << error;
-  EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
-  for (const Vec3& p : m.positions) {
-    double nearest = 1e300;
-    for (size_t v = 0; v < derived.mesh.vertex_count(); ++v) {
-      Vec3 q{derived.mesh.positions[3 * v], derived.mesh.positions[3 * v + 1], derived.mesh.positions[3 * v + 2]};
-      nearest = std::min(nearest, geo::Length(p - q));
-    }
-    EXPECT_LT(nearest, 1e-4) << "no derived vertex at " << p.x << " " << p.y << " " << p.z;
-  }
+  ExpectDerivedIsTheModel(m, dir / "hands.sg");
 }
 
 // A model and the mesh derived from its grammar list their parts in another
