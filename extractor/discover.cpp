@@ -99,12 +99,12 @@ double PlaceDistance(const Discovery& d, int x, int y) {
   return std::max({std::fabs(px.x - py.x), std::fabs(px.y - py.y), std::fabs(px.z - py.z)});
 }
 
-// Are two boxes the same size, up to what coordinates stored as floats and
-// a grammar's rounding of numbers blur (a thousandth of the size)? The
-// grammar derives a pattern's members, and a label's children, at one size.
-bool SameSize(const Vec3& a, const Vec3& b, double diagonal) {
+// Are two boxes the same size, within θ_fit of the size (and what floats
+// blur)? The grammar derives a pattern's members, and a label's children, at
+// one size.
+bool SameSize(const Vec3& a, const Vec3& b, double fit, double diagonal) {
   for (int k = 0; k < 3; ++k) {
-    if (std::fabs(a[k] - b[k]) > 1e-3 * std::max(a[k], b[k]) + 1e-6 * diagonal) return false;
+    if (std::fabs(a[k] - b[k]) > fit * std::max(a[k], b[k]) + 1e-6 * diagonal) return false;
   }
   return true;
 }
@@ -538,14 +538,29 @@ namespace {
 // where the input has nothing, and one that a member has elsewhere, or at
 // another size, would be derived in the representative's place and size. So
 // each label keeps as its children only the core, the representative's
-// children that every member has alike: same label, same size and same place
-// up to what floats and the grammar's rounding blur (SameSize; a thousandth
-// of the child's size for the centre). Unlike a pattern's members, whose
-// places are averaged within θ_ins, these are not averaged but copied, so any
-// difference would be an error in the derived model. The other children of
-// every member move to the root, which places them where they are. Returns
-// how many moved.
-int LiftUncommonChildren(Discovery& d, double diagonal) {
+// children that every member has alike (Alike: same label, same size and
+// same place within θ_fit; these are copied, not averaged as a
+// pattern's places are within θ_ins, so the difference is an error in the
+// derived model). The other children of every member move to the root,
+// which places them where they are. Returns how many moved.
+// Two children alike: same label, same size, and centres within θ_fit of the
+// children's extent along each axis of their parents' frames (a thin wall
+// piece may not slide across its thickness by a fraction of its height).
+bool Alike(const Discovery& d, int x, int y, double fit, double diagonal) {
+  if (d.nodes[static_cast<size_t>(x)].label != d.nodes[static_cast<size_t>(y)].label) return false;
+  if (!SameSize(d.nodes[static_cast<size_t>(x)].frame.size, d.nodes[static_cast<size_t>(y)].frame.size, fit, diagonal)) {
+    return false;
+  }
+  Placement px = Place(d, x), py = Place(d, y);
+  Vec3 cx = px.Centre(), cy = py.Centre();
+  for (int k = 0; k < 3; ++k) {
+    double extent = 2 * std::max(px.HalfExtent(k), py.HalfExtent(k));
+    if (std::fabs(cx[k] - cy[k]) > fit * extent + 1e-5 * diagonal) return false;
+  }
+  return true;
+}
+
+int LiftUncommonChildren(Discovery& d, double fit, double diagonal) {
   const std::map<int, int> reps = Representatives(d);
   std::map<int, std::vector<int>> members;
   for (size_t i = 1; i < d.nodes.size(); ++i) members[d.nodes[i].label].push_back(static_cast<int>(i));
@@ -567,10 +582,8 @@ int LiftUncommonChildren(Discovery& d, double diagonal) {
       for (size_t j = 0; j < n.children.size(); ++j) {
         if (used[j]) continue;
         int mc = n.children[j];
-        double tol = 1e-3 * LargestExtent(d.nodes[static_cast<size_t>(rc)], d.nodes[static_cast<size_t>(mc)]) + 1e-6 * diagonal;
         double dist = PlaceDistance(d, rc, mc);
-        if (dist <= tol && dist < best &&
-            SameSize(d.nodes[static_cast<size_t>(rc)].frame.size, d.nodes[static_cast<size_t>(mc)].frame.size, diagonal)) {
+        if (dist < best && Alike(d, rc, mc, fit, diagonal)) {
           best = dist;
           best_j = j;
         }
@@ -816,7 +829,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   d.root_label = static_cast<int>(remap.size());
   d.nodes[0].label = d.root_label;
   d.rules.resize(remap.size() + 1);
-  d.lifted = LiftUncommonChildren(d, model.diagonal);
+  d.lifted = LiftUncommonChildren(d, params[ParamId::Fit], model.diagonal);
   // Representatives: the member whose size is nearest the label's mean.
   std::vector<std::vector<int>> members(d.rules.size());
   for (size_t i = 0; i < d.nodes.size(); ++i) members[static_cast<size_t>(d.nodes[i].label)].push_back(static_cast<int>(i));
@@ -841,9 +854,9 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
         r.patterns.push_back(std::move(turning));
         continue;
       }
-      // Same yaw (within θ_ins quarter turns) and same size first: a pattern
-      // derives every member at one size, so members of other sizes are
-      // searched apart; θ_ins lets their places, not their sizes, stray.
+      // Same yaw (within θ_ins quarter turns) and same size (within θ_fit)
+      // first: a pattern derives every member at one size, so members of
+      // other sizes are searched apart; θ_ins lets their places stray.
       double ytol = params[ParamId::Ins] * 90.0;
       std::vector<std::vector<Placement>> groups;
       for (const Placement& p : pls) {
@@ -851,7 +864,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
         for (; g < groups.size(); ++g) {
           const Placement& q = groups[g].front();
           if (std::fabs(WrapDegrees(p.yaw - q.yaw)) > ytol) continue;
-          if (SameSize(p.size, q.size, model.diagonal)) break;
+          if (SameSize(p.size, q.size, params[ParamId::Fit], model.diagonal)) break;
         }
         if (g == groups.size()) groups.emplace_back();
         groups[g].push_back(p);

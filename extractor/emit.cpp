@@ -521,6 +521,12 @@ class Builder {
     return out;
   }
 
+  static double Area(const std::vector<std::array<Vec3, 3>>& s) {
+    double sum = 0;
+    for (const auto& t : s) sum += 0.5 * geo::Length(geo::Cross(t[1] - t[0], t[2] - t[0]));
+    return sum;
+  }
+
   // `s` mirrored across the middle of the unit box along each axis in
   // `mask` (bit k: axis k), corners reordered when the flips are odd, as
   // mirror() does.
@@ -635,10 +641,18 @@ class Builder {
     const Node& n = d_.nodes[static_cast<size_t>(r.representative)];
     const Component& c = seg_.components[static_cast<size_t>(n.component)];
     std::vector<std::array<Vec3, 3>> shape = Normalized(n, c);
+    const double area = Area(shape);
     mirror = 0;
+    // Candidates by triangle count and area (neither changes in a mirror), so
+    // that many labels cost about one full comparison each.
+    std::vector<size_t> candidates;
+    for (size_t i = 0; i < shapes_.size(); ++i) {
+      if (shapes_[i].size() == shape.size() && std::fabs(shape_area_[i] - area) <= 1e-3 * std::max(area, shape_area_[i])) {
+        candidates.push_back(i);
+      }
+    }
     for (int mask = 0; mask < 8; ++mask) {
-      for (size_t i = 0; i < shapes_.size(); ++i) {
-        if (shapes_[i].size() != shape.size()) continue;
+      for (size_t i : candidates) {
         if (SameSurface(mask == 0 ? shapes_[i] : Mirrored(shapes_[i], mask), shape, 1e-4)) {
           mirror = mask;
           return i;
@@ -678,6 +692,7 @@ class Builder {
     }
     assets_.push_back(std::move(a));
     shapes_.push_back(std::move(shape));
+    shape_area_.push_back(area);
     return assets_.size() - 1;
   }
 
@@ -694,6 +709,7 @@ class Builder {
   std::map<std::pair<int, int>, std::string> size_attr_;
   std::vector<AssetOut> assets_;
   std::vector<std::vector<std::array<Vec3, 3>>> shapes_;  // Normalized(), by asset
+  std::vector<double> shape_area_;                       // Area() of each
   std::map<int, size_t> asset_of_;                       // label -> asset
   std::map<int, int> mirror_of_;                         // label -> axes its asset is mirrored along (bits)
 };

@@ -448,8 +448,8 @@ void ExpectDerivedIsTheModel(const extract::Model& m, const fs::path& grammar) {
 // float noise, in place or in size, would be derived with the
 // representative's children: 4 cabinets with a knob each, the third's knob
 // 5 cm to the side (within θ_sym, so the cabinets keep one label, but beyond
-// θ_ins, so no row averages it back), the fourth's 3 mm wider (within θ_geo
-// and θ_box, so the knobs keep one label). Every input vertex must be derived
+// θ_ins, so no row averages it back), the fourth's 6 mm wider (within θ_geo
+// and θ_box, so the knobs keep one label, but beyond θ_fit). Every input vertex must be derived
 // where it is.
 TEST(ExtractSynthetic, AChildElsewhereOrOfAnotherSizeIsDerivedWhereItIs) {
   extract::Model m;
@@ -457,7 +457,7 @@ TEST(ExtractSynthetic, AChildElsewhereOrOfAnotherSizeIsDerivedWhereItIs) {
   for (int k = 0; k < 4; ++k) {
     Vec3 at{5.0 * k, 0, 0};
     AddBox(m, {2, 2, 1}, 0, at, false, false);
-    AddBox(m, {k == 3 ? 0.303 : 0.3, 0.3, 0.3}, 0, at + Vec3{k == 2 ? 0.25 : 0.2, 0.2, 0.35}, false, false);
+    AddBox(m, {k == 3 ? 0.306 : 0.3, 0.3, 0.3}, 0, at + Vec3{k == 2 ? 0.25 : 0.2, 0.2, 0.35}, false, false);
   }
   Finish(m);
   fs::path dir = TestDir();
