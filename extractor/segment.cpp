@@ -491,9 +491,12 @@ double GeometricDistance(const Descriptor& a, const Descriptor& b) {
   double h = 0;
   for (size_t k = 0; k < 6; ++k) h += std::fabs(a.normals[k] - b.normals[k]);
   d = std::max(d, 0.5 * h);
-  // Mirror images (a left and a right hand) are not one part at any geo.
+  // Mirror images (a left and a right hand): opposite handedness, each beyond
+  // noise, counts as far as it is large (a box with one corner raised by its
+  // height is 0.0036 each way, 0.15 apart), so that a looser geo still joins
+  // noisy copies of a symmetric part whose noise goes either way.
   if (a.handedness * b.handedness < 0 && std::min(std::fabs(a.handedness), std::fabs(b.handedness)) > kHanded) {
-    d = std::max(d, 2.0);
+    d = std::max(d, 20.0 * (std::fabs(a.handedness) + std::fabs(b.handedness)));
   }
   return d;
 }
