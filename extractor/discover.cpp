@@ -1,6 +1,7 @@
 #include "extractor/discover.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <functional>
@@ -107,6 +108,43 @@ bool SameSize(const Vec3& a, const Vec3& b, double fit, double diagonal) {
     if (std::fabs(a[k] - b[k]) > fit * std::max(a[k], b[k]) + 1e-6 * diagonal) return false;
   }
   return true;
+}
+
+// Placements split into classes of one size: a pattern derives its members
+// at one size, so sizes that stand apart, by more than θ_fit from every
+// other member's (a brick 0.55 wide and one 0.575 wide), are searched apart.
+// Linked by single linkage, so noisy sizes, a continuum whose neighbours are
+// close, stay one class however widely they spread.
+std::vector<std::vector<Placement>> SizeClasses(std::vector<Placement> pls, double fit, double diagonal) {
+  // Equal sizes first (thousands of copies of one window are one size), then
+  // links between distinct sizes, sorted along x so that each meets only
+  // those within θ_fit along x.
+  std::map<std::array<double, 3>, uint32_t> index;
+  std::vector<Vec3> sizes;
+  std::vector<uint32_t> size_of(pls.size());
+  for (size_t i = 0; i < pls.size(); ++i) {
+    const Vec3& v = pls[i].size;
+    auto [it, fresh] = index.emplace(std::array<double, 3>{v.x, v.y, v.z}, static_cast<uint32_t>(sizes.size()));
+    if (fresh) sizes.push_back(v);
+    size_of[i] = it->second;
+  }
+  std::vector<uint32_t> order(sizes.size());
+  for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return sizes[a].x < sizes[b].x; });
+  UnionFind classes(sizes.size());
+  for (size_t i = 0; i < order.size(); ++i) {
+    const Vec3& a = sizes[order[i]];
+    for (size_t j = i + 1; j < order.size(); ++j) {
+      const Vec3& b = sizes[order[j]];
+      if (b.x - a.x > fit * b.x + 1e-6 * diagonal) break;  // sorted: no later one is near
+      if (SameSize(a, b, fit, diagonal)) classes.Unite(order[i], order[j]);
+    }
+  }
+  std::map<uint32_t, std::vector<Placement>> by_class;
+  for (size_t i = 0; i < pls.size(); ++i) by_class[classes.Find(size_of[i])].push_back(pls[i]);
+  std::vector<std::vector<Placement>> out;
+  for (auto& [root, members] : by_class) out.push_back(std::move(members));
+  return out;
 }
 
 // Do two children have one label and centres within `tol` along every axis?
@@ -854,22 +892,24 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
         r.patterns.push_back(std::move(turning));
         continue;
       }
-      // Same yaw (within θ_ins quarter turns) and same size (within θ_fit)
-      // first: a pattern derives every member at one size, so members of
-      // other sizes are searched apart; θ_ins lets their places stray.
+      // Same yaw (within θ_ins quarter turns) first.
       double ytol = params[ParamId::Ins] * 90.0;
       std::vector<std::vector<Placement>> groups;
+      std::vector<double> group_yaw;
       for (const Placement& p : pls) {
         size_t g = 0;
-        for (; g < groups.size(); ++g) {
-          const Placement& q = groups[g].front();
-          if (std::fabs(WrapDegrees(p.yaw - q.yaw)) > ytol) continue;
-          if (SameSize(p.size, q.size, params[ParamId::Fit], model.diagonal)) break;
+        while (g < groups.size() && std::fabs(WrapDegrees(p.yaw - group_yaw[g])) > ytol) ++g;
+        if (g == groups.size()) {
+          groups.emplace_back();
+          group_yaw.push_back(p.yaw);
         }
-        if (g == groups.size()) groups.emplace_back();
         groups[g].push_back(p);
       }
-      for (auto& g : groups) FindPatterns(std::move(g), label, params, r.patterns, r.singles);
+      for (auto& g : groups) {
+        for (auto& sized : SizeClasses(std::move(g), params[ParamId::Fit], model.diagonal)) {
+          FindPatterns(std::move(sized), label, params, r.patterns, r.singles);
+        }
+      }
     }
     std::sort(r.singles.begin(), r.singles.end(), [](const Placement& a, const Placement& b) { return a.node < b.node; });
   }

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -71,6 +72,27 @@ Segmentation Segment(const Model& model, const Params& params);
 
 // An angle in degrees in (-180, 180], with -0 and round-off near 0 as 0.
 double WrapDegrees(double deg);
+
+// Disjoint sets over 0..n-1 (connected parts, size classes); a set's root is
+// its smallest member.
+struct UnionFind {
+  std::vector<uint32_t> parent;
+  explicit UnionFind(size_t n) : parent(n) {
+    for (size_t i = 0; i < n; ++i) parent[i] = static_cast<uint32_t>(i);
+  }
+  uint32_t Find(uint32_t x) {
+    while (parent[x] != x) {
+      parent[x] = parent[parent[x]];
+      x = parent[x];
+    }
+    return x;
+  }
+  void Unite(uint32_t a, uint32_t b) {
+    a = Find(a);
+    b = Find(b);
+    if (a != b) parent[a < b ? b : a] = a < b ? a : b;
+  }
+};
 
 // A key ordering components by a size (largest first), then the centre of the
 // box, then the yaw, none of which depend on the file's order of parts or of

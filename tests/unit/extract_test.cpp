@@ -579,6 +579,40 @@ TEST(ExtractSynthetic, AMirrorImageSharesTheAssetMirrored) {
   ExpectDerivedIsTheModel(m, dir / "hands.sg");
 }
 
+// A pattern derives its members at one size, so members of one label whose
+// sizes stand apart (1.5 %, beyond θ_fit) are searched apart, while sizes
+// that drift, each close to the next (noise), stay one row however far they
+// spread (1.8 %).
+TEST(ExtractSynthetic, APatternSplitsByDistinctSizesNotByDrift) {
+  auto rows = [](const std::vector<double>& widths, const fs::path& dir, extract::Model& m) {
+    m = extract::Model();
+    m.path = "row.obj";
+    for (size_t k = 0; k < widths.size(); ++k) AddBox(m, {widths[k], 1, 1}, 0, {2.0 * k, 0, 0}, false, false);
+    Finish(m);
+    extract::Extraction e;
+    std::string error;
+    extract::ExtractOptions options;
+    options.params[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
+    EXPECT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+    std::vector<int> counts;
+    for (const extract::LabelRule& r : e.discovery.rules) {
+      for (const extract::Pattern& p : r.patterns) counts.push_back(p.count[0] * p.count[1]);
+    }
+    std::sort(counts.begin(), counts.end());
+    return counts;
+  };
+  fs::path dir = TestDir();
+  extract::Model m;
+  std::vector<double> drift, two;
+  for (int k = 0; k < 10; ++k) {
+    drift.push_back(1.0 + 0.002 * k);        // 0.2 % apart, 1.8 % in all
+    two.push_back(k % 2 == 0 ? 1.0 : 1.015);  // 1.5 % apart
+  }
+  EXPECT_EQ(rows(drift, dir / "drift", m), std::vector<int>({10}));
+  EXPECT_EQ(rows(two, dir / "two", m), std::vector<int>({5, 5}));
+  ExpectDerivedIsTheModel(m, dir / "two" / "row.sg");
+}
+
 // A model and the mesh derived from its grammar list their parts in another
 // order; every step that breaks ties by order follows a geometric one, so
 // the same parts in reverse order give the same grammar, to the letter. The
