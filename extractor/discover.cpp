@@ -570,17 +570,6 @@ std::map<int, int> Representatives(const Discovery& d) {
 
 namespace {
 
-// Members of one label may differ as subtrees (within θ_sub and θ_sym), yet
-// the grammar gives every member its representative's children: a child that
-// not every member has would be lost at some members, or appear at others
-// where the input has nothing, and one that a member has elsewhere, or at
-// another size, would be derived in the representative's place and size. So
-// each label keeps as its children only the core, the representative's
-// children that every member has alike (Alike: same label, same size and
-// same place within θ_fit; these are copied, not averaged as a
-// pattern's places are within θ_ins, so the difference is an error in the
-// derived model). The other children of every member move to the root,
-// which places them where they are. Returns how many moved.
 // Two children alike: same label, same size, and centres within θ_fit of the
 // children's extent along each axis of their parents' frames (a thin wall
 // piece may not slide across its thickness by a fraction of its height).
@@ -598,6 +587,17 @@ bool Alike(const Discovery& d, int x, int y, double fit, double diagonal) {
   return true;
 }
 
+// Members of one label may differ as subtrees (within θ_sub and θ_sym), yet
+// the grammar gives every member its representative's children: a child that
+// not every member has would be lost at some members, or appear at others
+// where the input has nothing, and one that a member has elsewhere, or at
+// another size, would be derived in the representative's place and size. So
+// each label keeps as its children only the core, the representative's
+// children that every member has alike (Alike: same label, same size and
+// same place within θ_fit; these are copied, not averaged as a
+// pattern's places are within θ_ins, so the difference is an error in the
+// derived model). The other children of every member move to the root,
+// which places them where they are. Returns how many moved.
 int LiftUncommonChildren(Discovery& d, double fit, double diagonal) {
   const std::map<int, int> reps = Representatives(d);
   std::map<int, std::vector<int>> members;
