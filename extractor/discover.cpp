@@ -570,21 +570,25 @@ std::map<int, int> Representatives(const Discovery& d) {
 
 namespace {
 
-// Two children alike: same label, same size, and centres within θ_fit of the
-// children's extent along each axis of their parents' frames (a thin wall
-// piece may not slide across its thickness by a fraction of its height).
-bool Alike(const Discovery& d, int x, int y, double fit, double diagonal) {
-  if (d.nodes[static_cast<size_t>(x)].label != d.nodes[static_cast<size_t>(y)].label) return false;
+// How far apart two children alike are (the largest difference of their
+// centres along an axis, as PlaceDistance), or infinite when they are not
+// alike: same label, same size, and centres within θ_fit of the children's
+// extent along each axis of their parents' frames (a thin wall piece may not
+// slide across its thickness by a fraction of its height).
+double AlikeDistance(const Discovery& d, int x, int y, double fit, double diagonal) {
+  if (d.nodes[static_cast<size_t>(x)].label != d.nodes[static_cast<size_t>(y)].label) return HUGE_VAL;
   if (!SameSize(d.nodes[static_cast<size_t>(x)].frame.size, d.nodes[static_cast<size_t>(y)].frame.size, fit, diagonal)) {
-    return false;
+    return HUGE_VAL;
   }
   Placement px = Place(d, x), py = Place(d, y);
   Vec3 cx = px.Centre(), cy = py.Centre();
+  double far = 0;
   for (int k = 0; k < 3; ++k) {
-    double extent = 2 * std::max(px.HalfExtent(k), py.HalfExtent(k));
-    if (std::fabs(cx[k] - cy[k]) > fit * extent + 1e-5 * diagonal) return false;
+    double gap = std::fabs(cx[k] - cy[k]);
+    if (gap > fit * 2 * std::max(px.HalfExtent(k), py.HalfExtent(k)) + 1e-5 * diagonal) return HUGE_VAL;
+    far = std::max(far, gap);
   }
-  return true;
+  return far;
 }
 
 // Members of one label may differ as subtrees (within θ_sub and θ_sym), yet
@@ -593,7 +597,7 @@ bool Alike(const Discovery& d, int x, int y, double fit, double diagonal) {
 // where the input has nothing, and one that a member has elsewhere, or at
 // another size, would be derived in the representative's place and size. So
 // each label keeps as its children only the core, the representative's
-// children that every member has alike (Alike: same label, same size and
+// children that every member has alike (AlikeDistance: same label, size and
 // same place within θ_fit; these are copied, not averaged as a
 // pattern's places are within θ_ins, so the difference is an error in the
 // derived model). The other children of every member move to the root,
@@ -619,9 +623,8 @@ int LiftUncommonChildren(Discovery& d, double fit, double diagonal) {
       size_t best_j = 0;
       for (size_t j = 0; j < n.children.size(); ++j) {
         if (used[j]) continue;
-        int mc = n.children[j];
-        double dist = PlaceDistance(d, rc, mc);
-        if (dist < best && Alike(d, rc, mc, fit, diagonal)) {
+        double dist = AlikeDistance(d, rc, n.children[j], fit, diagonal);
+        if (dist < best) {
           best = dist;
           best_j = j;
         }
@@ -706,13 +709,13 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   std::vector<size_t> order(seg.components.size());
   std::iota(order.begin(), order.end(), size_t{0});
   {
-    const double quantum = std::max(1e-4 * model.diagonal, 1e-12);
+    const double quantum = std::max(kOrderStep * model.diagonal, 1e-12);
     std::vector<PlaceKey> keys;
     for (const Component& c : seg.components) keys.push_back(OrderKey(c, Volume(c.frame), quantum));
     std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return keys[a] < keys[b]; });
   }
   const double tol = params[ParamId::Con];
-  const double tie = 1e-4 * model.diagonal;  // as OrderKey's steps
+  const double tie = kOrderStep * model.diagonal;
   // Candidate parents come from a hash grid of the placed nodes' world boxes
   // (a parent's box overlaps its child's), so the tree costs about n, not n².
   std::vector<double> extents;

@@ -65,7 +65,8 @@ struct Discovery {
   // Labels after subtree similarity (before: the segmentation's).
   int labels_before = 0;
   int relabelled = 0;
-  // Children that not every member of their parent's label has, moved to the root.
+  // Children that not every member of their parent's label has alike (same
+  // size and place), moved to the root.
   int lifted = 0;
 };
 

@@ -521,10 +521,15 @@ class Builder {
     return out;
   }
 
-  static double Area(const std::vector<std::array<Vec3, 3>>& s) {
-    double sum = 0;
-    for (const auto& t : s) sum += 0.5 * geo::Length(geo::Cross(t[1] - t[0], t[2] - t[0]));
-    return sum;
+  // The area of a normalized triangle set, and its area-weighted normal.
+  static double Area(const std::vector<std::array<Vec3, 3>>& s, Vec3* normal = nullptr) {
+    double area = 0;
+    for (const auto& t : s) {
+      Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]) * 0.5;
+      area += geo::Length(n);
+      if (normal) *normal += n;
+    }
+    return area;
   }
 
   // `s` mirrored across the middle of the unit box along each axis in
@@ -549,17 +554,8 @@ class Builder {
   static bool SameSurface(const std::vector<std::array<Vec3, 3>>& a, const std::vector<std::array<Vec3, 3>>& b,
                           double tol) {
     if (a.size() != b.size() || a.empty()) return false;
-    auto sums = [](const std::vector<std::array<Vec3, 3>>& s, Vec3& normal) {
-      double area = 0;
-      for (const auto& t : s) {
-        Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]) * 0.5;
-        area += geo::Length(n);
-        normal += n;
-      }
-      return area;
-    };
     Vec3 na, nb;
-    double aa = sums(a, na), ab = sums(b, nb);
+    double aa = Area(a, &na), ab = Area(b, &nb);
     if (std::fabs(aa - ab) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
     if (geo::Length(na - nb) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
     return OnSurface(b, a, tol) && OnSurface(a, b, tol);

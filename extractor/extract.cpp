@@ -158,7 +158,7 @@ bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, 
   }
   e.stages.push_back({"discover", Since(t0),
                       fmt::format("instance tree of {} nodes, depth {}; {} labels after subtree similarity ({} nodes "
-                                  "relabelled, {} children not every instance has moved to the root); {} rules, {} "
+                                  "relabelled, {} children not every instance has alike moved to the root); {} rules, {} "
                                   "patterns, {} single placements",
                                   e.discovery.nodes.size(), depth, e.discovery.rules.size() - 1,
                                   e.discovery.relabelled, e.discovery.lifted, reach.size(), patterns, singles)});

@@ -554,7 +554,7 @@ Segmentation Segment(const Model& m, const Params& params) {
   // that each label's leader is its largest member; in an order that does not
   // depend on the file's (OrderKey).
   {
-    const double quantum = std::max(1e-4 * m.diagonal, 1e-12);
+    const double quantum = std::max(kOrderStep * m.diagonal, 1e-12);
     std::vector<std::pair<PlaceKey, size_t>> keyed;
     for (size_t i = 0; i < out.components.size(); ++i) {
       const Component& c = out.components[i];

@@ -104,6 +104,9 @@ struct UnionFind {
 // which lists the parts differently, give the same grammar.
 using PlaceKey = std::array<long long, 5>;
 PlaceKey OrderKey(const Component& c, double size, double quantum);
+// The step OrderKey compares lengths in, as a fraction of the model's
+// diagonal; sizes within it also tie when the instance tree picks a parent.
+constexpr double kOrderStep = 1e-4;
 
 // Frame and descriptor of a set of triangles (exposed for tests).
 void Describe(const Model& model, Component& c, const std::vector<uint32_t>& welded);

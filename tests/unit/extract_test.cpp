@@ -385,6 +385,15 @@ TEST(ExtractSynthetic, GrammarIsFormattedAndRecordsItsOrigin) {
   for (const extract::AssetOut& a : e.emitted.assets) EXPECT_TRUE(fs::exists(dir / "out" / a.path)) << a.path;
 }
 
+// Extracts a model built by the test into `dir`, with region growing off
+// when `one_part_per_box` (each box stays one part).
+void ExtractScene(const extract::Model& m, const fs::path& dir, bool one_part_per_box, extract::Extraction& e) {
+  std::string error;
+  extract::ExtractOptions options;
+  if (one_part_per_box) options.params[extract::ParamId::Num] = 1.5;
+  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+}
+
 // Four cabinets of one label, each with four knobs at its corners; one has a
 // fifth knob in its middle. Subtree similarity (θ_sub) keeps them one label,
 // and the grammar gives every cabinet its representative's children: the
@@ -404,9 +413,7 @@ TEST(ExtractSynthetic, AChildNotEveryInstanceHasIsKept) {
   Finish(m);
   fs::path dir = TestDir();
   extract::Extraction e;
-  std::string error;
-  extract::ExtractOptions options;
-  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  ASSERT_NO_FATAL_FAILURE(ExtractScene(m, dir, false, e));
   int cabinets = 0;
   for (const extract::LabelRule& r : e.discovery.rules) {
     if (r.instances == 4 && !r.terminal()) cabinets = r.instances;
@@ -415,6 +422,7 @@ TEST(ExtractSynthetic, AChildNotEveryInstanceHasIsKept) {
   EXPECT_EQ(e.discovery.lifted, 1);
   extract::GrammarValues g;
   DeriveResult derived;
+  std::string error;
   ASSERT_TRUE(extract::EvaluateFile((dir / "cabinets.sg").string(), g, error, &derived)) << error;
   EXPECT_EQ(derived.mesh.triangle_count(), m.triangles.size());
   // The fifth knob's far corner is derived where the input has it.
@@ -462,9 +470,7 @@ TEST(ExtractSynthetic, AChildElsewhereOrOfAnotherSizeIsDerivedWhereItIs) {
   Finish(m);
   fs::path dir = TestDir();
   extract::Extraction e;
-  std::string error;
-  extract::ExtractOptions options;
-  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  ASSERT_NO_FATAL_FAILURE(ExtractScene(m, dir, false, e));
   int cabinets = 0, knobs = 0;
   for (const extract::LabelRule& r : e.discovery.rules) {
     if (r.instances == 4) (r.mean_size.x > 1 ? cabinets : knobs) = r.instances;
@@ -499,9 +505,7 @@ TEST(ExtractSynthetic, ScaledCopiesOfOneSurfaceShareAnAsset) {
   Finish(m);
   fs::path dir = TestDir();
   extract::Extraction e;
-  std::string error;
-  extract::ExtractOptions options;
-  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  ASSERT_NO_FATAL_FAILURE(ExtractScene(m, dir, false, e));
   EXPECT_EQ(e.discovery.rules.size(), 6u) << "five labels and the root";
   ASSERT_EQ(e.emitted.assets.size(), 3u);
   std::ifstream in(dir / "crates.sg");
@@ -532,10 +536,7 @@ TEST(ExtractSynthetic, APartInsideTwoNodesOfOneSizeKeepsItsParent) {
     Finish(m);
     fs::path dir = TestDir() / std::to_string(noisy);
     extract::Extraction e;
-    std::string error;
-    extract::ExtractOptions options;
-    options.params[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
-    ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+    ASSERT_NO_FATAL_FAILURE(ExtractScene(m, dir, true, e));
     ASSERT_EQ(e.segmentation.components.size(), 3u);
     int parent = -1;
     for (const extract::Node& n : e.discovery.nodes) {
@@ -569,10 +570,7 @@ TEST(ExtractSynthetic, AMirrorImageSharesTheAssetMirrored) {
   Finish(m);
   fs::path dir = TestDir();
   extract::Extraction e;
-  std::string error;
-  extract::ExtractOptions options;
-  options.params[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
-  ASSERT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+  ASSERT_NO_FATAL_FAILURE(ExtractScene(m, dir, true, e));
   EXPECT_EQ(e.discovery.rules.size(), 3u) << "two labels and the root";
   EXPECT_EQ(e.emitted.assets.size(), 1u);
   EXPECT_NE(e.emitted.text.find("mirror("), std::string::npos) << e.emitted.text;
@@ -590,10 +588,7 @@ TEST(ExtractSynthetic, APatternSplitsByDistinctSizesNotByDrift) {
     for (size_t k = 0; k < widths.size(); ++k) AddBox(m, {widths[k], 1, 1}, 0, {2.0 * k, 0, 0}, false, false);
     Finish(m);
     extract::Extraction e;
-    std::string error;
-    extract::ExtractOptions options;
-    options.params[extract::ParamId::Num] = 1.5;  // no region growing: each box is a part
-    EXPECT_TRUE(extract::ExtractModel(m, 0, dir.string(), options, e, error)) << error;
+    ExtractScene(m, dir, true, e);
     std::vector<int> counts;
     for (const extract::LabelRule& r : e.discovery.rules) {
       for (const extract::Pattern& p : r.patterns) counts.push_back(p.count[0] * p.count[1]);
