@@ -673,7 +673,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->default_str("off");
   compare_cmd->add_option("--volume-samples", ca.options.volume_samples, "Points tested for the IoU")->capture_default_str();
   compare_cmd->add_flag("--json", ca.json, "Print JSON");
-  compare_cmd->add_option("--heatmap", ca.heatmap, "Write A coloured by its distance to B (.png, .glb, .gltf, .obj, .ply)");
+  compare_cmd->add_option("--heatmap", ca.heatmap,
+                          "Write both directions: A coloured by its distance to B, and B by its distance to A "
+                          "(.png: side by side; .glb, .gltf, .obj, .ply: the two beside each other)");
+  compare_cmd->add_option("--worst-parts", ca.options.worst_parts, "List this many parts of each mesh farthest from the other")
+      ->capture_default_str();
 
   RoundtripArgs rt;
   CLI::App* roundtrip_cmd = app.add_subcommand(
@@ -696,6 +700,10 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->default_str("off");
   roundtrip_cmd->add_option("--volume-samples", rt.options.volume_samples, "Points tested for the IoU")->capture_default_str();
   roundtrip_cmd->add_option("--junit", rt.junit, "Write a JUnit XML report");
+  roundtrip_cmd->add_option("--worst-parts", rt.options.worst_parts,
+                            "List this many parts of the model and of the derived mesh farthest from the other")
+      ->capture_default_str();
+  roundtrip_cmd->add_option("--heatmap", rt.heatmap, "Write the heat map of both directions (.png, .glb, .gltf, .obj, .ply)");
   roundtrip_cmd->add_flag("--json", rt.json, "Print JSON");
   roundtrip_cmd->add_flag("--check-idempotent", rt.check_idempotent,
                           "Extract the derived mesh again: the grammar values and patterns must not change");

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -12,6 +13,7 @@
 
 #include "compiler/check/check.h"
 #include "runtime/export/export.h"
+#include "runtime/geometry/union_find.h"
 #include "runtime/interp/assets.h"
 #include "runtime/render/render.h"
 
@@ -97,6 +99,14 @@ std::string Table(const Comparison& c) {
   return s;
 }
 
+nlohmann::ordered_json WorstPartsJson(const std::vector<PartDeviation>& parts) {
+  nlohmann::ordered_json j = nlohmann::json::array();
+  for (const PartDeviation& p : parts) {
+    j.push_back({{"name", p.name}, {"distance", p.distance}, {"where", p.where}, {"center", p.center}, {"triangles", p.triangles}});
+  }
+  return j;
+}
+
 nlohmann::ordered_json Json(const Comparison& c) {
   auto side = [](const OneSided& o) {
     nlohmann::ordered_json j;
@@ -129,6 +139,8 @@ nlohmann::ordered_json Json(const Comparison& c) {
   j["triangles_b"] = c.triangles_b;
   j["closed_a"] = c.closed_a.closed;
   j["closed_b"] = c.closed_b.closed;
+  j["worst_parts_a"] = WorstPartsJson(c.worst_a);
+  j["worst_parts_b"] = WorstPartsJson(c.worst_b);
   if (c.has_iou) {
     j["iou"] = c.iou;
     j["iou_error"] = c.iou_error;
@@ -139,29 +151,37 @@ nlohmann::ordered_json Json(const Comparison& c) {
   return j;
 }
 
-// A coloured by its distance to B: eight bins from blue (0) to red (at or
-// beyond `scale`), as materials, so both the renderer and the mesh writers
-// show it.
-Mesh HeatMesh(const Mesh& a, const std::vector<double>& dist, double scale) {
-  Mesh m;
-  constexpr int kBins = 8;
-  for (int b = 0; b < kBins; ++b) {
-    float t = static_cast<float>(b) / (kBins - 1);
+constexpr int kHeatBins = 8;
+
+// Bin b of the heat scale: blue (0) through green to red (kHeatBins - 1).
+std::array<float, 3> HeatColor(int b) {
+  float t = static_cast<float>(b) / (kHeatBins - 1);
+  return {t, 0.25f * (1 - std::fabs(2 * t - 1)) + 0.15f, 1 - t};
+}
+
+// `a`'s triangles coloured by their distance to the other mesh: kHeatBins
+// bins from blue (0) to red (at or beyond `scale`), as materials named
+// `<prefix>distance_<bin>`, so both the renderer and the mesh writers show
+// it; moved by `shift` along x.
+void AddHeat(const Mesh& a, const std::vector<double>& dist, double scale, const std::string& prefix, double shift, Mesh& m) {
+  const uint32_t first = static_cast<uint32_t>(m.groups.size());
+  for (int b = 0; b < kHeatBins; ++b) {
     MeshMaterial mat;
-    mat.color = {t, 0.25f * (1 - std::fabs(2 * t - 1)) + 0.15f, 1 - t};
-    mat.name = fmt::format("distance_{}", b);
+    mat.color = HeatColor(b);
+    mat.name = fmt::format("{}distance_{}", prefix, b);
     m.materials.push_back(mat);
     m.symbols.push_back(MeshSymbol{mat.name, "", "", 0});
     m.symbol_instances.push_back(0);
-    m.groups.push_back(MeshGroup{static_cast<uint32_t>(b), static_cast<uint32_t>(b)});
+    m.groups.push_back(MeshGroup{first + static_cast<uint32_t>(b), first + static_cast<uint32_t>(b)});
   }
   for (size_t t = 0; t < a.triangle_count(); ++t) {
-    int bin = scale > 0 ? std::min(kBins - 1, static_cast<int>(dist[t] / scale * (kBins - 1) + 0.5)) : 0;
+    int bin = scale > 0 ? std::min(kHeatBins - 1, static_cast<int>(dist[t] / scale * (kHeatBins - 1) + 0.5)) : 0;
     uint32_t base = static_cast<uint32_t>(m.vertex_count());
     float p[3][3];
     for (int k = 0; k < 3; ++k) {
       uint32_t v = a.indices[3 * t + k];
       for (int j = 0; j < 3; ++j) p[k][j] = a.positions[3 * v + j];
+      p[k][0] += static_cast<float>(shift);
     }
     float e1[3] = {p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]};
     float e2[3] = {p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]};
@@ -172,28 +192,108 @@ Mesh HeatMesh(const Mesh& a, const std::vector<double>& dist, double scale) {
       m.normals.insert(m.normals.end(), {l > 0 ? n[0] / l : 0, l > 0 ? n[1] / l : 1, l > 0 ? n[2] / l : 0});
       m.indices.push_back(base + static_cast<uint32_t>(k));
     }
-    m.triangle_group.push_back(static_cast<uint32_t>(bin));
-    ++m.symbol_instances[static_cast<size_t>(bin)];
+    m.triangle_group.push_back(first + static_cast<uint32_t>(bin));
+    ++m.symbol_instances[first + static_cast<size_t>(bin)];
   }
-  return m;
 }
 
+// Min x, y, z, max x, y, z of the vertices of both meshes.
+std::array<double, 6> JointBox(const Mesh& a, const Mesh& b) {
+  std::array<double, 6> box{1e300, 1e300, 1e300, -1e300, -1e300, -1e300};
+  for (const Mesh* m : {&a, &b}) {
+    for (size_t i = 0; i < m->positions.size(); ++i) {
+      box[i % 3] = std::min<double>(box[i % 3], m->positions[i]);
+      box[3 + i % 3] = std::max<double>(box[3 + i % 3], m->positions[i]);
+    }
+  }
+  return box;
+}
+
+// The two pictures side by side over a colour bar of the scale's bins
+// (blue 0 to red `scale` and beyond), divided by a grey column.
+Image SideBySide(const Image& left, const Image& right) {
+  constexpr int kGap = 6, kBar = 14;
+  Image out;
+  out.width = left.width + kGap + right.width;
+  out.height = std::max(left.height, right.height) + kBar;
+  out.rgb.assign(static_cast<size_t>(out.width) * out.height * 3, 255);
+  auto put = [&](int x, int y, const uint8_t* c) { std::copy(c, c + 3, &out.rgb[(static_cast<size_t>(y) * out.width + x) * 3]); };
+  const uint8_t grey[3] = {160, 160, 160};
+  for (int y = 0; y < out.height; ++y) {
+    for (int x = 0; x < left.width && y < left.height; ++x) put(x, y, &left.rgb[(static_cast<size_t>(y) * left.width + x) * 3]);
+    for (int x = 0; x < kGap; ++x) put(left.width + x, y, grey);
+    for (int x = 0; x < right.width && y < right.height; ++x) {
+      put(left.width + kGap + x, y, &right.rgb[(static_cast<size_t>(y) * right.width + x) * 3]);
+    }
+  }
+  for (int x = 0; x < out.width; ++x) {
+    std::array<float, 3> c = HeatColor(std::min(kHeatBins - 1, x * kHeatBins / out.width));
+    const uint8_t rgb[3] = {static_cast<uint8_t>(255 * c[0]), static_cast<uint8_t>(255 * c[1]), static_cast<uint8_t>(255 * c[2])};
+    for (int y = out.height - kBar + 2; y < out.height; ++y) put(x, y, rgb);
+  }
+  return out;
+}
+
+double HeatScale(const Comparison& c) { return std::max({c.a_to_b.p99, c.b_to_a.p99, c.tau}); }
+
 bool WriteHeatmap(const Mesh& a, const Mesh& b, const Comparison& c, const std::string& path, std::string& error) {
-  std::vector<double> dist = TriangleDistances(a, b);
-  Mesh heat = HeatMesh(a, dist, std::max(c.a_to_b.p99, c.tau));
+  // Both directions on one scale: A's triangles by their distance to B
+  // (parts of the input the derived model misses) and B's by their distance
+  // to A (parts it adds or misplaces).
+  const double scale = HeatScale(c);
+  std::vector<double> ab = TriangleDistances(a, b), ba = TriangleDistances(b, a);
+  const std::array<double, 6> box = JointBox(a, b);
   if (fs::path(path).extension() == ".png") {
+    Mesh heat_a, heat_b;
+    AddHeat(a, ab, scale, "", 0, heat_a);
+    AddHeat(b, ba, scale, "", 0, heat_b);
     RenderOptions ro;
     ro.view = View::Iso;
     ro.color_by = ColorBy::Material;
-    Image image;
-    return Render(heat, ro, image, error) && WritePng(image, path, error);
+    ro.frame = box;
+    Image ia, ib;
+    if (!Render(heat_a, ro, ia, error) || !Render(heat_b, ro, ib, error)) return false;
+    return WritePng(SideBySide(ia, ib), path, error);
   }
   std::optional<MeshFormat> format = FormatFromPath(path);
   if (!format) {
     error = fmt::format("cannot tell the format of `{}`; use .png, .glb, .gltf, .obj or .ply", path);
     return false;
   }
+  // One file: A's map where A is, B's beside it along x (materials a_... and b_...).
+  Mesh heat;
+  AddHeat(a, ab, scale, "a_", 0, heat);
+  AddHeat(b, ba, scale, "b_", 1.1 * (box[3] - box[0]) + 1e-3, heat);
   return WriteMesh(heat, path, *format, error);
+}
+
+// "; worst parts: Window#3 0.52 at (x, y, z) (model), ..." for failure messages.
+std::string WorstPartsNote(const Comparison& c) {
+  std::string s;
+  for (const auto& [parts, side] : {std::pair{&c.worst_a, "model"}, std::pair{&c.worst_b, "derived"}}) {
+    for (size_t i = 0; i < std::min<size_t>(parts->size(), 3); ++i) {
+      const PartDeviation& p = (*parts)[i];
+      s += fmt::format("{}{} ({}) {:.4g} at ({:.4g}, {:.4g}, {:.4g})", s.empty() ? "; worst parts: " : ", ", p.name, side,
+                       p.distance, p.where[0], p.where[1], p.where[2]);
+    }
+  }
+  return s;
+}
+
+std::string FormatWorstParts(const Comparison& c) {
+  std::string s;
+  auto list = [&](const std::vector<PartDeviation>& parts, const char* title) {
+    if (parts.empty()) return;
+    s += fmt::format("{}\n", title);
+    for (const PartDeviation& p : parts) {
+      s += fmt::format("  {:<28} {:>12.6g} {:>10}  at ({:.4g}, {:.4g}, {:.4g}), part centre ({:.4g}, {:.4g}, {:.4g}), {} triangles\n",
+                       p.name, p.distance, Pct(p.distance, c.diagonal), p.where[0], p.where[1], p.where[2], p.center[0],
+                       p.center[1], p.center[2], p.triangles);
+    }
+  };
+  list(c.worst_a, "parts of A farthest from B (distance, of diagonal, where):");
+  list(c.worst_b, "parts of B farthest from A (distance, of diagonal, where):");
+  return s;
 }
 
 struct Footprint {
@@ -269,26 +369,62 @@ std::vector<std::string> PatternSignature(const extract::Extraction& e) {
 }  // namespace
 
 bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error) {
-  geo::Geometry g;
-  if (!LoadMeshFile(path, g, error, limits.mesh())) {
-    return false;
+  IndexedMesh m;
+  if (!LoadIndexedMesh(path, m, error, limits.mesh())) return false;
+  // Parts: the faces of one node that share a vertex (equal by index or by
+  // position), each a group named after the node's last path element, so
+  // compare can say which part of the file lies away from the other mesh.
+  UnionFind pieces(m.positions.size());
+  std::map<std::array<double, 3>, uint32_t> at;
+  for (uint32_t v = 0; v < m.positions.size(); ++v) {
+    auto [it, fresh] = at.emplace(std::array<double, 3>{m.positions[v].x, m.positions[v].y, m.positions[v].z}, v);
+    if (!fresh) pieces.Unite(it->second, v);
+  }
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    for (uint32_t i = 1; i < m.FaceSize(f); ++i) pieces.Unite(m.face_indices[m.face_first[f]], m.face_indices[m.face_first[f] + i]);
   }
   mesh.materials.push_back({});
-  mesh.symbols.push_back({"mesh", "", path, 0});
-  mesh.groups.push_back({0, 0});
-  mesh.symbol_instances.push_back(1);
-  for (const geo::Face& f : g.faces) {
-    const geo::Vec3* p = g.FaceVerts(f);
-    geo::Vec3 n = geo::PolygonNormal(p, f.count);
+  std::map<std::string, uint32_t> symbol_of;
+  std::map<std::pair<uint32_t, uint32_t>, uint32_t> group_of;  // (node, piece) -> group
+  auto group = [&](size_t f) {
+    uint32_t node = m.face_part[f];
+    uint32_t piece = pieces.Find(m.face_indices[m.face_first[f]]);
+    auto [it, fresh] = group_of.emplace(std::pair{node, piece}, static_cast<uint32_t>(mesh.groups.size()));
+    if (fresh) {
+      std::string name = m.part_names[node];
+      name = name.substr(name.find_last_of('/') == std::string::npos ? 0 : name.find_last_of('/') + 1);
+      if (name.empty()) name = "mesh";
+      auto [sym, new_symbol] = symbol_of.emplace(name, static_cast<uint32_t>(mesh.symbols.size()));
+      if (new_symbol) {
+        mesh.symbols.push_back({name, "", path, 0});
+        mesh.symbol_instances.push_back(0);
+      }
+      ++mesh.symbol_instances[sym->second];
+      mesh.groups.push_back({sym->second, 0});
+    }
+    return it->second;
+  };
+  std::vector<geo::Vec3> p;
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    uint32_t n = m.FaceSize(f);
+    p.clear();
+    for (uint32_t i = 0; i < n; ++i) p.push_back(m.positions[m.face_indices[m.face_first[f] + i]]);
+    geo::Vec3 normal = geo::PolygonNormal(p.data(), n);
+    uint32_t g = group(f);
     uint32_t base = static_cast<uint32_t>(mesh.vertex_count());
-    for (uint32_t i = 0; i < f.count; ++i) {
+    for (uint32_t i = 0; i < n; ++i) {
       mesh.positions.insert(mesh.positions.end(), {static_cast<float>(p[i].x), static_cast<float>(p[i].y), static_cast<float>(p[i].z)});
-      mesh.normals.insert(mesh.normals.end(), {static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
+      mesh.normals.insert(mesh.normals.end(), {static_cast<float>(normal.x), static_cast<float>(normal.y), static_cast<float>(normal.z)});
     }
-    for (uint32_t i = 1; i + 1 < f.count; ++i) {
+    for (uint32_t i = 1; i + 1 < n; ++i) {
       mesh.indices.insert(mesh.indices.end(), {base, base + i, base + i + 1});
-      mesh.triangle_group.push_back(0);
+      mesh.triangle_group.push_back(g);
     }
+  }
+  if (mesh.groups.empty()) {  // no faces: still one group, as before
+    mesh.symbols.push_back({"mesh", "", path, 0});
+    mesh.symbol_instances.push_back(0);
+    mesh.groups.push_back({0, 0});
   }
   return true;
 }
@@ -338,15 +474,15 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
   if (a.json) {
     out << Json(c).dump() << "\n";
   } else {
-    out << fmt::format("A = {}\nB = {}\n", a.a, a.b) << Table(c);
+    out << fmt::format("A = {}\nB = {}\n", a.a, a.b) << Table(c) << FormatWorstParts(c);
   }
   if (!a.heatmap.empty()) {
     if (!WriteHeatmap(ma, mb, c, a.heatmap, error)) {
       err << "splitgram compare: error: " << error << "\n";
       return kExitUsage;
     }
-    err << "wrote " << a.heatmap << " (A coloured by its distance to B, blue 0 to red " << std::max(c.a_to_b.p99, c.tau)
-        << " and beyond)\n";
+    err << "wrote " << a.heatmap << " (left A coloured by its distance to B, right B by its distance to A; blue 0 to red "
+        << HeatScale(c) << " and beyond)\n";
   }
   return kExitOk;
 }
@@ -410,6 +546,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   if (!LoadComparable(a.model, a.limits, input, error)) return fail(fmt::format("cannot read `{}`: {}", a.model, error));
   Comparison c;
   if (!CompareMeshes(input, derived.mesh, co, c, error)) return fail(error);
+  if (!a.heatmap.empty() && !WriteHeatmap(input, derived.mesh, c, a.heatmap, error)) return fail(error);
   Footprint fp;
   if (!GrammarFootprint(grammar, fp, error)) return fail(error);
   std::error_code ec;
@@ -479,7 +616,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
     j["pass"] = pass;
     out << j.dump() << "\n";
   } else {
-    out << fmt::format("A = {} (the model)\nB = {} (derived)\n", a.model, grammar) << Table(c);
+    out << fmt::format("A = {} (the model)\nB = {} (derived)\n", a.model, grammar) << Table(c) << FormatWorstParts(c);
     out << fmt::format("grammar values: {}\n", extract::FormatValues(values));
     out << fmt::format("compression: grammar and {} asset files {} bytes against {} bytes of input ({:.3f}); "
                        "stored triangles {} against {} ({:.3f})\n",
@@ -495,8 +632,8 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   }
   for (const Check& ch : checks) {
     if (!ch.pass()) {
-      err << fmt::format("splitgram roundtrip: {} {:.6g} {} the limit {:.6g} ({})\n", ch.metric, ch.value,
-                         ch.at_most ? "is over" : "is under", ch.limit, ch.shown_limit);
+      err << fmt::format("splitgram roundtrip: {} {:.6g} {} the limit {:.6g} ({}){}\n", ch.metric, ch.value,
+                         ch.at_most ? "is over" : "is under", ch.limit, ch.shown_limit, WorstPartsNote(c));
     }
   }
   if (!idempotent) err << "splitgram roundtrip: extracting the derived model does not give the same grammar values and patterns\n";
@@ -508,8 +645,8 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
       cases += fmt::format("  <testcase classname=\"roundtrip.{}\" name=\"{}\" time=\"0\">", EscapeMarkup(name), ch.metric);
       if (!ch.pass()) {
         ++failures;
-        cases += fmt::format("<failure message=\"{} {:.6g} against the limit {:.6g} ({})\"/>", ch.metric, ch.value, ch.limit,
-                             EscapeMarkup(ch.shown_limit));
+        cases += fmt::format("<failure message=\"{} {:.6g} against the limit {:.6g} ({}){}\"/>", ch.metric, ch.value, ch.limit,
+                             EscapeMarkup(ch.shown_limit), EscapeMarkup(WorstPartsNote(c)));
       }
       cases += "</testcase>\n";
     }

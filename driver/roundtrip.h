@@ -12,9 +12,16 @@
 
 namespace sg {
 
+// Compare options that list the 5 worst parts of each mesh.
+inline CompareOptions WithWorstParts() {
+  CompareOptions o;
+  o.worst_parts = 5;
+  return o;
+}
+
 struct CompareArgs {
   std::string a, b;
-  CompareOptions options;
+  CompareOptions options = WithWorstParts();
   std::string tau;  // "0.05" or "0.5%"
   bool json = false;
   std::string heatmap;  // .png or .glb/.gltf/.obj/.ply
@@ -27,10 +34,11 @@ struct RoundtripArgs {
   std::string out_dir;  // where the extracted grammar goes (default: a temporary folder)
   std::vector<std::string> params;
   std::string up = "auto";
-  CompareOptions options;
+  CompareOptions options = WithWorstParts();
   std::string tau;
   std::string max_chamfer, max_hausdorff, min_fscore, min_iou;
   std::string junit;
+  std::string heatmap;
   bool json = false;
   bool check_idempotent = false;
   DeriveLimits limits;

@@ -3,6 +3,7 @@ add_library(sg_extractor STATIC
   params.cpp
   model.cpp
   segment.cpp
+  verify.cpp
   discover.cpp
   emit.cpp
   evaluate.cpp
@@ -10,4 +11,4 @@ add_library(sg_extractor STATIC
   extract.cpp)
 find_package(NLopt REQUIRED CONFIG)
 target_include_directories(sg_extractor PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sg_extractor PUBLIC sg_runtime fmt::fmt PRIVATE nlohmann_json::nlohmann_json ${NLOPT_LIBRARIES})
+target_link_libraries(sg_extractor PUBLIC sg_runtime sg_compare fmt::fmt PRIVATE nlohmann_json::nlohmann_json ${NLOPT_LIBRARIES})

@@ -280,9 +280,13 @@ class Builder {
     std::vector<ast::ExprPtr> t;
     for (int k = 0; k < 3; ++k) {
       double o = f.origin[k] - tile_start[k];
-      double tol = params_[ParamId::Ins] * std::max({f.size.x, f.size.y, f.size.z});
-      if (tiled[k] && std::fabs(c[k] - tile_start[k] - step[k] / 2) <= tol) {
-        double back = c[k] - f.origin[k];
+      double tol = params_[ParamId::Ins] * step[k];
+      // Near the middle: the offset from it is kept, so the tile of the
+      // input's size places the instance exactly where it was (a sloped
+      // strip 7 off the middle of a 28 tile is not centred).
+      const double off_middle = c[k] - tile_start[k] - step[k] / 2;
+      if (tiled[k] && std::fabs(off_middle) <= tol) {
+        double back = c[k] - f.origin[k] - off_middle;
         auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
         t.push_back(std::fabs(Round(back)) > 0 ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
                                                : std::move(half));

@@ -7,6 +7,8 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "extractor/verify.h"
+
 namespace sg::extract {
 
 using geo::Vec3;
@@ -268,6 +270,22 @@ Vec3 Frame::ToLocal(const Vec3& w) const {
 }
 Vec3 Frame::ToWorld(const Vec3& l) const { return origin + Axis(0) * l.x + Axis(1) * l.y + Axis(2) * l.z; }
 
+Frame FitFrame(const Model& m, const std::vector<uint32_t>& verts, double yaw) {
+  Frame f;
+  f.SetYaw(WrapDegrees(yaw));
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (uint32_t v : verts) {
+    Vec3 l = f.ToLocal(m.positions[v]);
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], l[k]);
+      hi[k] = std::max(hi[k], l[k]);
+    }
+  }
+  f.size = hi - lo;
+  f.origin = f.ToWorld(lo);
+  return f;
+}
+
 void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_of_corner) {
   // Vertices of the component.
   std::vector<uint32_t> verts;
@@ -328,23 +346,7 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
   }
   Vec3 centroid = area_total > 0 ? centroid_sum * (1.0 / area_total) : (c.box.min + c.box.max) * 0.5;
   Vec3 mean_normal = area_total > 0 ? normal_sum * (1.0 / area_total) : Vec3{};
-  auto frame_for = [&](double yaw) {
-    Frame f;
-    f.SetYaw(WrapDegrees(yaw));
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    Frame probe;
-    probe.SetYaw(f.yaw);
-    for (uint32_t v : verts) {
-      Vec3 l = probe.ToLocal(m.positions[v]);
-      for (int k = 0; k < 3; ++k) {
-        lo[k] = std::min(lo[k], l[k]);
-        hi[k] = std::max(hi[k], l[k]);
-      }
-    }
-    f.size = hi - lo;
-    f.origin = probe.ToWorld(lo);
-    return f;
-  };
+  auto frame_for = [&](double yaw) { return FitFrame(m, verts, yaw); };
   // Sizes equal within what coordinates stored as floats can tell apart
   // (a part 0.37 wide at x = 30 may read 0.370001).
   Frame f = frame_for(best_yaw);
@@ -587,6 +589,7 @@ Segmentation Segment(const Model& m, const Params& params) {
     c.label = label;
   }
   out.labels = static_cast<int>(leaders.size());
+  VerifyLabels(m, out, params);
   return out;
 }
 

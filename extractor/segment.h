@@ -16,6 +16,7 @@
 
 #include "extractor/model.h"
 #include "extractor/params.h"
+#include "runtime/geometry/union_find.h"
 
 namespace sg::extract {
 
@@ -59,6 +60,9 @@ struct Component {
   // The file part most of its triangles came from.
   uint32_t main_part = 0;
   bool grown = false;  // made by region growing
+  // How far the copy of its label's leader that the grammar derives for it
+  // lies from it (VerifyLabels), in model units.
+  double deviation = 0;
 };
 
 struct Segmentation {
@@ -66,33 +70,19 @@ struct Segmentation {
   int labels = 0;
   size_t connected_parts = 0;
   size_t grown_parts = 0;
+  // Members whose derived copy lay beyond `fit` of them in the frame they
+  // were given: turned into a frame where it does not, or labelled apart.
+  int refitted = 0;
+  int relabelled = 0;
 };
 
 Segmentation Segment(const Model& model, const Params& params);
 
+// The frame turned by `yaw` degrees whose box holds the vertices `verts`.
+Frame FitFrame(const Model& m, const std::vector<uint32_t>& verts, double yaw);
+
 // An angle in degrees in (-180, 180], with -0 and round-off near 0 as 0.
 double WrapDegrees(double deg);
-
-// Disjoint sets over 0..n-1 (connected parts, size classes); a set's root is
-// its smallest member.
-struct UnionFind {
-  std::vector<uint32_t> parent;
-  explicit UnionFind(size_t n) : parent(n) {
-    for (size_t i = 0; i < n; ++i) parent[i] = static_cast<uint32_t>(i);
-  }
-  uint32_t Find(uint32_t x) {
-    while (parent[x] != x) {
-      parent[x] = parent[parent[x]];
-      x = parent[x];
-    }
-    return x;
-  }
-  void Unite(uint32_t a, uint32_t b) {
-    a = Find(a);
-    b = Find(b);
-    if (a != b) parent[a < b ? b : a] = a < b ? a : b;
-  }
-};
 
 // A key ordering components by a size (largest first), then the centre of the
 // box, then the yaw, none of which depend on the file's order of parts or of

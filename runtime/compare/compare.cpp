@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstring>
 #include <iterator>
+#include <limits>
 #include <thread>
 #include <unordered_map>
 
@@ -29,6 +30,7 @@ using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
 
 struct Surface {
   std::vector<Triangle> triangles;
+  std::vector<uint32_t> source;    // the mesh's index of each triangle
   std::vector<double> cumulative;  // areas, running sum
   double area = 0;
 };
@@ -48,6 +50,7 @@ Surface SurfaceOf(const Mesh& m) {
     double a = std::sqrt(std::max(0.0, tri.squared_area()));
     if (!(a > 0) || !std::isfinite(a)) continue;  // degenerate: no surface, and CGAL wants none
     s.triangles.push_back(tri);
+    s.source.push_back(static_cast<uint32_t>(t));
     s.area += a;
     s.cumulative.push_back(s.area);
   }
@@ -65,6 +68,7 @@ double Uniform(uint64_t& state) { return static_cast<double>(SplitMix(state) >> 
 struct Sample {
   Point p;
   K::Vector_3 normal;
+  uint32_t triangle = 0;  // in the mesh
 };
 
 // Area-weighted samples: sample i draws from its own stream (seed, i), so the
@@ -84,6 +88,7 @@ std::vector<Sample> SampleSurface(const Surface& s, uint64_t count, uint64_t see
                      a * tri[0].z() + b * tri[1].z() + c * tri[2].z());
     K::Vector_3 n = CGAL::cross_product(tri[1] - tri[0], tri[2] - tri[0]);
     out[i].normal = n / std::sqrt(n.squared_length());
+    out[i].triangle = s.source[t];
   }
   return out;
 }
@@ -140,8 +145,9 @@ std::vector<uint32_t> SpatialOrder(const std::vector<Sample>& samples) {
   return order;
 }
 
-OneSided Distances(const std::vector<Sample>& samples, const Tree& tree, double tau, int threads) {
-  std::vector<double> d(samples.size());
+// Distances of the samples to the tree's surface (into `d`, per sample) and their statistics.
+OneSided Distances(const std::vector<Sample>& samples, const Tree& tree, double tau, int threads, std::vector<double>& d) {
+  d.assign(samples.size(), 0);
   std::vector<double> cosines(samples.size());
   std::vector<uint32_t> order = SpatialOrder(samples);
   // Each thread takes a contiguous run of the order; the first query of a run
@@ -168,9 +174,12 @@ OneSided Distances(const std::vector<Sample>& samples, const Tree& tree, double 
   o.mean = sum / static_cast<double>(d.size());
   o.normal = cos_sum / static_cast<double>(d.size());
   o.within = static_cast<double>(within) / static_cast<double>(d.size());
-  std::sort(d.begin(), d.end());
-  o.max = d.back();
-  auto pct = [&](double q) { return d[std::min(d.size() - 1, static_cast<size_t>(q * static_cast<double>(d.size() - 1) + 0.5))]; };
+  std::vector<double> sorted = d;
+  std::sort(sorted.begin(), sorted.end());
+  o.max = sorted.back();
+  auto pct = [&](double q) {
+    return sorted[std::min(sorted.size() - 1, static_cast<size_t>(q * static_cast<double>(sorted.size() - 1) + 0.5))];
+  };
   o.p95 = pct(0.95);
   o.p99 = pct(0.99);
   return o;
@@ -209,7 +218,88 @@ bool Inside(const Tree& tree, const Point& p) {
   return winding >= 1;
 }
 
+// The `count` parts of `m` whose samples lie farthest from the other mesh.
+std::vector<PartDeviation> WorstParts(const Mesh& m, const std::vector<Sample>& samples, const std::vector<double>& d,
+                                      size_t count) {
+  if (count == 0) return {};
+  MeshParts parts = PartsOf(m);
+  std::vector<PartDeviation> all(parts.names.size());
+  std::vector<bool> sampled(parts.names.size(), false);
+  std::vector<std::array<double, 6>> box(parts.names.size(), {1e300, 1e300, 1e300, -1e300, -1e300, -1e300});
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t p = parts.of_triangle[t];
+    ++all[p].triangles;
+    for (int k = 0; k < 3; ++k) {
+      uint32_t v = m.indices[3 * t + static_cast<size_t>(k)];
+      for (int j = 0; j < 3; ++j) {
+        double x = m.positions[3 * v + static_cast<size_t>(j)];
+        box[p][j] = std::min(box[p][j], x);
+        box[p][3 + j] = std::max(box[p][3 + j], x);
+      }
+    }
+  }
+  for (size_t i = 0; i < samples.size(); ++i) {
+    uint32_t p = parts.of_triangle[samples[i].triangle];
+    if (sampled[p] && d[i] <= all[p].distance) continue;
+    sampled[p] = true;
+    all[p].distance = d[i];
+    all[p].where = {samples[i].p.x(), samples[i].p.y(), samples[i].p.z()};
+  }
+  std::vector<PartDeviation> out;
+  for (size_t p = 0; p < all.size(); ++p) {
+    if (!sampled[p]) continue;
+    all[p].name = parts.names[p];
+    for (int j = 0; j < 3; ++j) all[p].center[j] = 0.5 * (box[p][j] + box[p][3 + j]);
+    out.push_back(std::move(all[p]));
+  }
+  // Farthest first; equal distances by name, so the list does not depend on threads.
+  std::sort(out.begin(), out.end(), [](const PartDeviation& x, const PartDeviation& y) {
+    return x.distance != y.distance ? x.distance > y.distance : x.name < y.name;
+  });
+  if (out.size() > count) out.resize(count);
+  return out;
+}
+
 }  // namespace
+
+MeshParts PartsOf(const Mesh& m) {
+  MeshParts parts;
+  parts.of_triangle.assign(m.triangle_count(), 0);
+  std::vector<uint32_t> ordinal(m.symbols.size(), 0);
+  auto name_of = [&](uint32_t group) {
+    uint32_t symbol = group < m.groups.size() ? m.groups[group].symbol : 0;
+    std::string name = symbol < m.symbols.size() ? m.symbols[symbol].name : "part";
+    uint32_t k = symbol < ordinal.size() ? ordinal[symbol]++ : 0;
+    return fmt::format("{}#{}", name.empty() ? "part" : name, k);
+  };
+  if (m.instance_starts.empty()) {
+    // One part per group, numbered in the order groups first appear.
+    std::vector<int64_t> part_of_group(m.groups.size() + 1, -1);
+    for (size_t t = 0; t < m.triangle_count(); ++t) {
+      uint32_t g = t < m.triangle_group.size() ? m.triangle_group[t] : 0;
+      size_t slot = std::min<size_t>(g, m.groups.size());
+      if (part_of_group[slot] < 0) {
+        part_of_group[slot] = static_cast<int64_t>(parts.names.size());
+        parts.names.push_back(name_of(g));
+      }
+      parts.of_triangle[t] = static_cast<uint32_t>(part_of_group[slot]);
+    }
+    return parts;
+  }
+  // Instances: the one whose vertex range holds the triangle's first vertex.
+  const BigVector<uint32_t>& starts = m.instance_starts;
+  std::vector<int64_t> part_of_instance(starts.size() + 1, -1);
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t v = m.indices[3 * t];
+    size_t i = static_cast<size_t>(std::upper_bound(starts.begin(), starts.end(), v) - starts.begin());
+    if (part_of_instance[i] < 0) {
+      part_of_instance[i] = static_cast<int64_t>(parts.names.size());
+      parts.names.push_back(name_of(t < m.triangle_group.size() ? m.triangle_group[t] : 0));
+    }
+    parts.of_triangle[t] = static_cast<uint32_t>(part_of_instance[i]);
+  }
+  return parts;
+}
 
 namespace {
 
@@ -335,8 +425,11 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   tb.build();
   std::vector<Sample> pa = SampleSurface(sa, options.samples, options.seed);
   std::vector<Sample> pb = SampleSurface(sb, options.samples, options.seed + 1);
-  out.a_to_b = Distances(pa, tb, out.tau, threads);
-  out.b_to_a = Distances(pb, ta, out.tau, threads);
+  std::vector<double> da, db;
+  out.a_to_b = Distances(pa, tb, out.tau, threads, da);
+  out.b_to_a = Distances(pb, ta, out.tau, threads, db);
+  out.worst_a = WorstParts(a, pa, da, options.worst_parts);
+  out.worst_b = WorstParts(b, pb, db, options.worst_parts);
   out.chamfer = 0.5 * (out.a_to_b.mean + out.b_to_a.mean);
   out.hausdorff = std::max(out.a_to_b.max, out.b_to_a.max);
   out.p95 = std::max(out.a_to_b.p95, out.b_to_a.p95);
@@ -384,6 +477,45 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   // Binomial standard error of the ratio over the points in the union.
   out.iou_error = either > 0 ? std::sqrt(out.iou * (1 - out.iou) / static_cast<double>(either)) : 0;
   return true;
+}
+
+struct SurfaceDistance::Impl {
+  std::vector<Triangle> triangles;
+  Tree tree;
+};
+
+SurfaceDistance::SurfaceDistance(const std::vector<double>& t) : impl_(new Impl) {
+  for (size_t i = 0; i + 9 <= t.size(); i += 9) {
+    Triangle tri(Point(t[i], t[i + 1], t[i + 2]), Point(t[i + 3], t[i + 4], t[i + 5]), Point(t[i + 6], t[i + 7], t[i + 8]));
+    double a = tri.squared_area();
+    if (a > 0 && std::isfinite(a)) impl_->triangles.push_back(tri);
+  }
+  if (impl_->triangles.empty()) return;
+  impl_->tree.insert(impl_->triangles.begin(), impl_->triangles.end());
+  impl_->tree.build();
+  impl_->tree.accelerate_distance_queries();
+}
+
+SurfaceDistance::~SurfaceDistance() { delete impl_; }
+
+double SurfaceDistance::To(double x, double y, double z) const {
+  if (impl_->triangles.empty()) return std::numeric_limits<double>::infinity();
+  return std::sqrt(impl_->tree.squared_distance(Point(x, y, z)));
+}
+
+double SurfaceDistance::FarthestOf(const std::vector<double>& t) const {
+  double worst = 0;
+  for (size_t i = 0; i + 9 <= t.size(); i += 9) {
+    const double* c = &t[i];
+    for (int k = 0; k < 3; ++k) {
+      const double* p = c + 3 * k;
+      const double* q = c + 3 * ((k + 1) % 3);
+      worst = std::max(worst, To(p[0], p[1], p[2]));
+      worst = std::max(worst, To(0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1]), 0.5 * (p[2] + q[2])));
+    }
+    worst = std::max(worst, To((c[0] + c[3] + c[6]) / 3, (c[1] + c[4] + c[7]) / 3, (c[2] + c[5] + c[8]) / 3));
+  }
+  return worst;
 }
 
 std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads) {

@@ -8,6 +8,7 @@
 // (Monte Carlo with a fixed seed, inside by the winding number along a ray).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,7 +31,29 @@ struct CompareOptions {
   enum class Volume { Off, WhenClosed, Always } volume = Volume::Off;
   // Points of the two meshes' common bounding box tested for the IoU.
   uint64_t volume_samples = 100'000;
+  // Parts of each mesh farthest from the other, listed in Comparison::worst_a
+  // and worst_b (0: none).
+  size_t worst_parts = 0;
 };
+
+// One part of a mesh and how far its samples lie from the other mesh. A part
+// is a terminal instance (Mesh::instance_starts) where the mesh records them,
+// else one group; it is named by its symbol and its ordinal among that
+// symbol's parts ("Window#3", counting from 0).
+struct PartDeviation {
+  std::string name;
+  double distance = 0;                // the largest distance of one of its samples
+  std::array<double, 3> where{};      // that sample
+  std::array<double, 3> center{};     // the centre of the part's bounding box
+  size_t triangles = 0;
+};
+
+// The part of each triangle and the parts' names, as PartDeviation says.
+struct MeshParts {
+  std::vector<uint32_t> of_triangle;
+  std::vector<std::string> names;
+};
+MeshParts PartsOf(const Mesh& m);
 
 // Whether a mesh bounds a volume: every edge (vertices equal by position)
 // is used as often in one direction as in the other, so the surface has no
@@ -72,10 +95,34 @@ struct Comparison {
   double iou = 0, iou_error = 0, volume_a = 0, volume_b = 0;
   Closedness closed_a, closed_b;
   uint64_t volume_samples = 0;
+  // The parts of A farthest from B and of B farthest from A, farthest first
+  // (CompareOptions::worst_parts of each; parts with no sample are not listed).
+  std::vector<PartDeviation> worst_a, worst_b;
 };
 
 // False with a reason when a mesh has no triangle with area.
 bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, Comparison& out, std::string& error);
+
+// Exact distances from points to a fixed set of triangles (CGAL's AABB tree
+// behind a small interface): the extractor measures how far a part's derived
+// copy lies from the part with it. Degenerate triangles are ignored; with no
+// triangle left every distance is infinite.
+class SurfaceDistance {
+ public:
+  // Nine coordinates per triangle.
+  explicit SurfaceDistance(const std::vector<double>& triangles);
+  ~SurfaceDistance();
+  SurfaceDistance(const SurfaceDistance&) = delete;
+  SurfaceDistance& operator=(const SurfaceDistance&) = delete;
+  double To(double x, double y, double z) const;
+  // The largest distance of the corners, edge midpoints and centroids of
+  // `triangles` (nine coordinates each) to this surface.
+  double FarthestOf(const std::vector<double>& triangles) const;
+
+ private:
+  struct Impl;
+  Impl* impl_;
+};
 
 // Distance from the centroid of each triangle of A to B (for a heat map).
 std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads = 0);

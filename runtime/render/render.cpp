@@ -69,6 +69,10 @@ Camera MakeCamera(const Mesh& mesh, const RenderOptions& o) {
       mx[k] = std::max<double>(mx[k], mesh.positions[i + k]);
     }
   }
+  if (o.frame) {
+    mn = {(*o.frame)[0], (*o.frame)[1], (*o.frame)[2]};
+    mx = {(*o.frame)[3], (*o.frame)[4], (*o.frame)[5]};
+  }
   c.centre = (mn + mx) * 0.5;
   for (int corner = 0; corner < 8; ++corner) {
     Vec3 p{corner & 1 ? mx.x : mn.x, corner & 2 ? mx.y : mn.y, corner & 4 ? mx.z : mn.z};

@@ -5,6 +5,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct RenderOptions {
   int height = 600;
   ColorBy color_by = ColorBy::Material;
   std::array<float, 3> background{1.0f, 1.0f, 1.0f};
+  // The box (min x, y, z, max x, y, z) the camera frames; without it, the
+  // mesh's bounding box. Two meshes rendered with one frame line up.
+  std::optional<std::array<double, 6>> frame;
 };
 
 struct Image {
