@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "compiler/check/check.h"
+#include "extractor/verify.h"
 
 namespace sg::extract {
 
@@ -156,12 +157,23 @@ bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, 
     for (int p = n.parent; p >= 0; p = e.discovery.nodes[static_cast<size_t>(p)].parent) ++dd;
     depth = std::max(depth, dd);
   }
+  e.label_deviation = LabelDeviations(m, e.segmentation, e.discovery);
+  size_t worst = 0;
+  for (size_t l = 0; l < e.label_deviation.size(); ++l) {
+    if (e.label_deviation[l] > e.label_deviation[worst]) worst = l;
+  }
+  std::string deviation =
+      e.label_deviation.empty()
+          ? std::string()
+          : fmt::format("; the farthest copy lies {:.3g} ({:.4f}% of the diagonal) from its part, in {}",
+                        e.label_deviation[worst], 100 * e.label_deviation[worst] / std::max(m.diagonal, 1e-300),
+                        e.discovery.rules[worst].name);
   e.stages.push_back({"discover", Since(t0),
                       fmt::format("instance tree of {} nodes, depth {}; {} labels after subtree similarity ({} nodes "
                                   "relabelled, {} children not every instance has alike moved to the root); {} rules, {} "
-                                  "patterns, {} single placements",
+                                  "patterns, {} single placements{}",
                                   e.discovery.nodes.size(), depth, e.discovery.rules.size() - 1,
-                                  e.discovery.relabelled, e.discovery.lifted, reach.size(), patterns, singles)});
+                                  e.discovery.relabelled, e.discovery.lifted, reach.size(), patterns, singles, deviation)});
   t0 = std::chrono::steady_clock::now();
   std::string stem = options.stem.empty() ? GrammarStem(m.path) : options.stem;
   e.emitted = Emit(m, e.segmentation, e.discovery, options.params, stem);
@@ -180,12 +192,29 @@ bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, 
   return true;
 }
 
+std::vector<double> LabelDeviations(const Model& m, const Segmentation& seg, const Discovery& d) {
+  std::vector<double> out(d.rules.size(), 0);
+  for (const Node& n : d.nodes) {
+    if (n.component < 0 || n.label < 0) continue;
+    const LabelRule& r = d.rules[static_cast<size_t>(n.label)];
+    if (r.representative < 0) continue;
+    int rep = d.nodes[static_cast<size_t>(r.representative)].component;
+    if (rep < 0 || rep == n.component) continue;
+    const Component& source = seg.components[static_cast<size_t>(rep)];
+    const Component& target = seg.components[static_cast<size_t>(n.component)];
+    double dev = CopyDeviation(m, source, target, n.frame);
+    out[static_cast<size_t>(n.label)] = std::max(out[static_cast<size_t>(n.label)], dev);
+  }
+  return out;
+}
+
 std::string ExplainLabels(const Extraction& e) {
   const Discovery& d = e.discovery;
   std::vector<int> labels = ComponentLabels(e);
   std::map<int, std::vector<int>> members;
   for (size_t c = 0; c < labels.size(); ++c) members[labels[c]].push_back(static_cast<int>(c));
-  std::string out = fmt::format("{:<24} {:>9} {:>10} {:>6}  {}\n", "rule", "instances", "triangles", "kind", "from parts");
+  std::string out = fmt::format("{:<24} {:>9} {:>10} {:>6} {:>12}  {}\n", "rule", "instances", "triangles", "kind",
+                                "worst copy", "from parts");
   for (const auto& [label, comps] : members) {
     const LabelRule& r = d.rules[static_cast<size_t>(label)];
     size_t tris = 0;
@@ -205,8 +234,9 @@ std::string ExplainLabels(const Extraction& e) {
       from += fmt::format("{}{} x{}", i ? ", " : "", top[i].second.empty() ? "(unnamed)" : top[i].second, -top[i].first);
     }
     if (top.size() > 3) from += fmt::format(", ... ({} parts)", top.size());
-    out += fmt::format("{:<24} {:>9} {:>10} {:>6}  {}\n", r.name, comps.size(), tris,
-                       r.terminal() ? "Σ" : "N", from);
+    double dev = static_cast<size_t>(label) < e.label_deviation.size() ? e.label_deviation[static_cast<size_t>(label)] : 0;
+    out += fmt::format("{:<24} {:>9} {:>10} {:>6} {:>12.4g}  {}\n", r.name, comps.size(), tris, r.terminal() ? "Σ" : "N", dev,
+                       from);
   }
   // The repetitions each rule places, in its representative's frame.
   out += fmt::format("\n{:<24} {:<24} {:>9}  {}\n", "rule", "places", "count", "step along axes");

@@ -29,7 +29,14 @@ struct Extraction {
   EmitResult emitted;
   GrammarValues values;
   std::vector<StageTime> stages;
+  // Per label (discovery's), the farthest any member's derived copy of the
+  // representative lies from the member, in model units (LabelDeviations).
+  std::vector<double> label_deviation;
 };
+
+// How far each label's members lie from the copies of its representative the
+// grammar derives for them: the largest over its members, per label.
+std::vector<double> LabelDeviations(const Model& m, const Segmentation& seg, const Discovery& d);
 
 struct ExtractOptions {
   LoadOptions load;

@@ -577,6 +577,40 @@ TEST(ExtractSynthetic, AMirrorImageSharesTheAssetMirrored) {
   ExpectDerivedIsTheModel(m, dir / "hands.sg");
 }
 
+// A flat sloped strip and its mirror image (sheared the other way) have the
+// same descriptors: a flat part has no handedness. Derived as one label, one
+// of them comes out sheared the wrong way (the flightgear offices' roof
+// strips did); VerifyLabels checks each member against the copy it would
+// get and labels the mirror image apart, so both are derived where they are.
+TEST(ExtractSynthetic, AMemberWhoseCopyWouldNotFitIsLabelledApart) {
+  extract::Model m;
+  m.path = "strips.obj";
+  auto strip = [&](double x0, double shear) {
+    uint32_t part = static_cast<uint32_t>(m.part_names.size());
+    m.part_names.push_back("strip" + std::to_string(part));
+    uint32_t b = static_cast<uint32_t>(m.positions.size());
+    m.positions.push_back({x0, 0, 0});
+    m.positions.push_back({x0 + 10, 0, 0});
+    m.positions.push_back({x0 + 10 + shear, 1, 2});
+    m.positions.push_back({x0 + shear, 1, 2});
+    m.triangles.push_back({b, b + 2, b + 1});
+    m.triangles.push_back({b, b + 3, b + 2});
+    m.triangle_part.insert(m.triangle_part.end(), 2, part);
+  };
+  strip(0, 3);
+  strip(20, -3);
+  strip(40, 3);
+  Finish(m);
+  fs::path dir = TestDir();
+  extract::Extraction e;
+  ASSERT_NO_FATAL_FAILURE(ExtractScene(m, dir, true, e));
+  EXPECT_GE(e.segmentation.relabelled + e.segmentation.refitted, 1);
+  for (const extract::Component& c : e.segmentation.components) {
+    EXPECT_LE(c.deviation, 1e-6) << "each strip's copy is the strip";
+  }
+  ExpectDerivedIsTheModel(m, dir / "strips.sg");
+}
+
 // A pattern derives its members at one size, so members of one label whose
 // sizes stand apart (1.5 %, beyond θ_fit) are searched apart, while sizes
 // that drift, each close to the next (noise), stay one row however far they
@@ -791,6 +825,56 @@ TEST(Compare, RepeatableAndMeasuresAKnownOffset) {
   RunBinary("compare --heatmap " + (dir / "heat.png").string() + " " + (dir / "a.obj").string() + " " + (dir / "b.obj").string(), dir, code);
   EXPECT_EQ(code, 0);
   EXPECT_TRUE(fs::exists(dir / "heat.png"));
+}
+
+// The parts farthest from the other mesh, both ways: A has three pillars
+// (OBJ groups), B the same with the middle one moved 0.5 along x and a
+// fourth pillar A does not have. A's middle pillar is the worst of A, B's
+// extra pillar the worst of B (it lies farther than the moved one), each with
+// its distance, and the heat map draws both directions side by side.
+TEST(Compare, ListsTheWorstPartsOfBothMeshesAndMapsBothWays) {
+  fs::path dir = TestDir();
+  auto pillars = [&](const std::string& name, const std::vector<double>& xs) {
+    IndexedMesh m;
+    for (size_t i = 0; i < xs.size(); ++i) {
+      m.part_names.push_back(fmt::format("pillar{}", i));
+      size_t first = m.face_first.size();
+      pane_facade_detail::Box(m, xs[i], xs[i] + 1, 0, 4, 0, 1);
+      for (size_t f = first; f < m.face_part.size(); ++f) m.face_part[f] = static_cast<uint32_t>(i);
+    }
+    std::ofstream(dir / name) << ObjText(m);
+    return (dir / name).string();
+  };
+  std::string a = pillars("a.obj", {0, 3, 6}), b = pillars("b.obj", {0, 3.5, 6, 9.5});
+  int code = -1;
+  nlohmann::json j = nlohmann::json::parse(RunBinary("compare --json --samples 20000 " + a + " " + b, dir, code));
+  ASSERT_EQ(code, 0);
+  ASSERT_FALSE(j["worst_parts_a"].empty());
+  ASSERT_FALSE(j["worst_parts_b"].empty());
+  EXPECT_EQ(j["worst_parts_a"][0]["name"], "pillar1#0");
+  EXPECT_NEAR(j["worst_parts_a"][0]["distance"].get<double>(), 0.5, 0.02);
+  EXPECT_NEAR(j["worst_parts_a"][0]["center"][0].get<double>(), 3.5, 1e-6);
+  EXPECT_EQ(j["worst_parts_b"][0]["name"], "pillar3#0");
+  EXPECT_NEAR(j["worst_parts_b"][0]["distance"].get<double>(), 3.5, 0.05);  // its far face, x = 10.5, to A at x = 7
+  EXPECT_EQ(j["worst_parts_b"][1]["name"], "pillar1#0");
+  EXPECT_NEAR(j["worst_parts_b"][1]["distance"].get<double>(), 0.5, 0.02);
+  EXPECT_LT(j["worst_parts_a"][1]["distance"].get<double>(), 1e-6);
+  std::string text = RunBinary("compare --heatmap " + (dir / "heat.png").string() + " " + a + " " + b, dir, code);
+  ASSERT_EQ(code, 0);
+  EXPECT_NE(text.find("parts of B farthest from A"), std::string::npos) << text;
+  // Two 800-wide pictures and the divider.
+  std::ifstream png(dir / "heat.png", std::ios::binary);
+  unsigned char header[24];
+  png.read(reinterpret_cast<char*>(header), 24);
+  uint32_t width = (header[16] << 24) | (header[17] << 16) | (header[18] << 8) | header[19];
+  EXPECT_EQ(width, 1606u);
+  RunBinary("compare --heatmap " + (dir / "heat.obj").string() + " " + a + " " + b, dir, code);
+  ASSERT_EQ(code, 0);
+  std::ifstream obj(dir / "heat.obj");
+  std::stringstream ss;
+  ss << obj.rdbuf();
+  EXPECT_NE(ss.str().find("a_distance_"), std::string::npos);
+  EXPECT_NE(ss.str().find("b_distance_7"), std::string::npos) << "B's extra pillar is red";
 }
 
 // Volumetric IoU of closed meshes: a cube against itself moved by half its
