@@ -494,6 +494,9 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
     return kExitUsage;
   };
   if (!fs::exists(a.model)) return fail(fmt::format("cannot read `{}`: no such file", a.model));
+  if (!a.heatmap.empty() && fs::path(a.heatmap).extension() != ".png" && !FormatFromPath(a.heatmap)) {
+    return fail(fmt::format("cannot tell the format of `{}`; use .png, .glb, .gltf, .obj or .ply", a.heatmap));
+  }
   extract::ExtractOptions eo;
   eo.load.up = a.up;
   eo.load.limits = a.limits.mesh();
