@@ -141,9 +141,11 @@ bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, 
   auto t0 = std::chrono::steady_clock::now();
   e.segmentation = Segment(m, options.params);
   e.stages.push_back({"segment", Since(t0),
-                      fmt::format("{} connected parts ({} grown into regions), {} components, {} labels",
+                      fmt::format("{} connected parts ({} grown into regions), {} components, {} labels ({} members "
+                                  "turned and {} labelled apart so that each is derived as it is; noise floor {:.3g})",
                                   e.segmentation.connected_parts, e.segmentation.grown_parts,
-                                  e.segmentation.components.size(), e.segmentation.labels)});
+                                  e.segmentation.components.size(), e.segmentation.labels, e.segmentation.refitted,
+                                  e.segmentation.relabelled, e.segmentation.noise)});
   t0 = std::chrono::steady_clock::now();
   e.discovery = Discover(m, e.segmentation, options.params);
   size_t patterns = 0, singles = 0, depth = 0;

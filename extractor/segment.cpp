@@ -589,7 +589,7 @@ Segmentation Segment(const Model& m, const Params& params) {
     c.label = label;
   }
   out.labels = static_cast<int>(leaders.size());
-  VerifyLabels(m, out, params);
+  VerifyLabels(m, welded, out, params);
   return out;
 }
 

@@ -74,6 +74,8 @@ struct Segmentation {
   // were given: turned into a frame where it does not, or labelled apart.
   int refitted = 0;
   int relabelled = 0;
+  // The noise floor the check allowed for (NoiseFloor), in model units.
+  double noise = 0;
 };
 
 Segmentation Segment(const Model& model, const Params& params);

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <map>
+#include <memory>
 
 #include "runtime/compare/compare.h"
 
@@ -10,6 +13,18 @@ namespace sg::extract {
 namespace {
 
 using geo::Vec3;
+
+// Members with at most this many triangles are measured by brute force (an
+// AABB tree costs more than it saves on a box or a window pane).
+constexpr size_t kSmall = 48;
+// A member is checked against at most this many of its label's leaders
+// before it leads a label of its own (a noisy model would otherwise try
+// every leader for every member).
+constexpr size_t kMaxLeaders = 4;
+// The noise floor counts this many times the median out-of-plane residual:
+// a copy's farthest probe lies about twice the largest displacement away,
+// some 16 times the median residual of uniform noise.
+constexpr double kNoiseMultiple = 24;
 
 std::vector<uint32_t> VerticesOf(const Model& m, const Component& c) {
   std::vector<uint32_t> verts;
@@ -21,12 +36,76 @@ std::vector<uint32_t> VerticesOf(const Model& m, const Component& c) {
   return verts;
 }
 
+// The closest point of triangle abc to p (Ericson, Real-Time Collision
+// Detection, 5.1.5), as a squared distance.
+double SquaredDistanceToTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  Vec3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = geo::Dot(ab, ap), d2 = geo::Dot(ac, ap);
+  auto sq = [&](const Vec3& q) { return geo::Dot(p - q, p - q); };
+  if (d1 <= 0 && d2 <= 0) return sq(a);
+  Vec3 bp = p - b;
+  double d3 = geo::Dot(ab, bp), d4 = geo::Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return sq(b);
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return sq(a + ab * (d1 / (d1 - d3)));
+  Vec3 cp = p - c;
+  double d5 = geo::Dot(ab, cp), d6 = geo::Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return sq(c);
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return sq(a + ac * (d2 / (d2 - d6)));
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return sq(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
+  double denom = va + vb + vc;
+  if (!(std::fabs(denom) > 0)) return std::min({sq(a), sq(b), sq(c)});
+  double v = vb / denom, w = vc / denom;
+  return sq(a + ab * v + ac * w);
+}
+
+Vec3 Corner(const std::vector<double>& t, size_t i) { return {t[3 * i], t[3 * i + 1], t[3 * i + 2]}; }
+
+// The probes of a triangle set: corners, edge midpoints and centroids.
+std::vector<Vec3> Probes(const std::vector<double>& t) {
+  std::vector<Vec3> out;
+  for (size_t i = 0; i + 9 <= t.size(); i += 9) {
+    Vec3 c[3] = {Corner(t, i / 3), Corner(t, i / 3 + 1), Corner(t, i / 3 + 2)};
+    for (int k = 0; k < 3; ++k) out.insert(out.end(), {c[k], (c[k] + c[(k + 1) % 3]) * 0.5});
+    out.push_back((c[0] + c[1] + c[2]) * (1.0 / 3.0));
+  }
+  return out;
+}
+
+// The farthest probe of `from` from the surface `to`, by brute force.
+double FarthestBrute(const std::vector<double>& from, const std::vector<double>& to) {
+  double worst = 0;
+  for (const Vec3& p : Probes(from)) {
+    double best = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i + 9 <= to.size(); i += 9) {
+      best = std::min(best, SquaredDistanceToTriangle(p, Corner(to, i / 3), Corner(to, i / 3 + 1), Corner(to, i / 3 + 2)));
+    }
+    worst = std::max(worst, best);
+  }
+  return std::sqrt(worst);
+}
+
+// The target's surface, measured by brute force when it is small.
+struct Target {
+  std::vector<double> triangles;
+  std::unique_ptr<SurfaceDistance> tree;  // only for large targets
+  explicit Target(std::vector<double> t) : triangles(std::move(t)) {
+    if (triangles.size() / 9 > kSmall) tree = std::make_unique<SurfaceDistance>(triangles);
+  }
+};
+
 // The larger one-sided distance between a copy and the target's surface.
-double Deviation(const std::vector<double>& copy, const std::vector<double>& target, const SurfaceDistance& target_surface) {
-  double out = target_surface.FarthestOf(copy);
+double Deviation(const std::vector<double>& copy, const Target& target) {
+  if (!target.tree && copy.size() / 9 <= kSmall) {
+    return std::max(FarthestBrute(copy, target.triangles), FarthestBrute(target.triangles, copy));
+  }
+  SurfaceDistance target_surface(target.triangles);
+  double out = target.tree ? target.tree->FarthestOf(copy) : target_surface.FarthestOf(copy);
   if (!std::isfinite(out)) return out;
   SurfaceDistance copy_surface(copy);
-  return std::max(out, copy_surface.FarthestOf(target));
+  return std::max(out, copy_surface.FarthestOf(target.triangles));
 }
 
 // A label's member that others are checked against, and the label it gives them.
@@ -63,17 +142,46 @@ std::vector<double> TrianglesOf(const Model& m, const Component& c) {
 }
 
 double CopyDeviation(const Model& m, const Component& source, const Component& target, const Frame& frame) {
-  std::vector<double> tt = TrianglesOf(m, target);
-  SurfaceDistance surface(tt);
-  return Deviation(CarriedTriangles(m, source, frame), tt, surface);
+  return Deviation(CarriedTriangles(m, source, frame), Target(TrianglesOf(m, target)));
 }
 
-double CopyTolerance(const Model& m, const Component& c, double fit) {
-  return std::max(fit * geo::Length(c.frame.size), kOrderStep * m.diagonal);
+double NoiseFloor(const Model& m, const std::vector<std::array<uint32_t, 3>>& welded) {
+  // Triangles across each welded edge, then the out-of-plane residual of the
+  // far corner of each pair within 20 degrees of coplanar.
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> sides;
+  for (uint32_t t = 0; t < welded.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      uint32_t a = welded[t][static_cast<size_t>(k)], b = welded[t][static_cast<size_t>((k + 1) % 3)];
+      if (a != b) sides[{std::min(a, b), std::max(a, b)}].push_back(t);
+    }
+  }
+  const double cos20 = std::cos(20.0 * M_PI / 180.0);
+  std::vector<double> residuals;
+  for (const auto& [edge, ts] : sides) {
+    if (ts.size() != 2) continue;
+    const auto& p = m.triangles[ts[0]];
+    const auto& q = m.triangles[ts[1]];
+    Vec3 n = geo::Cross(m.positions[p[1]] - m.positions[p[0]], m.positions[p[2]] - m.positions[p[0]]);
+    Vec3 o = geo::Cross(m.positions[q[1]] - m.positions[q[0]], m.positions[q[2]] - m.positions[q[0]]);
+    double ln = geo::Length(n), lo = geo::Length(o);
+    if (!(ln > 0) || !(lo > 0) || std::fabs(geo::Dot(n, o)) < cos20 * ln * lo) continue;
+    double worst = 0;
+    for (uint32_t v : q) worst = std::max(worst, std::fabs(geo::Dot(m.positions[v] - m.positions[p[0]], n)) / ln);
+    residuals.push_back(worst);
+  }
+  if (residuals.empty()) return 0;
+  std::nth_element(residuals.begin(), residuals.begin() + static_cast<std::ptrdiff_t>(residuals.size() / 2), residuals.end());
+  return residuals[residuals.size() / 2];
 }
 
-void VerifyLabels(const Model& m, Segmentation& seg, const Params& params) {
+double CopyTolerance(const Model& m, const Component& c, double fit, double noise) {
+  return std::max({fit * geo::Length(c.frame.size), kNoiseMultiple * noise, kOrderStep * m.diagonal});
+}
+
+void VerifyLabels(const Model& m, const std::vector<std::array<uint32_t, 3>>& welded, Segmentation& seg,
+                  const Params& params) {
   const double fit = params[ParamId::Fit];
+  seg.noise = NoiseFloor(m, welded);
   std::vector<std::vector<Leader>> leaders(static_cast<size_t>(seg.labels));
   int next_label = seg.labels;
   for (size_t i = 0; i < seg.components.size(); ++i) {
@@ -87,13 +195,12 @@ void VerifyLabels(const Model& m, Segmentation& seg, const Params& params) {
     // Half the tolerance against the leader: discovery derives every member
     // from a representative that may be another member, and two members
     // within half of the leader are within the whole of each other.
-    const double tol = 0.5 * CopyTolerance(m, c, fit);
-    std::vector<double> target = TrianglesOf(m, c);
-    SurfaceDistance surface(target);
+    const double tol = 0.5 * CopyTolerance(m, c, fit, seg.noise);
+    Target target(TrianglesOf(m, c));
     std::vector<uint32_t> verts;
     bool placed = false;
-    for (const Leader& leader : mine) {
-      const Component& source = seg.components[leader.component];
+    for (size_t l = 0; l < mine.size() && l < kMaxLeaders && !placed; ++l) {
+      const Component& source = seg.components[mine[l].component];
       // The frame it has, then its half turn and quarter turns (frame cues
       // that a near-symmetric part leaves undecided, or decides wrongly).
       for (double turn : {0.0, 180.0, 90.0, -90.0}) {
@@ -102,19 +209,18 @@ void VerifyLabels(const Model& m, Segmentation& seg, const Params& params) {
           if (verts.empty()) verts = VerticesOf(m, c);
           frame = FitFrame(m, verts, c.frame.yaw + turn);
         }
-        double d = Deviation(CarriedTriangles(m, source, frame), target, surface);
+        double d = Deviation(CarriedTriangles(m, source, frame), target);
         if (d > tol) continue;
         if (turn != 0) ++seg.refitted;
         c.frame = frame;
-        c.label = leader.label;
+        c.label = mine[l].label;
         c.deviation = d;
         placed = true;
         break;
       }
-      if (placed) break;
     }
     if (!placed) {
-      mine.push_back({i, next_label});
+      if (mine.size() < kMaxLeaders) mine.push_back({i, next_label});
       c.label = next_label++;
       ++seg.relabelled;
     }

@@ -7,6 +7,8 @@
 // chose wrongly), or it is labelled apart.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <vector>
 
 #include "extractor/model.h"
@@ -27,14 +29,21 @@ std::vector<double> TrianglesOf(const Model& m, const Component& c);
 // one-sided distances of corners, edge midpoints and centroids).
 double CopyDeviation(const Model& m, const Component& source, const Component& target, const Frame& frame);
 
-// The tolerance for a member's copy: `fit` of its box diagonal, and never
-// less than float noise on the model.
-double CopyTolerance(const Model& m, const Component& c, double fit);
+// The model's noise, measured without labels: the median out-of-plane
+// residual of the far corner of adjacent triangles within 20 degrees of
+// coplanar (0 on a clean model, whose flat faces are flat). Welded triangles.
+double NoiseFloor(const Model& m, const std::vector<std::array<uint32_t, 3>>& welded);
+
+// The tolerance for a member's copy: `fit` of its box diagonal, at least
+// 24 times the noise floor (a noisy scan's copies differ by its noise), and
+// never less than float noise on the model.
+double CopyTolerance(const Model& m, const Component& c, double fit, double noise);
 
 // Checks each member against its label's leader (the label's first
 // component), refits or relabels the ones whose copy lies beyond the
 // tolerance, and records each component's deviation. Keeps the components'
 // order; new labels are numbered after the existing ones.
-void VerifyLabels(const Model& m, Segmentation& seg, const Params& params);
+void VerifyLabels(const Model& m, const std::vector<std::array<uint32_t, 3>>& welded, Segmentation& seg,
+                  const Params& params);
 
 }  // namespace sg::extract
