@@ -4,12 +4,16 @@
 //   guide_experiments figure7
 //       Targets change the grammar: on the 2 x 2-pane facade of
 //       bench/pane_facade.h, three targets and the decomposition each gives.
-//   guide_experiments noise [MODEL...]
-//       Robustness to noise: Γ of the clean model's default extraction is the
-//       target Γ*; every vertex is displaced by up to rho = 0.1 % and 1 % of
-//       the diagonal (3 seeds each), and the noisy model is extracted with the
-//       default Θ (unguided) and guided towards Γ*. Default models: the office
-//       tower derived from examples/ and ../shared/data/meshes/easy3d_house.obj.
+//   guide_experiments noise [--rho R] [--evaluations N] [--seeds S] [--flightgear] [MODEL...]
+//       Robustness to noise: Γ of the clean model's default extraction, with
+//       its pattern count, is the target Γ*; every vertex is displaced by up
+//       to rho = 0.1 % and 1 % of the diagonal (3 seeds each), and the noisy
+//       model is extracted with the default Θ (unguided) and guided towards
+//       Γ* with 400 and 1000 evaluations; a run keeps its patterns when its
+//       repetitions and pattern count are within 10 % of the clean model's.
+//       Default models: the office tower derived from examples/ and
+//       ../shared/data/meshes/easy3d_house.obj; --flightgear adds the
+//       flightgear/ models with at least 20 components.
 //   guide_experiments sweep MODEL OUT.csv
 //       Γ' against Γ* for targets of alphabet and of components (one value
 //       at a time) from a third of the smallest value 64 samples of Θ reach to
@@ -42,13 +46,21 @@ namespace {
 constexpr double kEpsilon = 0.05;
 
 std::string Short(const extract::GrammarValues& g) {
-  return fmt::format("{:g}/{:g}/{:.2f}/{:g}", g.alphabet, g.nonterminals, g.repetitions, g.components);
+  return fmt::format("{:g}/{:g}/{:.2f}/{:g}/{}", g.alphabet, g.nonterminals, g.repetitions, g.components, g.patterns);
 }
 
+// Γ* with the count of patterns: a noisy model must keep its repetitions in
+// as many patterns as the clean one, not in a few long ones.
 extract::Target TargetOf(const extract::GrammarValues& g) {
   extract::Target t;
-  t.value = {g.alphabet, g.nonterminals, g.repetitions, g.components};
+  t.value = {g.alphabet, g.nonterminals, g.repetitions, g.components, static_cast<double>(g.patterns)};
   return t;
+}
+
+// Within 10 % of the clean model's repetitions and pattern count (issue #15's measure).
+bool KeepsPatterns(const extract::GrammarValues& g, const extract::GrammarValues& clean) {
+  auto near = [](double a, double b) { return std::fabs(a - b) <= 0.1 * std::max(b, 1.0); };
+  return near(g.repetitions, clean.repetitions) && near(static_cast<double>(g.patterns), static_cast<double>(clean.patterns));
 }
 
 bool Load(const std::string& path, extract::Model& m) {
@@ -92,7 +104,47 @@ int Figure7() {
   return 0;
 }
 
-int Noise(std::vector<std::string> models, const fs::path& tmp) {
+// The flightgear/ models of ../shared/data with at least `min_parts`
+// components at the default Θ, sorted by name.
+std::vector<std::string> FlightgearModels(size_t min_parts) {
+  std::vector<std::string> out;
+  fs::path dir = fs::path(SG_SOURCE_DIR) / ".." / "shared" / "data" / "meshes" / "flightgear";
+  if (!fs::exists(dir)) return out;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".obj") continue;
+    extract::Model m;
+    if (!Load(entry.path().string(), m)) continue;
+    if (extract::Segment(m, extract::Params()).components.size() >= min_parts) out.push_back(entry.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// noise [--rho R] [--evaluations N] [--seeds S] [--flightgear] [MODEL...]
+int Noise(std::vector<std::string> args, const fs::path& tmp) {
+  std::vector<double> rhos = {0.001, 0.01};
+  std::vector<int> budgets = {400, 1000};
+  uint64_t seeds = 3;
+  std::vector<std::string> models;
+  bool flightgear = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    if (args[i] == "--rho" && i + 1 < args.size()) {
+      rhos = {std::atof(args[++i].c_str())};
+    } else if (args[i] == "--evaluations" && i + 1 < args.size()) {
+      budgets = {std::atoi(args[++i].c_str())};
+    } else if (args[i] == "--seeds" && i + 1 < args.size()) {
+      seeds = std::strtoull(args[++i].c_str(), nullptr, 10);
+    } else if (args[i] == "--flightgear") {
+      flightgear = true;
+    } else {
+      models.push_back(args[i]);
+    }
+  }
+  if (flightgear) {
+    std::vector<std::string> fg = FlightgearModels(20);
+    if (fg.empty()) fmt::print("(../shared/data not found: no flightgear models)\n");
+    models.insert(models.end(), fg.begin(), fg.end());
+  }
   if (models.empty()) {
     DiagnosticEngine diags;
     Compilation c = CompileFile(std::string(SG_SOURCE_DIR) + "/examples/office_tower.sg", diags);
@@ -112,12 +164,15 @@ int Noise(std::vector<std::string> models, const fs::path& tmp) {
       fmt::print("(../shared/data not found: easy3d_house.obj is skipped)\n");
     }
   }
-  fmt::print("Robustness to noise: Γ* = Γ of the clean model's default extraction; within ε means Φ <= {:g}\n",
+  fmt::print("Robustness to noise: Γ* = Γ of the clean model's default extraction, with its pattern count; within ε means "
+             "Φ <= {:g}; 'kept' means repetitions and patterns within 10 % of the clean model's\n",
              kEpsilon);
-  fmt::print("Γ is written alphabet/nonterminals/repetitions/components.\n");
-  fmt::print("Guided runs with a budget of 400 evaluations and with the default, 1000.\n");
-  fmt::print("{:<18} {:>5} {:>4}  {:<20} {:<20} {:>7}  {:<20} {:>7} {:>6}  {:<20} {:>7} {:>6}\n", "model", "rho%",
-             "seed", "Γ* (clean)", "unguided Γ", "Φ", "guided Γ' (400)", "Φ", "s", "guided Γ' (1000)", "Φ", "s");
+  fmt::print("Γ is written alphabet/nonterminals/repetitions/components/patterns.\n");
+  fmt::print("{:<26} {:>5} {:>4}  {:<24} {:<24} {:>7}", "model", "rho%", "seed", "Γ* (clean)", "unguided Γ", "Φ");
+  for (int b : budgets) fmt::print("  {:<24} {:>7} {:>5} {:>6}", fmt::format("guided Γ' ({})", b), "Φ", "kept", "s");
+  fmt::print("\n");
+  int all_runs = 0;
+  std::vector<int> all_kept(budgets.size(), 0);
   for (const std::string& path : models) {
     extract::Model clean;
     if (!Load(path, clean)) return 1;
@@ -125,30 +180,43 @@ int Noise(std::vector<std::string> models, const fs::path& tmp) {
     extract::Segmentation s = extract::Segment(clean, defaults);
     extract::GrammarValues star = extract::Approximate(clean, extract::Discover(clean, s, defaults), defaults);
     extract::Target target = TargetOf(star);
-    int within400 = 0, within1000 = 0, unguided_within = 0, runs = 0;
-    for (double rho : {0.001, 0.01}) {
-      for (uint64_t seed = 1; seed <= 3; ++seed) {
+    int runs = 0, unguided_within = 0;
+    std::vector<int> within(budgets.size(), 0), kept(budgets.size(), 0);
+    for (double rho : rhos) {
+      for (uint64_t seed = 1; seed <= seeds; ++seed) {
         extract::Model noisy = clean;
         extract::DisplaceVertices(noisy, rho, seed);
         extract::Segmentation ns = extract::Segment(noisy, defaults);
         extract::GrammarValues plain = extract::Approximate(noisy, extract::Discover(noisy, ns, defaults), defaults);
         double plain_phi = extract::Phi(plain, target);
-        extract::GuideOptions o400, o1000;
-        o400.max_evaluations = 400;
-        extract::GuideResult g = extract::Guide(noisy, target, defaults, o400);
-        extract::GuideResult h = extract::Guide(noisy, target, defaults, o1000);
         ++runs;
-        within400 += g.phi <= kEpsilon;
-        within1000 += h.phi <= kEpsilon;
         unguided_within += plain_phi <= kEpsilon;
-        fmt::print("{:<18} {:>5.1f} {:>4}  {:<20} {:<20} {:>7.4f}  {:<20} {:>7.4f} {:>6.1f}  {:<20} {:>7.4f} {:>6.1f}\n",
-                   fs::path(path).filename().string(), 100 * rho, seed, Short(star), Short(plain), plain_phi,
-                   Short(g.reached), g.phi, g.seconds, Short(h.reached), h.phi, h.seconds);
+        fmt::print("{:<26} {:>5.1f} {:>4}  {:<24} {:<24} {:>7.4f}", fs::path(path).filename().string(), 100 * rho, seed,
+                   Short(star), Short(plain), plain_phi);
+        for (size_t b = 0; b < budgets.size(); ++b) {
+          extract::GuideOptions o;
+          o.max_evaluations = budgets[b];
+          extract::GuideResult g = extract::Guide(noisy, target, defaults, o);
+          within[b] += g.phi <= kEpsilon;
+          bool keeps = KeepsPatterns(g.reached, star);
+          kept[b] += keeps;
+          fmt::print("  {:<24} {:>7.4f} {:>5} {:>6.1f}", Short(g.reached), g.phi, keeps ? "yes" : "no", g.seconds);
+        }
+        fmt::print("\n");
         std::fflush(stdout);
       }
     }
-    fmt::print("{:<18} within ε: unguided {}/{}, guided {}/{} (400 evaluations), {}/{} (1000)\n",
-               fs::path(path).filename().string(), unguided_within, runs, within400, runs, within1000, runs);
+    fmt::print("{:<26} within ε: unguided {}/{}", fs::path(path).filename().string(), unguided_within, runs);
+    for (size_t b = 0; b < budgets.size(); ++b) {
+      fmt::print(", guided {}/{} ({} evaluations; patterns kept {}/{})", within[b], runs, budgets[b], kept[b], runs);
+      all_kept[b] += kept[b];
+    }
+    fmt::print("\n");
+    all_runs += runs;
+  }
+  for (size_t b = 0; b < budgets.size(); ++b) {
+    fmt::print("all models, {} evaluations: repetitions and patterns kept within 10 % in {}/{} runs\n", budgets[b],
+               all_kept[b], all_runs);
   }
   return 0;
 }
@@ -220,7 +288,7 @@ int main(int argc, char** argv) {
     rc = Sweep(argv[2], argv[3]);
   } else {
     fmt::print(stderr,
-               "usage: guide_experiments figure7 | noise [MODEL...] | sweep MODEL OUT.csv | displace MODEL RHO SEED "
+               "usage: guide_experiments figure7 | noise [--rho R] [--evaluations N] [--seeds S] [--flightgear] [MODEL...] | sweep MODEL OUT.csv | displace MODEL RHO SEED "
                "OUT.obj\n");
   }
   fs::remove_all(tmp);

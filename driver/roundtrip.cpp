@@ -267,12 +267,14 @@ bool WriteHeatmap(const Mesh& a, const Mesh& b, const Comparison& c, const std::
   return WriteMesh(heat, path, *format, error);
 }
 
-// "; worst parts: Window#3 0.52 at (x, y, z) (model), ..." for failure messages.
+// "; worst parts: Window#3 (derived) 0.52 at (x, y, z), ..." for failure
+// messages: up to three parts of each mesh that lie beyond tau.
 std::string WorstPartsNote(const Comparison& c) {
   std::string s;
   for (const auto& [parts, side] : {std::pair{&c.worst_a, "model"}, std::pair{&c.worst_b, "derived"}}) {
     for (size_t i = 0; i < std::min<size_t>(parts->size(), 3); ++i) {
       const PartDeviation& p = (*parts)[i];
+      if (p.distance <= c.tau) break;
       s += fmt::format("{}{} ({}) {:.4g} at ({:.4g}, {:.4g}, {:.4g})", s.empty() ? "; worst parts: " : ", ", p.name, side,
                        p.distance, p.where[0], p.where[1], p.where[2]);
     }

@@ -100,12 +100,21 @@ double PlaceDistance(const Discovery& d, int x, int y) {
   return std::max({std::fabs(px.x - py.x), std::fabs(px.y - py.y), std::fabs(px.z - py.z)});
 }
 
+// Absolute slack on the relative tolerances of discovery: what floats blur
+// on the model, and on a noisy scan its noise (the segmentation's noise
+// floor, a median residual: box centres stray by up to about 8 of it, box
+// sizes by twice that). Zero noise on a clean model, so nothing changes there.
+struct Slack {
+  double size = 0, place = 0;
+  Slack(double diagonal, double noise) : size(1e-6 * diagonal + 16 * noise), place(1e-5 * diagonal + 8 * noise) {}
+};
+
 // Are two boxes the same size, within θ_fit of the size (and what floats
 // blur)? The grammar derives a pattern's members, and a label's children, at
 // one size.
-bool SameSize(const Vec3& a, const Vec3& b, double fit, double diagonal) {
+bool SameSize(const Vec3& a, const Vec3& b, double fit, const Slack& slack) {
   for (int k = 0; k < 3; ++k) {
-    if (std::fabs(a[k] - b[k]) > fit * std::max(a[k], b[k]) + 1e-6 * diagonal) return false;
+    if (std::fabs(a[k] - b[k]) > fit * std::max(a[k], b[k]) + slack.size) return false;
   }
   return true;
 }
@@ -115,7 +124,7 @@ bool SameSize(const Vec3& a, const Vec3& b, double fit, double diagonal) {
 // other member's (a brick 0.55 wide and one 0.575 wide), are searched apart.
 // Linked by single linkage, so noisy sizes, a continuum whose neighbours are
 // close, stay one class however widely they spread.
-std::vector<std::vector<Placement>> SizeClasses(std::vector<Placement> pls, double fit, double diagonal) {
+std::vector<std::vector<Placement>> SizeClasses(std::vector<Placement> pls, double fit, const Slack& slack) {
   // Equal sizes first (thousands of copies of one window are one size), then
   // links between distinct sizes, sorted along x so that each meets only
   // those within θ_fit along x.
@@ -136,8 +145,8 @@ std::vector<std::vector<Placement>> SizeClasses(std::vector<Placement> pls, doub
     const Vec3& a = sizes[order[i]];
     for (size_t j = i + 1; j < order.size(); ++j) {
       const Vec3& b = sizes[order[j]];
-      if (b.x - a.x > fit * b.x + 1e-6 * diagonal) break;  // sorted: no later one is near
-      if (SameSize(a, b, fit, diagonal)) classes.Unite(order[i], order[j]);
+      if (b.x - a.x > fit * b.x + slack.size) break;  // sorted: no later one is near
+      if (SameSize(a, b, fit, slack)) classes.Unite(order[i], order[j]);
     }
   }
   std::map<uint32_t, std::vector<Placement>> by_class;
@@ -214,19 +223,39 @@ Clusters Cluster(const std::vector<double>& v, double tol) {
   return c;
 }
 
+// The least-squares line means[i] = start + i * step through values in
+// ascending order (each an index of the run): the step and start that
+// spread noise over the whole run instead of the first and last values.
+void FitLine(const std::vector<double>& means, double& start, double& step) {
+  const double n = static_cast<double>(means.size());
+  double mi = 0.5 * (n - 1), mv = 0;
+  for (double v : means) mv += v / n;
+  double sxy = 0, sxx = 0;
+  for (size_t i = 0; i < means.size(); ++i) {
+    sxy += (static_cast<double>(i) - mi) * (means[i] - mv);
+    sxx += (static_cast<double>(i) - mi) * (static_cast<double>(i) - mi);
+  }
+  step = sxx > 0 ? sxy / sxx : 0;
+  start = mv - step * mi;
+}
+
+// Is the row evenly spaced: every value within `tol` of the least-squares
+// line through them (a residual, not a difference of neighbours, so noise
+// of each value counts once), with a step beyond `tol`?
 bool EvenlySpaced(const std::vector<double>& means, double tol, double& step) {
   if (means.size() < 2) return false;
-  step = (means.back() - means.front()) / static_cast<double>(means.size() - 1);
+  double start = 0;
+  FitLine(means, start, step);
   if (step <= tol) return false;
-  for (size_t i = 0; i + 1 < means.size(); ++i) {
-    if (std::fabs(means[i + 1] - means[i] - step) > tol) return false;
+  for (size_t i = 0; i < means.size(); ++i) {
+    if (std::fabs(means[i] - start - step * static_cast<double>(i)) > tol) return false;
   }
   return true;
 }
 
 // Patterns among placements of one label and one yaw; what is left goes to `singles`.
-void FindPatterns(std::vector<Placement> pls, int label, const Params& params, std::vector<Pattern>& patterns,
-                  std::vector<Placement>& singles, int depth = 0) {
+void FindPatterns(std::vector<Placement> pls, int label, const Params& params, const Slack& slack,
+                  std::vector<Pattern>& patterns, std::vector<Placement>& singles, int depth = 0) {
   const int min_count = static_cast<int>(params[ParamId::Pat]);
   // Every recursion below searches fewer placements or a lower depth, but a
   // bound keeps a pathological layout from exhausting the stack.
@@ -243,7 +272,7 @@ void FindPatterns(std::vector<Placement> pls, int label, const Params& params, s
     double e = 0;
     for (const Placement& p : pls) e += 2 * p.HalfExtent(k);
     e /= static_cast<double>(pls.size());
-    tols[k] = std::max(params[ParamId::Ins] * std::max(e, 0.05 * extent), 1e-9);
+    tols[k] = std::max(params[ParamId::Ins] * std::max(e, 0.05 * extent), 1e-9) + slack.place;
   }
   Clusters cl[3];
   std::vector<int> varying;
@@ -307,12 +336,18 @@ void FindPatterns(std::vector<Placement> pls, int label, const Params& params, s
           if (d <= tol) continue;
           if (!best.empty() && (v.back() - v[i]) / d + 1.5 < static_cast<double>(best.size())) break;
           std::vector<size_t> chain = {i, j};
+          std::vector<double> at = {v[i], v[j]};
+          double start = v[i], pitch = d;
           size_t k = j + 1;
           while (k < v.size()) {
-            double want = v[chain.back()] + d;
+            // Predicted by the line fitted to the run so far, so that noise
+            // does not accumulate from one step to the next.
+            double want = start + pitch * static_cast<double>(chain.size());
             while (k < v.size() && v[k] < want - tol) ++k;
             if (k < v.size() && std::fabs(v[k] - want) <= tol) {
               chain.push_back(k);
+              at.push_back(v[k]);
+              FitLine(at, start, pitch);
               ++k;
             } else {
               break;
@@ -331,8 +366,8 @@ void FindPatterns(std::vector<Placement> pls, int label, const Params& params, s
         for (size_t i = 0; i < pls.size(); ++i) {
           (in_run[static_cast<size_t>(cl[a].of[i])] ? run : rest).push_back(pls[i]);
         }
-        FindPatterns(std::move(run), label, params, patterns, singles, depth + 1);
-        FindPatterns(std::move(rest), label, params, patterns, singles, depth + 1);
+        FindPatterns(std::move(run), label, params, slack, patterns, singles, depth + 1);
+        FindPatterns(std::move(rest), label, params, slack, patterns, singles, depth + 1);
         return;
       }
     }
@@ -367,7 +402,7 @@ void FindPatterns(std::vector<Placement> pls, int label, const Params& params, s
       if (rows.size() == pls.size()) continue;
       std::vector<Pattern> ps;
       std::vector<Placement> ss;
-      for (auto& [_, row] : rows) FindPatterns(std::move(row), label, params, ps, ss, depth + 1);
+      for (auto& [_, row] : rows) FindPatterns(std::move(row), label, params, slack, ps, ss, depth + 1);
       size_t cost = ps.size() + ss.size();
       if (cost < best_cost) {
         best_cost = cost;
@@ -575,9 +610,9 @@ namespace {
 // alike: same label, same size, and centres within θ_fit of the children's
 // extent along each axis of their parents' frames (a thin wall piece may not
 // slide across its thickness by a fraction of its height).
-double AlikeDistance(const Discovery& d, int x, int y, double fit, double diagonal) {
+double AlikeDistance(const Discovery& d, int x, int y, double fit, const Slack& slack) {
   if (d.nodes[static_cast<size_t>(x)].label != d.nodes[static_cast<size_t>(y)].label) return HUGE_VAL;
-  if (!SameSize(d.nodes[static_cast<size_t>(x)].frame.size, d.nodes[static_cast<size_t>(y)].frame.size, fit, diagonal)) {
+  if (!SameSize(d.nodes[static_cast<size_t>(x)].frame.size, d.nodes[static_cast<size_t>(y)].frame.size, fit, slack)) {
     return HUGE_VAL;
   }
   Placement px = Place(d, x), py = Place(d, y);
@@ -585,7 +620,7 @@ double AlikeDistance(const Discovery& d, int x, int y, double fit, double diagon
   double far = 0;
   for (int k = 0; k < 3; ++k) {
     double gap = std::fabs(cx[k] - cy[k]);
-    if (gap > fit * 2 * std::max(px.HalfExtent(k), py.HalfExtent(k)) + 1e-5 * diagonal) return HUGE_VAL;
+    if (gap > fit * 2 * std::max(px.HalfExtent(k), py.HalfExtent(k)) + slack.place) return HUGE_VAL;
     far = std::max(far, gap);
   }
   return far;
@@ -602,7 +637,7 @@ double AlikeDistance(const Discovery& d, int x, int y, double fit, double diagon
 // pattern's places are within θ_ins, so the difference is an error in the
 // derived model). The other children of every member move to the root,
 // which places them where they are. Returns how many moved.
-int LiftUncommonChildren(Discovery& d, double fit, double diagonal) {
+int LiftUncommonChildren(Discovery& d, double fit, const Slack& slack) {
   const std::map<int, int> reps = Representatives(d);
   std::map<int, std::vector<int>> members;
   for (size_t i = 1; i < d.nodes.size(); ++i) members[d.nodes[i].label].push_back(static_cast<int>(i));
@@ -623,7 +658,7 @@ int LiftUncommonChildren(Discovery& d, double fit, double diagonal) {
       size_t best_j = 0;
       for (size_t j = 0; j < n.children.size(); ++j) {
         if (used[j]) continue;
-        double dist = AlikeDistance(d, rc, n.children[j], fit, diagonal);
+        double dist = AlikeDistance(d, rc, n.children[j], fit, slack);
         if (dist < best) {
           best = dist;
           best_j = j;
@@ -695,6 +730,7 @@ std::vector<int> ReachableLabels(const Discovery& d) {
 }
 
 Discovery Discover(const Model& model, const Segmentation& seg, const Params& params) {
+  const Slack slack(model.diagonal, seg.noise);
   Discovery d;
   d.labels_before = seg.labels;
   // The root: the model's box in the world's axes.
@@ -870,7 +906,7 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
   d.root_label = static_cast<int>(remap.size());
   d.nodes[0].label = d.root_label;
   d.rules.resize(remap.size() + 1);
-  d.lifted = LiftUncommonChildren(d, params[ParamId::Fit], model.diagonal);
+  d.lifted = LiftUncommonChildren(d, params[ParamId::Fit], slack);
   // Representatives: the member whose size is nearest the label's mean.
   std::vector<std::vector<int>> members(d.rules.size());
   for (size_t i = 0; i < d.nodes.size(); ++i) members[static_cast<size_t>(d.nodes[i].label)].push_back(static_cast<int>(i));
@@ -895,11 +931,13 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
         r.patterns.push_back(std::move(turning));
         continue;
       }
-      // Same yaw (within θ_ins quarter turns) first.
-      double ytol = params[ParamId::Ins] * 90.0;
+      // Same yaw (within θ_ins quarter turns, and on a noisy scan the angle
+      // its noise turns the part's footprint by) first.
       std::vector<std::vector<Placement>> groups;
       std::vector<double> group_yaw;
       for (const Placement& p : pls) {
+        const double reach = std::max({p.size.x, p.size.z, 1e-12});
+        const double ytol = params[ParamId::Ins] * 90.0 + std::atan2(slack.place, reach) / kDeg;
         size_t g = 0;
         while (g < groups.size() && std::fabs(WrapDegrees(p.yaw - group_yaw[g])) > ytol) ++g;
         if (g == groups.size()) {
@@ -909,8 +947,8 @@ Discovery Discover(const Model& model, const Segmentation& seg, const Params& pa
         groups[g].push_back(p);
       }
       for (auto& g : groups) {
-        for (auto& sized : SizeClasses(std::move(g), params[ParamId::Fit], model.diagonal)) {
-          FindPatterns(std::move(sized), label, params, r.patterns, r.singles);
+        for (auto& sized : SizeClasses(std::move(g), params[ParamId::Fit], slack)) {
+          FindPatterns(std::move(sized), label, params, slack, r.patterns, r.singles);
         }
       }
     }

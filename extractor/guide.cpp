@@ -16,12 +16,17 @@ namespace sg::extract {
 
 namespace {
 
-const char* const kValueNames[4] = {"alphabet", "nonterminals", "repetitions", "components"};
+const char* const kValueNames[kTargetValues] = {"alphabet", "nonterminals", "repetitions", "components", "patterns"};
 
-double& Slot(GrammarValues& g, int i) {
-  return i == 0 ? g.alphabet : i == 1 ? g.nonterminals : i == 2 ? g.repetitions : g.components;
+double Get(const GrammarValues& g, int i) {
+  switch (i) {
+    case 0: return g.alphabet;
+    case 1: return g.nonterminals;
+    case 2: return g.repetitions;
+    case 3: return g.components;
+    default: return static_cast<double>(g.patterns);
+  }
 }
-double Get(const GrammarValues& g, int i) { return Slot(const_cast<GrammarValues&>(g), i); }
 
 bool ParseList(const std::string& text, const std::function<bool(int, double, std::string&)>& set, std::string& error) {
   size_t p = 0;
@@ -40,11 +45,11 @@ bool ParseList(const std::string& text, const std::function<bool(int, double, st
     }
     std::string name = item.substr(0, eq), value = item.substr(eq + 1);
     int index = -1;
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kTargetValues; ++i) {
       if (name == kValueNames[i]) index = i;
     }
     if (index < 0) {
-      error = fmt::format("`{}` is not a grammar value (alphabet, nonterminals, repetitions, components)", name);
+      error = fmt::format("`{}` is not a grammar value (alphabet, nonterminals, repetitions, components, patterns)", name);
       return false;
     }
     char* end = nullptr;
@@ -167,7 +172,7 @@ bool ParseWeights(const std::string& text, Target& out, std::string& error) {
 
 std::string FormatTarget(const Target& t) {
   std::string s;
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kTargetValues; ++i) {
     if (!t.value[static_cast<size_t>(i)]) continue;
     s += fmt::format("{}{}={}", s.empty() ? "" : ", ", kValueNames[i], *t.value[static_cast<size_t>(i)]);
     if (t.weight[static_cast<size_t>(i)] != 1) s += fmt::format(" (weight {})", t.weight[static_cast<size_t>(i)]);
@@ -224,7 +229,7 @@ GrammarValues Approximate(const Model& model, const Discovery& d, const Params& 
 
 double Phi(const GrammarValues& reached, const Target& target) {
   double sum = 0, weights = 0;
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kTargetValues; ++i) {
     const auto& want = target.value[static_cast<size_t>(i)];
     if (!want) continue;
     double w = target.weight[static_cast<size_t>(i)];

@@ -21,12 +21,18 @@
 namespace sg::extract {
 
 // Γ*: any subset of the four values, with weights.
+// The values a target may ask for: the paper's four (alphabet,
+// nonterminals, repetitions, components) and the count of patterns (repeat
+// constructs), which keeps a noisy model's repetitions in as many patterns as
+// the clean model's rather than in a few long ones.
+constexpr int kTargetValues = 5;
+
 struct Target {
-  std::array<std::optional<double>, 4> value;  // alphabet, nonterminals, repetitions, components
-  std::array<double, 4> weight{1, 1, 1, 1};
+  std::array<std::optional<double>, kTargetValues> value;  // alphabet, nonterminals, repetitions, components, patterns
+  std::array<double, kTargetValues> weight{1, 1, 1, 1, 1};
 };
 
-// `alphabet=6,nonterminals=3,repetitions=8,components=120` (any subset).
+// `alphabet=6,nonterminals=3,repetitions=8,components=120,patterns=20` (any subset).
 bool ParseTarget(const std::string& text, Target& out, std::string& error);
 // `alphabet=2,components=0.5` (the others stay 1).
 bool ParseWeights(const std::string& text, Target& out, std::string& error);

@@ -108,11 +108,30 @@ double Deviation(const std::vector<double>& copy, const Target& target) {
   return std::max(out, copy_surface.FarthestOf(target.triangles));
 }
 
-// A label's member that others are checked against, and the label it gives them.
+// A label's member that others are checked against, the label it gives
+// them, and whether its shape is its own half turn (then a member's frame is
+// defined up to a half turn, and every member's is taken facing the same way).
 struct Leader {
   size_t component = 0;
   int label = 0;
+  bool half_turn = false;
 };
+
+// Is a closed component its own half turn about the vertical, within `tol`?
+// (An open one is not: turned, its faces would show their backs.)
+bool HalfTurnSymmetric(const Model& m, const Component& c, double tol) {
+  if (c.desc.boundary_loops != 0) return false;
+  std::vector<uint32_t> verts = VerticesOf(m, c);
+  Frame turned = FitFrame(m, verts, c.frame.yaw + 180);
+  return Deviation(CarriedTriangles(m, c, turned), Target(TrianglesOf(m, c))) <= tol;
+}
+
+// A half-turn symmetric member's frame, turned so that its x axis points
+// within 90 degrees of the leader's: noise flips the cues that choose it.
+void FaceLikeLeader(const Model& m, const Component& leader, Component& c) {
+  if (std::fabs(WrapDegrees(c.frame.yaw - leader.frame.yaw)) <= 90) return;
+  c.frame = FitFrame(m, VerticesOf(m, c), c.frame.yaw + 180);
+}
 
 }  // namespace
 
@@ -188,14 +207,14 @@ void VerifyLabels(const Model& m, const std::vector<std::array<uint32_t, 3>>& we
     Component& c = seg.components[i];
     std::vector<Leader>& mine = leaders[static_cast<size_t>(c.label)];
     c.deviation = 0;
-    if (mine.empty()) {
-      mine.push_back({i, c.label});
-      continue;
-    }
     // Half the tolerance against the leader: discovery derives every member
     // from a representative that may be another member, and two members
     // within half of the leader are within the whole of each other.
     const double tol = 0.5 * CopyTolerance(m, c, fit, seg.noise);
+    if (mine.empty()) {
+      mine.push_back({i, c.label, HalfTurnSymmetric(m, c, tol)});
+      continue;
+    }
     Target target(TrianglesOf(m, c));
     std::vector<uint32_t> verts;
     bool placed = false;
@@ -215,12 +234,13 @@ void VerifyLabels(const Model& m, const std::vector<std::array<uint32_t, 3>>& we
         c.frame = frame;
         c.label = mine[l].label;
         c.deviation = d;
+        if (mine[l].half_turn) FaceLikeLeader(m, source, c);
         placed = true;
         break;
       }
     }
     if (!placed) {
-      if (mine.size() < kMaxLeaders) mine.push_back({i, next_label});
+      if (mine.size() < kMaxLeaders) mine.push_back({i, next_label, HalfTurnSymmetric(m, c, tol)});
       c.label = next_label++;
       ++seg.relabelled;
     }

@@ -611,6 +611,33 @@ TEST(ExtractSynthetic, AMemberWhoseCopyWouldNotFitIsLabelledApart) {
   ExpectDerivedIsTheModel(m, dir / "strips.sg");
 }
 
+// Noise: a row of 8 panels, every vertex displaced by up to 0.5 % of the
+// diagonal. The noise floor (measured without labels) is 0 on the clean row
+// and positive on the noisy one, and with it as slack discovery keeps the
+// row one pattern of 8 at the loosened labels a guided search would choose
+// (without it, the centres stray beyond θ_ins and the row falls apart).
+TEST(ExtractSynthetic, ANoisyRowStaysOnePattern) {
+  extract::Model m;
+  m.path = "noisy_row.obj";
+  for (int k = 0; k < 8; ++k) AddBox(m, {1, 2, 0.2}, 0, {3.0 * k, 0, 0}, false, false);
+  Finish(m);
+  extract::Params params;
+  params[extract::ParamId::Num] = 1.5;
+  EXPECT_EQ(extract::Segment(m, params).noise, 0);
+  extract::DisplaceVertices(m, 0.005, 3);
+  params[extract::ParamId::Geo] = 0.5;
+  params[extract::ParamId::Box] = 0.5;
+  params[extract::ParamId::Fit] = 0.1;
+  extract::Segmentation seg = extract::Segment(m, params);
+  EXPECT_GT(seg.noise, 0);
+  extract::Discovery d = extract::Discover(m, seg, params);
+  int longest = 0;
+  for (int l : extract::ReachableLabels(d)) {
+    for (const extract::Pattern& p : d.rules[static_cast<size_t>(l)].patterns) longest = std::max(longest, p.count[0] * p.count[1]);
+  }
+  EXPECT_EQ(longest, 8);
+}
+
 // A pattern derives its members at one size, so members of one label whose
 // sizes stand apart (1.5 %, beyond θ_fit) are searched apart, while sizes
 // that drift, each close to the next (noise), stay one row however far they
