@@ -682,7 +682,9 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   RoundtripArgs rt;
   CLI::App* roundtrip_cmd = app.add_subcommand(
       "roundtrip", "Extract a model, check and derive the grammar, compare with the model; exit 1 when a threshold fails");
-  roundtrip_cmd->add_option("model", rt.model, "Mesh file")->required();
+  roundtrip_cmd->add_option("models", rt.models,
+                            "Mesh files or folders (searched recursively for the formats it reads); more than one, a "
+                            "folder or --manifest runs the library gate: one report for all");
   roundtrip_cmd->add_option("--grammar", rt.grammar, "Check this (edited) grammar against the model instead of extracting");
   roundtrip_cmd->add_option("-o,--output", rt.out_dir, "Keep the extracted grammar in DIR (default: a temporary folder)");
   roundtrip_cmd->add_option("--param", rt.params, "Extractor parameter NAME=VALUE (repeatable)");
@@ -699,12 +701,27 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->transform(CLI::CheckedTransformer(volume_modes))
       ->default_str("off");
   roundtrip_cmd->add_option("--volume-samples", rt.options.volume_samples, "Points tested for the IoU")->capture_default_str();
+  roundtrip_cmd->add_option("--threads", rt.options.threads, "Threads for the distances (0: all cores; a library run "
+                            "gives each of its jobs its share)")->capture_default_str();
   roundtrip_cmd->add_option("--junit", rt.junit, "Write a JUnit XML report");
   roundtrip_cmd->add_option("--worst-parts", rt.options.worst_parts,
                             "List this many parts of the model and of the derived mesh farthest from the other")
       ->capture_default_str();
   roundtrip_cmd->add_option("--heatmap", rt.heatmap, "Write the heat map of both directions (.png, .glb, .gltf, .obj, .ply)");
   roundtrip_cmd->add_flag("--json", rt.json, "Print JSON");
+  roundtrip_cmd->add_option("--manifest", rt.manifest,
+                            "Library gate: the models, grammars, thresholds and parameters in this JSON or TOML file");
+  roundtrip_cmd->add_option("--jobs,-j", rt.jobs, "Library gate: models checked at once")->capture_default_str()->check(
+      CLI::Range(1, 256));
+  roundtrip_cmd->add_option("--summary-md", rt.summary_md, "Library gate: write a Markdown summary table");
+  roundtrip_cmd->add_option("--artifacts", rt.artifacts, "Library gate: write the heat map of every failing model into DIR");
+  roundtrip_cmd->add_option("--baseline", rt.baseline,
+                            "Library gate: fail a model whose metrics got worse than in this stored run by more than "
+                            "--max-regression");
+  roundtrip_cmd->add_option("--max-regression", rt.max_regression, "Relative tolerance against the baseline (N% or a fraction)")
+      ->capture_default_str();
+  roundtrip_cmd->add_flag("--update-baseline", rt.update_baseline, "Rewrite the --baseline file with this run's metrics");
+  roundtrip_cmd->add_flag("--heatmap-if-failing", rt.heatmap_if_failing, "Write --heatmap only when a threshold fails");
   roundtrip_cmd->add_flag("--check-idempotent", rt.check_idempotent,
                           "Extract the derived mesh again: the grammar values and patterns must not change");
 

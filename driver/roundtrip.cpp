@@ -489,7 +489,14 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
   return kExitOk;
 }
 
-int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
+int RunRoundtrip(const RoundtripArgs& args, std::ostream& out, std::ostream& err) {
+  std::error_code dir_ec;
+  if (!args.manifest.empty() || args.models.size() != 1 || fs::is_directory(args.models[0], dir_ec) ||
+      !args.summary_md.empty() || !args.artifacts.empty() || !args.baseline.empty()) {
+    return RunRoundtripLibrary(args, out, err);
+  }
+  RoundtripArgs a = args;
+  a.model = args.models[0];
   std::string error;
   auto fail = [&](const std::string& why) {
     err << "splitgram roundtrip: error: " << why << "\n";
@@ -551,7 +558,7 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   if (!LoadComparable(a.model, a.limits, input, error)) return fail(fmt::format("cannot read `{}`: {}", a.model, error));
   Comparison c;
   if (!CompareMeshes(input, derived.mesh, co, c, error)) return fail(error);
-  if (!a.heatmap.empty() && !WriteHeatmap(input, derived.mesh, c, a.heatmap, error)) return fail(error);
+
   Footprint fp;
   if (!GrammarFootprint(grammar, fp, error)) return fail(error);
   std::error_code ec;
@@ -599,6 +606,9 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   }
   bool pass = idempotent;
   for (const Check& ch : checks) pass &= ch.pass();
+  if (!a.heatmap.empty() && (!pass || !a.heatmap_if_failing) && !WriteHeatmap(input, derived.mesh, c, a.heatmap, error)) {
+    return fail(error);
+  }
   double diag = c.diagonal;
   if (a.json) {
     nlohmann::ordered_json j;

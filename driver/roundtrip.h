@@ -29,7 +29,16 @@ struct CompareArgs {
 };
 
 struct RoundtripArgs {
+  // One model (as given on the command line, or taken from `models`).
   std::string model;
+  // The command line's models and folders; more than one, a folder or a
+  // manifest is a library run (RunRoundtripLibrary).
+  std::vector<std::string> models;
+  std::string manifest;
+  int jobs = 1;
+  std::string summary_md, artifacts, baseline, max_regression = "10%";
+  bool update_baseline = false;
+  bool heatmap_if_failing = false;
   std::string grammar;  // check this grammar instead of extracting one
   std::string out_dir;  // where the extracted grammar goes (default: a temporary folder)
   std::vector<std::string> params;
@@ -49,6 +58,11 @@ std::string EscapeMarkup(const std::string& s);
 
 int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err);
 int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
+
+// The library gate: every model of the command line's files and folders, or
+// of a manifest, checked by a `splitgram roundtrip` process of its own
+// (`jobs` at once), with one report in the models' order (docs/ci.md).
+int RunRoundtripLibrary(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
 
 // A mesh file as one group of triangles (render, compare).
 bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error);

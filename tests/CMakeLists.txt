@@ -63,6 +63,12 @@ target_link_libraries(sg_realdata_tests PRIVATE sg_extractor GTest::gtest GTest:
 target_compile_definitions(sg_realdata_tests PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sg_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
 
+# The library gate over ../shared/data/meshes against the checked-in baseline.
+add_test(NAME roundtrip/library_gate
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/roundtrip_gate.sh $<TARGET_FILE:splitgram> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/library_gate)
+set_tests_properties(roundtrip/library_gate PROPERTIES LABELS realdata)
+
 # Round trips (tests/roundtrip/manifest.json): examples as golden tests, the
 # models of ../shared/data as realdata tests.
 add_executable(sg_roundtrip roundtrip_runner.cpp)
