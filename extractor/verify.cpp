@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "runtime/compare/compare.h"
+#include "runtime/geometry/geometry.h"
 
 namespace sg::extract {
 
@@ -36,29 +37,10 @@ std::vector<uint32_t> VerticesOf(const Model& m, const Component& c) {
   return verts;
 }
 
-// The closest point of triangle abc to p (Ericson, Real-Time Collision
-// Detection, 5.1.5), as a squared distance.
+// The squared distance from p to triangle abc.
 double SquaredDistanceToTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  Vec3 ab = b - a, ac = c - a, ap = p - a;
-  double d1 = geo::Dot(ab, ap), d2 = geo::Dot(ac, ap);
-  auto sq = [&](const Vec3& q) { return geo::Dot(p - q, p - q); };
-  if (d1 <= 0 && d2 <= 0) return sq(a);
-  Vec3 bp = p - b;
-  double d3 = geo::Dot(ab, bp), d4 = geo::Dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return sq(b);
-  double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return sq(a + ab * (d1 / (d1 - d3)));
-  Vec3 cp = p - c;
-  double d5 = geo::Dot(ab, cp), d6 = geo::Dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return sq(c);
-  double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return sq(a + ac * (d2 / (d2 - d6)));
-  double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return sq(b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))));
-  double denom = va + vb + vc;
-  if (!(std::fabs(denom) > 0)) return std::min({sq(a), sq(b), sq(c)});
-  double v = vb / denom, w = vc / denom;
-  return sq(a + ab * v + ac * w);
+  Vec3 d = p - geo::ClosestOnTriangle(p, a, b, c);
+  return geo::Dot(d, d);
 }
 
 Vec3 Corner(const std::vector<double>& t, size_t i) { return {t[3 * i], t[3 * i + 1], t[3 * i + 2]}; }

@@ -440,4 +440,26 @@ std::vector<Element> Vertices(const Geometry& g) {
   return out;
 }
 
+Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  Vec3 ab = b - a, ac = c - a, ap = p - a;
+  double d1 = geo::Dot(ab, ap), d2 = geo::Dot(ac, ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  Vec3 bp = p - b;
+  double d3 = geo::Dot(ab, bp), d4 = geo::Dot(ac, bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  Vec3 cp = p - c;
+  double d5 = geo::Dot(ab, cp), d6 = geo::Dot(ac, cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  double denom = va + vb + vc;
+  if (!(denom > 0)) return a;  // degenerate: a point or a segment
+  double v = vb / denom, w = vc / denom;
+  return a + ab * v + ac * w;
+}
+
 }  // namespace sg::geo

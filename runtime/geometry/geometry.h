@@ -42,6 +42,9 @@ Bounds BoundsOf(const Geometry& g);
 Vec3 PolygonNormal(const Vec3* pts, uint32_t n);
 double PolygonArea(const Vec3* pts, uint32_t n);
 double Area(const Geometry& g);
+// The point of triangle abc nearest p (Ericson, Real-Time Collision Detection,
+// 5.1.5); a degenerate triangle gives its first corner.
+Vec3 ClosestOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 // Keeps the part of every face with lo <= p[axis] <= hi and shifts it by -lo
 // along the axis (the geometry of one split part).
