@@ -236,12 +236,74 @@ class Builder {
     return Num(fallback);
   }
 
+  // Where a child's frame origin `o` sits along axis k of a parent scope of
+  // length L, written against the side of the scope the child's box
+  // [lo, hi] is nearest: the start (`o`), the end (`scope.sx - (L - o)`), or,
+  // for a child in the middle, the middle (`scope.sx / 2 + ...`). At the
+  // parent's size each form gives `o`; resized, the child stays with its side
+  // (what touched the right wall still does). Only where `attach` (the
+  // parent is derived at one size: otherwise its members' children sit where
+  // the representative's do, which a side would move).
+  ast::ExprPtr AttachedOffset(int k, double o, double lo, double hi, double L, bool attach) {
+    if (!attach || L <= Tiny()) return Num(o);
+    const double start = lo, end = L - hi, mid = 0.5 * (lo + hi) - 0.5 * L;
+    auto scope = [&] { return Name(std::string("scope.s") + kAxisName[k]); };
+    // A large part (Stretches) keeps its share of the span: scope.sx * o / L.
+    if (Stretches(lo, hi, L) && !Spans(lo, hi, L)) {
+      return Round(o) == 0 ? Num(0) : Bin(ast::Op::Div, Bin(ast::Op::Mul, scope(), Num(o)), Num(L));
+    }
+    if (std::fabs(mid) <= 1e-3 * L && start > Tiny() && end > Tiny()) {
+      auto half = Bin(ast::Op::Div, scope(), Num(2));
+      double off = Round(o - 0.5 * L);
+      return off == 0 ? std::move(half) : Bin(off > 0 ? ast::Op::Add : ast::Op::Sub, std::move(half), Num(std::fabs(off)));
+    }
+    // A child that spans the scope keeps the side its frame's origin is on
+    // (its size follows the scope: Spans).
+    const bool at_end = Spans(lo, hi, L) ? std::fabs(o - hi) < std::fabs(o - lo) : end < start;
+    if (at_end) {
+      double back = Round(L - o);
+      return back == 0 ? scope() : Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, scope(), Num(std::fabs(back)));
+    }
+    return Num(o);
+  }
+
+  // Does the child's box span the parent along axis k (touch both ends)?
+  bool Spans(double lo, double hi, double L) const {
+    return L > Tiny() && std::fabs(lo) <= Tiny() && std::fabs(L - hi) <= Tiny();
+  }
+
+  // Is the child a large part of the span along axis k (a quarter or more)?
+  // Resized, it stretches with the span and keeps its share, so the parts
+  // that tile a parent between them (roof panels, wall pieces) keep touching;
+  // smaller parts keep their size and stay with their side.
+  bool Stretches(double lo, double hi, double L) const {
+    return L > Tiny() && hi - lo >= 0.25 * L && lo >= -Tiny() && hi <= L + Tiny();
+  }
+
+  // Is every member of `label` one size (the root has one member), so that
+  // children may be written against the sides of its scope?
+  bool OneSize(int label) const {
+    if (label == d_.root_label) return true;
+    const LabelRule& r = d_.rules[static_cast<size_t>(label)];
+    for (const Node& n : d_.nodes) {
+      if (n.label != label) continue;
+      for (int k = 0; k < 3; ++k) {
+        if (std::fabs(n.frame.size[k] - r.mean_size[k]) > Tiny()) return false;
+      }
+    }
+    return true;
+  }
+
+  // The scope a label's rule places its children in: the root's box, else
+  // the label's size.
+  const Vec3& ScopeOf(const LabelRule& r) const { return r.label == d_.root_label ? d_.nodes[0].frame.size : r.mean_size; }
+
   // t(o) r(0, yaw, 0) s(size) Child: a child placed in its parent's (or tile's)
   // scope. Along an axis where this placement's size differs from its label's
   // mean, the size is written as the label's size attr plus the difference, so
   // the box is the instance's own and editing the attr still moves every one.
   void Place(std::vector<ast::Element>& out, int label, const Vec3& origin, double yaw, const Vec3& size,
-             std::vector<ast::ExprPtr> t) {
+             std::vector<ast::ExprPtr> t, const int span_of[3] = nullptr, const double span_length[3] = nullptr) {
     if (t.empty()) {
       for (int k = 0; k < 3; ++k) t.push_back(Num(origin[k]));
     }
@@ -258,6 +320,16 @@ class Builder {
     const LabelRule& rule = d_.rules[static_cast<size_t>(label)];
     std::vector<ast::ExprPtr> s;
     for (int k = 0; k < 3; ++k) {
+      // A size that spans the parent's scope along its axis `span_of[k]` is
+      // that scope's size: the child stretches with its parent.
+      if (span_of && span_of[k] >= 0) {
+        const int along = span_of[k] % 3;
+        auto scope = Name(std::string("scope.s") + kAxisName[along]);
+        // span_of[k] >= 3: a share of the span, size / L of it.
+        s.push_back(span_of[k] < 3 ? std::move(scope)
+                                   : Bin(ast::Op::Div, Bin(ast::Op::Mul, std::move(scope), Num(size[k])), Num(span_length[k])));
+        continue;
+      }
       double diff = Round(size[k] - rule.mean_size[k]);
       ast::ExprPtr mean = SizeExpr(label, k, rule.mean_size[k]);
       if (diff == 0 || mean->kind == ast::ExprKind::Number) {
@@ -274,7 +346,10 @@ class Builder {
   // whose start (per axis) is `tile_start`. Along a tiled axis where the
   // instance sits in the middle of its tile, its offset is written as
   // `scope.sx / 2 - ...` so that stretched tiles keep it centred.
-  std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3]) {
+  // Along the other axes (not the pattern's), the instance is attached to the
+  // side of the parent's scope `L` it is nearest, when `attach`.
+  std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3],
+                                     const Vec3& L, bool attach) {
     const Placement& f = p.first;
     Vec3 c = f.Centre();
     std::vector<ast::ExprPtr> t;
@@ -290,6 +365,9 @@ class Builder {
         auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
         t.push_back(std::fabs(Round(back)) > 0 ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
                                                : std::move(half));
+      } else if (k != p.axis[0] && (p.dims == 1 || k != p.axis[1])) {
+        const double h = f.HalfExtent(k);
+        t.push_back(AttachedOffset(k, o, c[k] - h - tile_start[k], c[k] + h - tile_start[k], L[k], attach));
       } else {
         t.push_back(Num(o));
       }
@@ -339,7 +417,8 @@ class Builder {
 
   // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
   // or rows whose tiles would not fit the scope.
-  ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr) {
+  ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr, const Vec3& L,
+                         bool attach) {
     int k = p.axis[0];
     Vec3 c = p.first.Centre();
     double start = c[k] - p.step[0] / 2;
@@ -364,7 +443,7 @@ class Builder {
     rep.has_block = true;
     bool tiled[3] = {false, false, false};
     double step[3] = {0, 0, 0};
-    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step)));
+    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, attach)));
     push.push_back(std::move(rep));
     return Push(std::move(push));
   }
@@ -372,7 +451,8 @@ class Builder {
   void EmitPattern(const LabelRule& parent, const Pattern& p, std::vector<ast::Element>& out) {
     const LabelRule& child = d_.rules[static_cast<size_t>(p.label)];
     std::string base = Snake(child.name);
-    const Vec3& L = parent.label == d_.root_label ? d_.nodes[0].frame.size : parent.mean_size;
+    const Vec3& L = ScopeOf(parent);
+    const bool attach = OneSize(parent.label);
     const char* what[3] = {"spacing along x", "spacing up (floor height)", "spacing along z"};
     std::string step_attr[2];
     for (int i = 0; i < p.dims; ++i) {
@@ -391,7 +471,8 @@ class Builder {
       tiled[k] = true;
       step[k] = p.step[0];
       ast::Element split;
-      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step), split)) {
+      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach),
+                    split)) {
         out.push_back(Push(Vec(std::move(split))));
         return;
       }
@@ -410,7 +491,8 @@ class Builder {
       step[b] = p.step[1];
       ast::Element inner, outer;
       // The inner split runs in a row tile, whose origin along a is the parent's.
-      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step), inner) &&
+      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach),
+                    inner) &&
           TileSplit(b, L[b], sb, p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
         out.push_back(Push(Vec(std::move(outer))));
         return;
@@ -420,13 +502,13 @@ class Builder {
         Pattern r = p;
         r.dims = 1;
         r.first.origin[b] += row * p.step[1];
-        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true)));
+        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, attach));
       }
       return;
     }
     std::string count_attr =
         AddAttr(base + "_count", p.count[0], fmt::format("number of {} in {}", child.name, parent.name), true);
-    out.push_back(RepeatRow(p, step_attr[0], count_attr));
+    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, attach));
   }
 
   static std::vector<ast::Element> Vec(ast::Element e) {
@@ -486,9 +568,29 @@ class Builder {
       }
     }
     for (const Pattern& p : r.patterns) EmitPattern(r, p, body);
+    const bool attach = OneSize(r.label);
+    const Vec3& L = ScopeOf(r);
     for (const Placement& s : r.singles) {
       std::vector<ast::Element> push;
-      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, s.size, {});
+      std::vector<ast::ExprPtr> t;
+      int span_of[3] = {-1, -1, -1};
+      double span_length[3] = {0, 0, 0};
+      const Vec3 c = s.Centre();
+      for (int k = 0; k < 3; ++k) {
+        const double h = s.HalfExtent(k), lo = c[k] - h, hi = c[k] + h;
+        t.push_back(AttachedOffset(k, s.origin[k], lo, hi, L[k], attach));
+        // The child's own axis along parent axis k (turned by a multiple of
+        // a quarter turn; any other turn keeps its own sizes).
+        if (attach && (Spans(lo, hi, L[k]) || Stretches(lo, hi, L[k]))) {
+          double q = std::fmod(std::fabs(s.yaw), 180.0);
+          int own = k == 1 ? 1 : (std::fabs(q) < 1e-6 || std::fabs(q - 180) < 1e-6) ? k : std::fabs(q - 90) < 1e-6 ? 2 - k : -1;
+          if (own >= 0) {
+            span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
+            span_length[own] = L[k];
+          }
+        }
+      }
+      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, s.size, std::move(t), span_of, span_length);
       body.push_back(Push(std::move(push)));
     }
     if (body.empty()) body.push_back(Nil());
