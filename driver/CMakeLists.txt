@@ -1,4 +1,4 @@
-add_library(sg_driver STATIC lots.cpp commands.cpp roundtrip.cpp roundtrip_library.cpp suggest.cpp lsp/symbols.cpp lsp/server.cpp)
+add_library(sg_driver STATIC lots.cpp commands.cpp edit.cpp roundtrip.cpp roundtrip_library.cpp suggest.cpp lsp/symbols.cpp lsp/server.cpp)
 target_link_libraries(sg_driver PUBLIC sg_runtime sg_render sg_extractor sg_compare CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(splitgram main.cpp)

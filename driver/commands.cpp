@@ -19,6 +19,7 @@
 #include "compiler/parse/parse.h"
 #include "driver/lots.h"
 #include "driver/lsp/server.h"
+#include "driver/edit.h"
 #include "driver/roundtrip.h"
 #include "driver/suggest.h"
 #include "extractor/extract.h"
@@ -725,6 +726,16 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   roundtrip_cmd->add_flag("--check-idempotent", rt.check_idempotent,
                           "Extract the derived mesh again: the grammar values and patterns must not change");
 
+  EditArgs ed;
+  CLI::App* edit_cmd = app.add_subcommand("edit", "Edit a grammar: push-pull an attr, a new start scope, replicate/join a "
+                                                  "repeat, copy one rule's content into another; the result must check");
+  edit_cmd->add_option("grammar", ed.grammar, "Grammar file")->required();
+  edit_cmd->add_option("-o,--output", ed.output, "Write the edited grammar here")->required();
+  edit_cmd->add_option("--set", ed.set, "NAME=VALUE: an attr's value (push-pull through a size attr; repeatable)");
+  edit_cmd->add_option("--scope", ed.scope, "WxHxD: record this start scope (@StartScope)");
+  edit_cmd->add_option("--count", ed.count, "NAME=N: an integer attr, or the copies of every repeat() that places rule NAME");
+  edit_cmd->add_option("--replace", ed.replace, "RULE=OTHER: RULE derives OTHER's content (copy-paste; repeatable)");
+
   DeriveArgs sd;
   bool stats_json = false;
   CLI::App* stats_cmd = app.add_subcommand("stats", "Print a grammar's values Γ (alphabet, non-terminals, repetitions, components)");
@@ -787,6 +798,9 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
   if (roundtrip_cmd->parsed()) {
     return RunRoundtrip(rt, out, err);
+  }
+  if (edit_cmd->parsed()) {
+    return RunEdit(ed, out, err);
   }
   if (stats_cmd->parsed()) {
     con.json = sd.grammar.diagnostics == "json";

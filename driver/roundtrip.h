@@ -64,6 +64,11 @@ int RunRoundtrip(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
 // (`jobs` at once), with one report in the models' order (docs/ci.md).
 int RunRoundtripLibrary(const RoundtripArgs& a, std::ostream& out, std::ostream& err);
 
+// Parses and checks a library manifest's text (TOML when `toml`, else JSON)
+// as --manifest does, without reading any model; false with the error that
+// names the key (the fuzz target fuzz_manifest).
+bool CheckManifestText(const std::string& text, bool toml, std::string& error);
+
 // A mesh file as one group of triangles (render, compare).
 bool MeshFromFile(const std::string& path, const DeriveLimits& limits, Mesh& mesh, std::string& error);
 

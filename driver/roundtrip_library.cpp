@@ -86,29 +86,40 @@ nlohmann::json FromToml(const toml::value& v) {
   }
 }
 
+// A manifest's text as JSON (TOML when `toml`); `where` names it in errors.
+bool ParseManifest(const std::string& text, bool toml, const std::string& where, nlohmann::json& out, std::string& error) {
+  try {
+    if (toml) {
+      std::istringstream in(text);
+      out = FromToml(toml::parse(in, where));
+    } else {
+      out = nlohmann::json::parse(text);
+    }
+  } catch (const std::exception& e) {
+    error = fmt::format("the manifest `{}` does not parse: {}", where, e.what());
+    return false;
+  }
+  if (!out.is_object()) {
+    error = fmt::format("the manifest `{}` must be an object with `cases`", where);
+    return false;
+  }
+  return true;
+}
+
 bool ReadManifest(const std::string& path, nlohmann::json& out, std::string& error) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
     error = fmt::format("cannot read the manifest `{}`: {}", path, fs::exists(path, ec) ? "not a file" : "no such file");
     return false;
   }
-  std::string ext = fs::path(path).extension().string();
-  try {
-    if (ext == ".toml") {
-      out = FromToml(toml::parse(path));
-    } else {
-      std::ifstream in(path);
-      out = nlohmann::json::parse(in);
-    }
-  } catch (const std::exception& e) {
-    error = fmt::format("the manifest `{}` does not parse: {}", path, e.what());
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  if (ss.str().size() > (16u << 20)) {
+    error = fmt::format("the manifest `{}` is over 16 MB", path);
     return false;
   }
-  if (!out.is_object()) {
-    error = fmt::format("the manifest `{}` must be an object with `cases`", path);
-    return false;
-  }
-  return true;
+  return ParseManifest(ss.str(), fs::path(path).extension() == ".toml", path, out, error);
 }
 
 // A threshold: a number (a length, or for the F-score and IoU a fraction) or
@@ -172,10 +183,8 @@ bool ApplyKeys(const nlohmann::json& obj, const std::string& where, bool is_case
   return true;
 }
 
-bool CasesFromManifest(const std::string& path, const GateCase& command_line, std::vector<GateCase>& cases,
-                       std::string& error) {
-  nlohmann::json m;
-  if (!ReadManifest(path, m, error)) return false;
+bool CasesFromJson(const nlohmann::json& m, const std::string& path, const GateCase& command_line,
+                   std::vector<GateCase>& cases, std::string& error) {
   const fs::path base = fs::path(path).parent_path();
   GateCase defaults = command_line;
   for (const auto& [key, v] : m.items()) {
@@ -227,6 +236,12 @@ bool CasesFromManifest(const std::string& path, const GateCase& command_line, st
     cases.push_back(std::move(c));
   }
   return true;
+}
+
+bool CasesFromManifest(const std::string& path, const GateCase& command_line, std::vector<GateCase>& cases,
+                       std::string& error) {
+  nlohmann::json m;
+  return ReadManifest(path, m, error) && CasesFromJson(m, path, command_line, cases, error);
 }
 
 // Files as given; folders searched recursively, each model named by its path
@@ -544,6 +559,12 @@ std::string MarkdownSummary(const std::vector<GateCase>& cases, const std::vecto
 }
 
 }  // namespace
+
+bool CheckManifestText(const std::string& text, bool toml, std::string& error) {
+  nlohmann::json m;
+  std::vector<GateCase> cases;
+  return ParseManifest(text, toml, "manifest", m, error) && CasesFromJson(m, "manifest", GateCase(), cases, error);
+}
 
 int RunRoundtripLibrary(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
   std::string error;

@@ -11,7 +11,7 @@ seconds="${2:-60}"
 crashes="$root/tests/fuzz/crashes"
 mkdir -p "$crashes"
 status=0
-for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract; do
+for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract fuzz_manifest; do
   bin="$build/tests/fuzz/$target"
   corpus="$(mktemp -d)"
   case "$target" in
@@ -19,6 +19,7 @@ for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract; do
     fuzz_derive) seeds=("$root/tests/golden" "$root/examples") ;;
     fuzz_mesh) seeds=("$root/tests/fuzz/corpus/fuzz_mesh") ;;
     fuzz_extract) seeds=("$root/tests/fuzz/corpus/fuzz_extract") ;;
+    fuzz_manifest) seeds=("$root/tests/fuzz/corpus/fuzz_manifest") ;;
   esac
   log="$(mktemp)"
   "$bin" "$corpus" "${seeds[@]}" "$root/tests/fuzz/regressions/$target" \

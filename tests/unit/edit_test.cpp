@@ -1,0 +1,145 @@
+// `splitgram edit`: each operation changes what the grammar derives, the
+// output checks and is formatted, comments stay, and bad requests are errors
+// that name what is wrong, with nothing written.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace sg {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path TestDir() {
+  fs::path dir = fs::path(testing::TempDir()) / "edit" / testing::UnitTest::GetInstance()->current_test_info()->name();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+struct Ran {
+  int code = -1;
+  std::string out, err;
+};
+
+Ran Splitgram(const std::string& args, const fs::path& dir) {
+  Ran r;
+  fs::path out = dir / "stdout", err = dir / "stderr";
+  int status = std::system((std::string(SG_BINARY) + " " + args + " > " + out.string() + " 2> " + err.string()).c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream o(out), e(err);
+  std::stringstream so, se;
+  so << o.rdbuf();
+  se << e.rdbuf();
+  r.out = so.str();
+  r.err = se.str();
+  return r;
+}
+
+// `derive --summary` of a grammar on its recorded start shape.
+std::string Summary(const fs::path& grammar, const fs::path& dir) {
+  Ran r = Splitgram("derive " + grammar.string() + " -o " + (dir / "out.glb").string() + " --summary", dir);
+  EXPECT_EQ(r.code, 0) << r.err;
+  return r.out + r.err;
+}
+
+const char* kRow = R"(// A row of tiles.
+@Range(min=0.5, max=4)
+attr tile_height = 1
+
+@StartRule
+@StartScope(x=8, y=0, z=1)
+Lot --> extrude(tile_height) [ Mass ] Slab.
+Mass --> repeat(x, 4, 2) { 2 : Tile }
+Tile --> Brick.
+Other --> Stone.
+)";
+
+TEST(Edit, SetChangesAnAttrAndKeepsComments) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "row.sg") << kRow;
+  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "tall.sg").string() + " --set tile_height=3", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("attr tile_height: 1 -> 3"), std::string::npos) << r.out;
+  std::ifstream in(dir / "tall.sg");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_NE(text.str().find("// A row of tiles."), std::string::npos);
+  EXPECT_NE(text.str().find("attr tile_height = 3"), std::string::npos);
+  EXPECT_NE(Summary(dir / "tall.sg", dir).find("bbox: 0 0 0 .. 8 3 1"), std::string::npos);
+  EXPECT_EQ(Splitgram("fmt --check " + (dir / "tall.sg").string(), dir).code, 0);
+  EXPECT_EQ(Splitgram("check " + (dir / "tall.sg").string(), dir).code, 0);
+  // Outside its @Range: the checker refuses such a default (E0105), so
+  // nothing is written and the error says why.
+  Ran out = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "huge.sg").string() + " --set tile_height=9", dir);
+  EXPECT_EQ(out.code, 1);
+  EXPECT_NE(out.err.find("outside its @Range [0.5, 4]"), std::string::npos) << out.err;
+  EXPECT_NE(out.err.find("E0105"), std::string::npos) << out.err;
+  EXPECT_FALSE(fs::exists(dir / "huge.sg"));
+}
+
+TEST(Edit, ScopeRecordsANewStartShape) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "row.sg") << kRow;
+  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "wide.sg").string() + " --scope 16x0x1", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("start scope of Lot: 8x0x1 -> 16x0x1"), std::string::npos) << r.out;
+  std::string s = Summary(dir / "wide.sg", dir);
+  EXPECT_NE(s.find("bbox: 0 0 0 .. 16 1 1"), std::string::npos) << s;
+}
+
+TEST(Edit, CountReplicatesAndJoinsARepeat) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "row.sg") << kRow;
+  EXPECT_NE(Summary(dir / "row.sg", dir).find("terminal Brick: 4"), std::string::npos);
+  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "two.sg").string() + " --count Tile=2", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("the repeat of Tile in Mass: 4 -> 2"), std::string::npos) << r.out;
+  EXPECT_NE(Summary(dir / "two.sg", dir).find("terminal Brick: 2"), std::string::npos);
+  r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "six.sg").string() + " --count Tile=6", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Summary(dir / "six.sg", dir).find("terminal Brick: 6"), std::string::npos);
+}
+
+TEST(Edit, ReplaceCopiesOneRulesContentIntoAnother) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "row.sg") << kRow;
+  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "stone.sg").string() + " --replace Tile=Other", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("rule Tile: its body replaced by Other's"), std::string::npos) << r.out;
+  std::string s = Summary(dir / "stone.sg", dir);
+  EXPECT_NE(s.find("terminal Stone: 4"), std::string::npos) << s;
+  EXPECT_EQ(s.find("terminal Brick"), std::string::npos) << s;
+}
+
+TEST(Edit, BadRequestsAreErrorsAndWriteNothing) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "row.sg") << kRow;
+  auto bad = [&](const std::string& flags, int code, const std::string& says) {
+    fs::path out = dir / "out.sg";
+    fs::remove(out);
+    Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + out.string() + " " + flags, dir);
+    EXPECT_EQ(r.code, code) << flags;
+    EXPECT_NE(r.err.find(says), std::string::npos) << flags << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << flags;
+  };
+  bad("--set floors=3", 2, "no attr `floors` (attrs: tile_height)");
+  bad("--set tile_height=tall", 2, "`tall` is not a number");
+  bad("--set tile_height", 2, "must be NAME=VALUE");
+  bad("--scope 10x10", 2, "must be WxHxD");
+  bad("--count Window=3", 2, "no integer attr `Window` and no repeat()");
+  bad("--count Tile=2.5", 2, "not a whole number");
+  bad("--replace Tile=Nothing", 2, "no rule `Nothing`");
+  bad("", 2, "nothing to change");
+  Ran missing = Splitgram("edit " + (dir / "none.sg").string() + " -o " + (dir / "t.sg").string() + " --set h=1", dir);
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("none.sg"), std::string::npos) << missing.err;
+}
+
+}  // namespace
+}  // namespace sg
