@@ -714,6 +714,10 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
                             "Library gate: the models, grammars, thresholds and parameters in this JSON or TOML file");
   roundtrip_cmd->add_option("--jobs,-j", rt.jobs, "Library gate: models checked at once")->capture_default_str()->check(
       CLI::Range(1, 256));
+  roundtrip_cmd->add_option("--model-seconds", rt.model_seconds,
+                            "Library gate: stop a model's check after this many seconds; it fails (0: never)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1e7));
   roundtrip_cmd->add_option("--summary-md", rt.summary_md, "Library gate: write a Markdown summary table");
   roundtrip_cmd->add_option("--artifacts", rt.artifacts, "Library gate: write the heat map of every failing model into DIR");
   roundtrip_cmd->add_option("--baseline", rt.baseline,

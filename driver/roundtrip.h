@@ -36,6 +36,7 @@ struct RoundtripArgs {
   std::vector<std::string> models;
   std::string manifest;
   int jobs = 1;
+  double model_seconds = 1800;  // a library run stops a model's check after this long (0: never)
   std::string summary_md, artifacts, baseline, max_regression = "10%";
   bool update_baseline = false;
   bool heatmap_if_failing = false;

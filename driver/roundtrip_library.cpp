@@ -9,6 +9,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <csignal>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -390,6 +392,8 @@ std::vector<GateResult> RunCases(const std::vector<GateCase>& cases, const Round
   }
   std::stable_sort(order.begin(), order.end(), [&](size_t x, size_t y) { return bytes[x] > bytes[y]; });
   std::map<pid_t, size_t> running;
+  std::vector<std::chrono::steady_clock::time_point> started(cases.size());
+  std::vector<bool> killed(cases.size(), false);
   size_t next = 0;
   auto files = [&](size_t i) { return std::pair{work / fmt::format("{}.out", i), work / fmt::format("{}.err", i)}; };
   while (next < cases.size() || !running.empty()) {
@@ -402,16 +406,40 @@ std::vector<GateResult> RunCases(const std::vector<GateCase>& cases, const Round
         results[i].error = "could not start a process for it";
       } else {
         running[pid] = i;
+        started[i] = std::chrono::steady_clock::now();
       }
     }
     if (running.empty()) continue;
+    // Reap what has finished; a model over its time is stopped and fails
+    // its own case (a gate must not hang on one model).
     int status = 0;
-    pid_t pid = ::waitpid(-1, &status, 0);
+    pid_t pid = ::waitpid(-1, &status, WNOHANG);
     if (pid < 0) break;
+    if (pid == 0) {
+      const auto now = std::chrono::steady_clock::now();
+      for (auto& [child, i] : running) {
+        if (a.model_seconds > 0 && now - started[i] > std::chrono::duration<double>(a.model_seconds) && !killed[i]) {
+          ::kill(child, SIGKILL);
+          killed[i] = true;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
     auto it = running.find(pid);
     if (it == running.end()) continue;
-    auto [o, e] = files(it->second);
-    results[it->second] = Collect(status, o, e, !cases[it->second].grammar.empty());
+    const size_t i = it->second;
+    auto [o, e] = files(i);
+    results[i] = Collect(status, o, e, !cases[i].grammar.empty());
+    if (killed[i]) {
+      results[i] = GateResult();
+      results[i].error = fmt::format("stopped after {} s (--model-seconds)", a.model_seconds);
+      // What the stopped process could not clean up (roundtrip's temporary folders).
+      std::error_code ec;
+      for (const char* what : {"splitgram-roundtrip-{}", "splitgram-idempotent-{}"}) {
+        fs::remove_all(fs::temp_directory_path() / fmt::format(fmt::runtime(what), pid), ec);
+      }
+    }
     running.erase(it);
   }
   return results;

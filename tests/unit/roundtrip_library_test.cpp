@@ -164,6 +164,19 @@ TEST(RoundtripLibrary, TheReportsOrderDoesNotDependOnJobs) {
   EXPECT_EQ(j["cases"][3]["name"], "sub/c.obj");
 }
 
+// A model whose check runs over --model-seconds is stopped and fails its own
+// case; the run goes on and ends.
+TEST(RoundtripLibrary, AModelOverItsTimeIsStoppedAndFails) {
+  fs::path dir = TestDir();
+  WriteBox(dir / "lib" / "a.obj", 0, 1);
+  WriteBox(dir / "lib" / "b.obj", 0, 2);
+  GateRun r = Gate((dir / "lib").string() + " --model-seconds 0.001 --jobs 2", dir);
+  EXPECT_EQ(r.code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("ERROR a.obj"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("stopped after 0.001 s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("roundtrip: 0 passed, 2 failed"), std::string::npos) << r.out;
+}
+
 TEST(RoundtripLibrary, ABadManifestIsAnErrorNamingTheKey) {
   fs::path dir = TestDir();
   WriteBox(dir / "box.obj", 0, 1);
