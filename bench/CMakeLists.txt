@@ -17,3 +17,7 @@ target_compile_definitions(guide_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_D
 add_executable(guide_experiments guide_experiments.cpp)
 target_link_libraries(guide_experiments PRIVATE sg_extractor sg_runtime)
 target_compile_definitions(guide_experiments PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(resize_bench resize_bench.cpp)
+target_link_libraries(resize_bench PRIVATE sg_extractor sg_runtime)
+target_compile_definitions(resize_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -244,12 +244,12 @@ class Builder {
   // (what touched the right wall still does). Only where `attach` (the
   // parent is derived at one size: otherwise its members' children sit where
   // the representative's do, which a side would move).
-  ast::ExprPtr AttachedOffset(int k, double o, double lo, double hi, double L, bool attach) {
+  ast::ExprPtr AttachedOffset(int k, double o, double lo, double hi, double L, bool attach, bool stretch) {
     if (!attach || L <= Tiny()) return Num(o);
     const double start = lo, end = L - hi, mid = 0.5 * (lo + hi) - 0.5 * L;
     auto scope = [&] { return Name(std::string("scope.s") + kAxisName[k]); };
-    // A large part (Stretches) keeps its share of the span: scope.sx * o / L.
-    if (Stretches(lo, hi, L) && !Spans(lo, hi, L)) {
+    // A part that stretches keeps its share of the span: scope.sx * o / L.
+    if (stretch && !Spans(lo, hi, L)) {
       return Round(o) == 0 ? Num(0) : Bin(ast::Op::Div, Bin(ast::Op::Mul, scope(), Num(o)), Num(L));
     }
     if (std::fabs(mid) <= 1e-3 * L && start > Tiny() && end > Tiny()) {
@@ -267,17 +267,52 @@ class Builder {
     return Num(o);
   }
 
+  // A yaw within a thousandth of a degree of a quarter turn is that quarter
+  // turn (float noise of the frames: r(0, -89.99999, 0) is r(0, -90, 0)).
+  static double SnapYaw(double yaw) {
+    double q = 90.0 * std::round(yaw / 90.0);
+    return std::fabs(yaw - q) <= 1e-3 ? (q == 0 ? 0.0 : q) : yaw;
+  }
+
   // Does the child's box span the parent along axis k (touch both ends)?
   bool Spans(double lo, double hi, double L) const {
     return L > Tiny() && std::fabs(lo) <= Tiny() && std::fabs(L - hi) <= Tiny();
   }
 
-  // Is the child a large part of the span along axis k (a quarter or more)?
-  // Resized, it stretches with the span and keeps its share, so the parts
-  // that tile a parent between them (roof panels, wall pieces) keep touching;
-  // smaller parts keep their size and stay with their side.
-  bool Stretches(double lo, double hi, double L) const {
-    return L > Tiny() && hi - lo >= 0.25 * L && lo >= -Tiny() && hi <= L + Tiny();
+  // Which children stretch with their parent along each axis, keeping their
+  // share of the span: a large one (a quarter of the span or more), and one
+  // whose end meets another child's end (wall pieces, roof panels that tile
+  // the parent between them: both stretch, so they keep touching). The
+  // others keep their size and stay with their side. Only children inside
+  // the parent's scope along the axis.
+  std::vector<std::array<bool, 3>> StretchAxes(const std::vector<Placement>& singles, const Vec3& L) const {
+    std::vector<std::array<double, 6>> box(singles.size());
+    for (size_t i = 0; i < singles.size(); ++i) {
+      const Vec3 c = singles[i].Centre();
+      for (int k = 0; k < 3; ++k) {
+        box[i][k] = c[k] - singles[i].HalfExtent(k);
+        box[i][3 + k] = c[k] + singles[i].HalfExtent(k);
+      }
+    }
+    const double eps = std::max(Tiny(), 1e-3 * geo::Length(L));
+    std::vector<std::array<bool, 3>> out(singles.size(), {false, false, false});
+    for (size_t i = 0; i < singles.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        const double lo = box[i][k], hi = box[i][3 + k];
+        if (L[k] <= Tiny() || lo < -Tiny() || hi > L[k] + Tiny()) continue;
+        bool meets = hi - lo >= 0.25 * L[k];
+        for (size_t j = 0; j < singles.size() && !meets; ++j) {
+          if (j == i) continue;
+          bool beside = true;
+          for (int m = 0; m < 3 && beside; ++m) {
+            if (m != k) beside = box[j][m] <= box[i][3 + m] + eps && box[i][m] <= box[j][3 + m] + eps;
+          }
+          meets = beside && (std::fabs(box[j][3 + k] - lo) <= eps || std::fabs(box[j][k] - hi) <= eps);
+        }
+        out[i][static_cast<size_t>(k)] = meets;
+      }
+    }
+    return out;
   }
 
   // Is every member of `label` one size (the root has one member), so that
@@ -310,6 +345,7 @@ class Builder {
     bool moved = false;
     for (const ast::ExprPtr& e : t) moved |= !(e->kind == ast::ExprKind::Number && e->number == 0);
     if (moved) out.push_back(Op("t", std::move(t)));
+    yaw = SnapYaw(yaw);
     if (std::fabs(Round(yaw)) > 0) {
       std::vector<ast::ExprPtr> r;
       r.push_back(Num(0));
@@ -367,7 +403,7 @@ class Builder {
                                                : std::move(half));
       } else if (k != p.axis[0] && (p.dims == 1 || k != p.axis[1])) {
         const double h = f.HalfExtent(k);
-        t.push_back(AttachedOffset(k, o, c[k] - h - tile_start[k], c[k] + h - tile_start[k], L[k], attach));
+        t.push_back(AttachedOffset(k, o, c[k] - h - tile_start[k], c[k] + h - tile_start[k], L[k], attach, false));
       } else {
         t.push_back(Num(o));
       }
@@ -570,7 +606,9 @@ class Builder {
     for (const Pattern& p : r.patterns) EmitPattern(r, p, body);
     const bool attach = OneSize(r.label);
     const Vec3& L = ScopeOf(r);
-    for (const Placement& s : r.singles) {
+    const std::vector<std::array<bool, 3>> stretch = StretchAxes(r.singles, L);
+    for (size_t si = 0; si < r.singles.size(); ++si) {
+      const Placement& s = r.singles[si];
       std::vector<ast::Element> push;
       std::vector<ast::ExprPtr> t;
       int span_of[3] = {-1, -1, -1};
@@ -578,12 +616,13 @@ class Builder {
       const Vec3 c = s.Centre();
       for (int k = 0; k < 3; ++k) {
         const double h = s.HalfExtent(k), lo = c[k] - h, hi = c[k] + h;
-        t.push_back(AttachedOffset(k, s.origin[k], lo, hi, L[k], attach));
+        const bool stretches = stretch[si][static_cast<size_t>(k)];
+        t.push_back(AttachedOffset(k, s.origin[k], lo, hi, L[k], attach, stretches));
         // The child's own axis along parent axis k (turned by a multiple of
         // a quarter turn; any other turn keeps its own sizes).
-        if (attach && (Spans(lo, hi, L[k]) || Stretches(lo, hi, L[k]))) {
-          double q = std::fmod(std::fabs(s.yaw), 180.0);
-          int own = k == 1 ? 1 : (std::fabs(q) < 1e-6 || std::fabs(q - 180) < 1e-6) ? k : std::fabs(q - 90) < 1e-6 ? 2 - k : -1;
+        if (attach && (Spans(lo, hi, L[k]) || stretches)) {
+          double q = std::fmod(std::fabs(SnapYaw(s.yaw)), 180.0);
+          int own = k == 1 ? 1 : q == 0 ? k : q == 90 ? 2 - k : -1;
           if (own >= 0) {
             span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
             span_length[own] = L[k];
