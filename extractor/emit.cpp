@@ -274,6 +274,13 @@ class Builder {
     return std::fabs(yaw - q) <= 1e-3 ? (q == 0 ? 0.0 : q) : yaw;
   }
 
+  // The child's own axis along parent axis k, for a child turned by a
+  // multiple of a quarter turn (-1 for any other turn: it keeps its sizes).
+  static int OwnAxis(double yaw, int k) {
+    double q = std::fmod(std::fabs(SnapYaw(yaw)), 180.0);
+    return k == 1 ? 1 : q == 0 ? k : q == 90 ? 2 - k : -1;
+  }
+
   // Does the child's box span the parent along axis k (touch both ends)?
   bool Spans(double lo, double hi, double L) const {
     return L > Tiny() && std::fabs(lo) <= Tiny() && std::fabs(L - hi) <= Tiny();
@@ -284,24 +291,36 @@ class Builder {
   // whose end meets another child's end (wall pieces, roof panels that tile
   // the parent between them: both stretch, so they keep touching). The
   // others keep their size and stay with their side. Only children inside
-  // the parent's scope along the axis.
-  std::vector<std::array<bool, 3>> StretchAxes(const std::vector<Placement>& singles, const Vec3& L) const {
-    std::vector<std::array<double, 6>> box(singles.size());
-    for (size_t i = 0; i < singles.size(); ++i) {
-      const Vec3 c = singles[i].Centre();
-      for (int k = 0; k < 3; ++k) {
-        box[i][k] = c[k] - singles[i].HalfExtent(k);
-        box[i][3 + k] = c[k] + singles[i].HalfExtent(k);
-      }
+  // the parent's scope along the axis. The boxes of the singles and of the
+  // patterns of one rule, in the parent's frame.
+  using Box6 = std::array<double, 6>;  // min x, y, z, max x, y, z in the parent's frame
+
+  static Box6 BoxOf(const Placement& p) {
+    const Vec3 c = p.Centre();
+    Box6 b;
+    for (int k = 0; k < 3; ++k) {
+      b[k] = c[k] - p.HalfExtent(k);
+      b[3 + k] = c[k] + p.HalfExtent(k);
     }
+    return b;
+  }
+
+  // The box all of a pattern's members fill.
+  static Box6 BoxOf(const Pattern& p) {
+    Box6 b = BoxOf(p.first);
+    for (int i = 0; i < p.dims; ++i) b[3 + p.axis[i]] += (p.count[i] - 1) * p.step[i];
+    return b;
+  }
+
+  std::vector<std::array<bool, 3>> StretchAxes(const std::vector<Box6>& box, const Vec3& L) const {
     const double eps = std::max(Tiny(), 1e-3 * geo::Length(L));
-    std::vector<std::array<bool, 3>> out(singles.size(), {false, false, false});
-    for (size_t i = 0; i < singles.size(); ++i) {
+    std::vector<std::array<bool, 3>> out(box.size(), {false, false, false});
+    for (size_t i = 0; i < box.size(); ++i) {
       for (int k = 0; k < 3; ++k) {
         const double lo = box[i][k], hi = box[i][3 + k];
         if (L[k] <= Tiny() || lo < -Tiny() || hi > L[k] + Tiny()) continue;
         bool meets = hi - lo >= 0.25 * L[k];
-        for (size_t j = 0; j < singles.size() && !meets; ++j) {
+        for (size_t j = 0; j < box.size() && !meets; ++j) {
           if (j == i) continue;
           bool beside = true;
           for (int m = 0; m < 3 && beside; ++m) {
@@ -385,10 +404,12 @@ class Builder {
   // Along the other axes (not the pattern's), the instance is attached to the
   // side of the parent's scope `L` it is nearest, when `attach`.
   std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3],
-                                     const Vec3& L, bool attach) {
+                                     const Vec3& L, bool attach, const std::array<bool, 3>& stretch) {
     const Placement& f = p.first;
     Vec3 c = f.Centre();
     std::vector<ast::ExprPtr> t;
+    int span_of[3] = {-1, -1, -1};
+    double span_length[3] = {0, 0, 0};
     for (int k = 0; k < 3; ++k) {
       double o = f.origin[k] - tile_start[k];
       double tol = params_[ParamId::Ins] * step[k];
@@ -402,14 +423,22 @@ class Builder {
         t.push_back(std::fabs(Round(back)) > 0 ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
                                                : std::move(half));
       } else if (k != p.axis[0] && (p.dims == 1 || k != p.axis[1])) {
-        const double h = f.HalfExtent(k);
-        t.push_back(AttachedOffset(k, o, c[k] - h - tile_start[k], c[k] + h - tile_start[k], L[k], attach, false));
+        const double h = f.HalfExtent(k), lo = c[k] - h - tile_start[k], hi = c[k] + h - tile_start[k];
+        const bool stretches = attach && stretch[static_cast<size_t>(k)];
+        t.push_back(AttachedOffset(k, o, lo, hi, L[k], attach, stretches));
+        if (attach && (Spans(lo, hi, L[k]) || stretches)) {
+          int own = OwnAxis(f.yaw, k);
+          if (own >= 0) {
+            span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
+            span_length[own] = L[k];
+          }
+        }
       } else {
         t.push_back(Num(o));
       }
     }
     std::vector<ast::Element> body;
-    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t));
+    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t), span_of, span_length);
     return body;
   }
 
@@ -454,7 +483,7 @@ class Builder {
   // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
   // or rows whose tiles would not fit the scope.
   ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr, const Vec3& L,
-                         bool attach) {
+                         bool attach, const std::array<bool, 3>& stretch) {
     int k = p.axis[0];
     Vec3 c = p.first.Centre();
     double start = c[k] - p.step[0] / 2;
@@ -479,12 +508,12 @@ class Builder {
     rep.has_block = true;
     bool tiled[3] = {false, false, false};
     double step[3] = {0, 0, 0};
-    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, attach)));
+    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, attach, stretch)));
     push.push_back(std::move(rep));
     return Push(std::move(push));
   }
 
-  void EmitPattern(const LabelRule& parent, const Pattern& p, std::vector<ast::Element>& out) {
+  void EmitPattern(const LabelRule& parent, const Pattern& p, const std::array<bool, 3>& stretch, std::vector<ast::Element>& out) {
     const LabelRule& child = d_.rules[static_cast<size_t>(p.label)];
     std::string base = Snake(child.name);
     const Vec3& L = ScopeOf(parent);
@@ -507,7 +536,7 @@ class Builder {
       tiled[k] = true;
       step[k] = p.step[0];
       ast::Element split;
-      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach),
+      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach, stretch),
                     split)) {
         out.push_back(Push(Vec(std::move(split))));
         return;
@@ -527,7 +556,7 @@ class Builder {
       step[b] = p.step[1];
       ast::Element inner, outer;
       // The inner split runs in a row tile, whose origin along a is the parent's.
-      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach),
+      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach, stretch),
                     inner) &&
           TileSplit(b, L[b], sb, p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
         out.push_back(Push(Vec(std::move(outer))));
@@ -538,13 +567,13 @@ class Builder {
         Pattern r = p;
         r.dims = 1;
         r.first.origin[b] += row * p.step[1];
-        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, attach));
+        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, attach, stretch));
       }
       return;
     }
     std::string count_attr =
         AddAttr(base + "_count", p.count[0], fmt::format("number of {} in {}", child.name, parent.name), true);
-    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, attach));
+    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, attach, stretch));
   }
 
   static std::vector<ast::Element> Vec(ast::Element e) {
@@ -603,10 +632,13 @@ class Builder {
         body.push_back(Push(std::move(own)));
       }
     }
-    for (const Pattern& p : r.patterns) EmitPattern(r, p, body);
     const bool attach = OneSize(r.label);
     const Vec3& L = ScopeOf(r);
-    const std::vector<std::array<bool, 3>> stretch = StretchAxes(r.singles, L);
+    std::vector<Box6> boxes;
+    for (const Placement& s : r.singles) boxes.push_back(BoxOf(s));
+    for (const Pattern& p : r.patterns) boxes.push_back(BoxOf(p));
+    const std::vector<std::array<bool, 3>> stretch = StretchAxes(boxes, L);
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi) EmitPattern(r, r.patterns[pi], stretch[r.singles.size() + pi], body);
     for (size_t si = 0; si < r.singles.size(); ++si) {
       const Placement& s = r.singles[si];
       std::vector<ast::Element> push;
@@ -621,8 +653,7 @@ class Builder {
         // The child's own axis along parent axis k (turned by a multiple of
         // a quarter turn; any other turn keeps its own sizes).
         if (attach && (Spans(lo, hi, L[k]) || stretches)) {
-          double q = std::fmod(std::fabs(SnapYaw(s.yaw)), 180.0);
-          int own = k == 1 ? 1 : q == 0 ? k : q == 90 ? 2 - k : -1;
+          int own = OwnAxis(s.yaw, k);
           if (own >= 0) {
             span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
             span_length[own] = L[k];
