@@ -8,15 +8,7 @@
 bin="$1"
 src="$2"
 out="$3"
-data="$src/../shared/data/meshes"
-if [ ! -d "$data" ]; then
-  if [ "${CI:-}" = true ]; then
-    echo "FAIL: $data not found, and CI=true: ../shared/data must exist in CI"
-    exit 1
-  fi
-  echo "skipped: ../shared/data not found"
-  exit 0
-fi
+. "$src/tests/shared_data.sh" "$src"
 rm -rf "$out"
 mkdir -p "$out"
 passed=0

@@ -9,15 +9,7 @@
 bin="$1"
 src="$2"
 out="$3"
-data="$src/../shared/data/meshes"
-if [ ! -d "$data" ]; then
-  if [ "${CI:-}" = true ]; then
-    echo "FAIL: $data not found, and CI=true: ../shared/data must exist in CI"
-    exit 1
-  fi
-  echo "skipped: ../shared/data not found"
-  exit 0
-fi
+. "$src/tests/shared_data.sh" "$src"
 mkdir -p "$out"
 "$bin" roundtrip "$data" --max-chamfer 0.2% --max-hausdorff 1% --min-fscore 0.95 --jobs 2 \
   --baseline "$src/tests/roundtrip/baseline.json" --junit "$out/gate.xml" --summary-md "$out/gate.md" \

@@ -10,36 +10,18 @@
 #include <sstream>
 #include <string>
 
+#include "test_support.h"
+
 namespace sg {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TestDir() {
-  fs::path dir = fs::path(testing::TempDir()) / "edit" / testing::UnitTest::GetInstance()->current_test_info()->name();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using test::Ran;
 
-struct Ran {
-  int code = -1;
-  std::string out, err;
-};
+fs::path TestDir() { return test::FreshTestDir("edit"); }
 
-Ran Splitgram(const std::string& args, const fs::path& dir) {
-  Ran r;
-  fs::path out = dir / "stdout", err = dir / "stderr";
-  int status = std::system((std::string(SG_BINARY) + " " + args + " > " + out.string() + " 2> " + err.string()).c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
-}
+Ran Splitgram(const std::string& args, const fs::path& dir) { return test::RunSplitgram(args, dir); }
 
 // `derive --summary` of a grammar on its recorded start shape.
 std::string Summary(const fs::path& grammar, const fs::path& dir) {

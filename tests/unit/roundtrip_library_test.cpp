@@ -15,44 +15,19 @@
 
 #include "bench/pane_facade.h"
 #include "runtime/interp/assets.h"
+#include "test_support.h"
 
 namespace sg {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path TestDir() {
-  fs::path dir = fs::path(testing::TempDir()) / "gate" / testing::UnitTest::GetInstance()->current_test_info()->name();
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+using GateRun = test::Ran;
+using test::ReadText;
 
-struct GateRun {
-  int code = -1;
-  std::string out, err;
-};
+fs::path TestDir() { return test::FreshTestDir("gate"); }
 
-GateRun Gate(const std::string& args, const fs::path& dir) {
-  GateRun r;
-  fs::path out = dir / "stdout", err = dir / "stderr";
-  int status = std::system((std::string(SG_BINARY) + " roundtrip " + args + " > " + out.string() + " 2> " + err.string()).c_str());
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream o(out), e(err);
-  std::stringstream so, se;
-  so << o.rdbuf();
-  se << e.rdbuf();
-  r.out = so.str();
-  r.err = se.str();
-  return r;
-}
-
-std::string ReadFile(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+GateRun Gate(const std::string& args, const fs::path& dir) { return test::RunSplitgram("roundtrip " + args, dir); }
 
 // A box x0..x1 by 1 by 1 as an OBJ file.
 void WriteBox(const fs::path& path, double x0, double x1) {
@@ -98,12 +73,12 @@ TEST(RoundtripLibrary, AManifestWithPassingFailingAndUnreadableModels) {
   EXPECT_EQ(j["cases"][3]["status"], "pass");
   EXPECT_EQ(j["passed"], 2);
   EXPECT_EQ(j["failed"], 2);
-  std::string xml = ReadFile(dir / "gate.xml");
+  std::string xml = ReadText(dir / "gate.xml");
   EXPECT_NE(xml.find("tests=\"4\" failures=\"1\" errors=\"1\""), std::string::npos) << xml;
   EXPECT_NE(xml.find("name=\"box as a tall extrusion\""), std::string::npos);
   EXPECT_NE(xml.find("hausdorff 0.5 (28.8675% of the diagonal) against the limit"), std::string::npos) << xml;
   EXPECT_NE(xml.find("<error message=\"error: cannot read"), std::string::npos) << xml;
-  std::string md = ReadFile(dir / "gate.md");
+  std::string md = ReadText(dir / "gate.md");
   EXPECT_NE(md.find("2 of 4 models pass"), std::string::npos) << md;
   EXPECT_NE(md.find("| `box as a tall extrusion` | **FAIL** |"), std::string::npos) << md;
   // A heat map for the failing model only.
@@ -120,7 +95,7 @@ TEST(RoundtripLibrary, ABaselineCatchesARegressionUnderTheThresholds) {
   std::string manifest = "--manifest " + (dir / "gate.toml").string() + " --baseline " + (dir / "baseline.json").string();
   GateRun first = Gate(manifest + " --update-baseline", dir);
   ASSERT_EQ(first.code, 0) << first.out << first.err;
-  nlohmann::json b = nlohmann::json::parse(ReadFile(dir / "baseline.json"));
+  nlohmann::json b = nlohmann::json::parse(ReadText(dir / "baseline.json"));
   ASSERT_TRUE(b["models"].contains("box"));
   EXPECT_LT(b["models"]["box"]["hausdorff"].get<double>(), 1e-5);
   EXPECT_EQ(Gate(manifest, dir).code, 0) << "the same grammar is no regression";
@@ -153,11 +128,11 @@ TEST(RoundtripLibrary, TheReportsOrderDoesNotDependOnJobs) {
   std::string args = (dir / "lib").string() + " --max-hausdorff 1% --json --junit " + (dir / "junit.xml").string();
   GateRun one = Gate(args + " --jobs 1", dir);
   ASSERT_EQ(one.code, 0) << one.err;
-  std::string junit_one = ReadFile(dir / "junit.xml");
+  std::string junit_one = ReadText(dir / "junit.xml");
   GateRun three = Gate(args + " --jobs 3", dir);
   ASSERT_EQ(three.code, 0) << three.err;
   EXPECT_EQ(one.out, three.out);
-  EXPECT_EQ(junit_one, ReadFile(dir / "junit.xml"));
+  EXPECT_EQ(junit_one, ReadText(dir / "junit.xml"));
   nlohmann::json j = nlohmann::json::parse(one.out);
   ASSERT_EQ(j["cases"].size(), 4u) << "notes.txt is not a model";
   EXPECT_EQ(j["cases"][0]["name"], "a.obj");

@@ -3,6 +3,12 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <string>
 #include <vector>
@@ -67,6 +73,39 @@ inline void ExpectMesh(const MeshSummary& s, const MeshExpectation& e, double to
     EXPECT_NEAR(s.min[k], e.min[k], tol) << "min[" << k << "]";
     EXPECT_NEAR(s.max[k], e.max[k], tol) << "max[" << k << "]";
   }
+}
+
+// A fresh folder for the running test: TempDir()/area/TestName.
+inline std::filesystem::path FreshTestDir(const std::string& area) {
+  std::filesystem::path dir = std::filesystem::path(testing::TempDir()) / area /
+                              testing::UnitTest::GetInstance()->current_test_info()->name();
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+inline std::string ReadText(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The splitgram binary run with `args` (a shell command line), its exit code
+// and what it printed; stdout and stderr go through files in `dir`.
+struct Ran {
+  int code = -1;
+  std::string out, err;
+};
+
+inline Ran RunSplitgram(const std::string& args, const std::filesystem::path& dir) {
+  Ran r;
+  std::filesystem::path out = dir / "stdout", err = dir / "stderr";
+  int status = std::system((std::string(SG_BINARY) + " " + args + " > " + out.string() + " 2> " + err.string()).c_str());
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = ReadText(out);
+  r.err = ReadText(err);
+  return r;
 }
 
 }  // namespace sg::test
