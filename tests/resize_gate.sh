@@ -8,7 +8,7 @@
 bin="$1"
 src="$2"
 out="$3"
-. "$src/tests/shared_data.sh" "$src"
+. "$src/tests/shared_data.sh"
 rm -rf "$out"
 mkdir -p "$out"
 passed=0

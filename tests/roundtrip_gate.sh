@@ -9,7 +9,7 @@
 bin="$1"
 src="$2"
 out="$3"
-. "$src/tests/shared_data.sh" "$src"
+. "$src/tests/shared_data.sh"
 mkdir -p "$out"
 "$bin" roundtrip "$data" --max-chamfer 0.2% --max-hausdorff 1% --min-fscore 0.95 --jobs 2 \
   --baseline "$src/tests/roundtrip/baseline.json" --junit "$out/gate.xml" --summary-md "$out/gate.md" \
