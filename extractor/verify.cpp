@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <memory>
 
 #include "runtime/compare/compare.h"
@@ -79,7 +78,32 @@ struct Target {
 };
 
 // The larger one-sided distance between a copy and the target's surface.
-double Deviation(const std::vector<double>& copy, const Target& target) {
+// An upper bound of the distance between two triangle sets of one size,
+// triangle by triangle: when each corner of one lies within d of a corner of
+// the other's triangle (both ways), every point of the one lies within d of
+// the other (a convex combination of the matched corners). Copies of one
+// mesh list their triangles alike, so this settles most members at once.
+double CornerBound(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
+  double worst = 0;
+  for (size_t i = 0; i + 9 <= a.size(); i += 9) {
+    for (const auto& [x, y] : {std::pair{&a, &b}, std::pair{&b, &a}}) {
+      for (size_t k = 0; k < 3; ++k) {
+        const Vec3 p = Corner(*x, i / 3 + k);
+        double best = std::numeric_limits<double>::infinity();
+        for (size_t j = 0; j < 3; ++j) best = std::min(best, geo::Length(p - Corner(*y, i / 3 + j)));
+        worst = std::max(worst, best);
+      }
+    }
+  }
+  return worst;
+}
+
+// The distance between a copy and the target's surface (the larger one-sided
+// distance), or, when that is at most `enough`, possibly an upper bound of it.
+double Deviation(const std::vector<double>& copy, const Target& target, double enough = 0) {
+  const double bound = CornerBound(copy, target.triangles);
+  if (bound <= enough) return bound;
   if (!target.tree && copy.size() / 9 <= kSmall) {
     return std::max(FarthestBrute(copy, target.triangles), FarthestBrute(target.triangles, copy));
   }
@@ -105,7 +129,7 @@ bool HalfTurnSymmetric(const Model& m, const Component& c, double tol) {
   if (c.desc.boundary_loops != 0) return false;
   std::vector<uint32_t> verts = VerticesOf(m, c);
   Frame turned = FitFrame(m, verts, c.frame.yaw + 180);
-  return Deviation(CarriedTriangles(m, c, turned), Target(TrianglesOf(m, c))) <= tol;
+  return Deviation(CarriedTriangles(m, c, turned), Target(TrianglesOf(m, c)), tol) <= tol;
 }
 
 // A half-turn symmetric member's frame, turned so that its x axis points
@@ -149,19 +173,25 @@ double CopyDeviation(const Model& m, const Component& source, const Component& t
 double NoiseFloor(const Model& m, const std::vector<std::array<uint32_t, 3>>& welded) {
   // Triangles across each welded edge, then the out-of-plane residual of the
   // far corner of each pair within 20 degrees of coplanar.
-  std::map<std::pair<uint32_t, uint32_t>, std::vector<uint32_t>> sides;
+  std::vector<std::pair<uint64_t, uint32_t>> sides;  // (edge key, triangle), sorted
+  sides.reserve(3 * welded.size());
   for (uint32_t t = 0; t < welded.size(); ++t) {
     for (int k = 0; k < 3; ++k) {
-      uint32_t a = welded[t][static_cast<size_t>(k)], b = welded[t][static_cast<size_t>((k + 1) % 3)];
-      if (a != b) sides[{std::min(a, b), std::max(a, b)}].push_back(t);
+      uint64_t a = welded[t][static_cast<size_t>(k)], b = welded[t][static_cast<size_t>((k + 1) % 3)];
+      if (a != b) sides.push_back({std::min(a, b) << 32 | std::max(a, b), t});
     }
   }
+  std::sort(sides.begin(), sides.end());
   const double cos20 = std::cos(20.0 * M_PI / 180.0);
   std::vector<double> residuals;
-  for (const auto& [edge, ts] : sides) {
-    if (ts.size() != 2) continue;
-    const auto& p = m.triangles[ts[0]];
-    const auto& q = m.triangles[ts[1]];
+  for (size_t i = 0; i < sides.size();) {
+    size_t j = i;
+    while (j < sides.size() && sides[j].first == sides[i].first) ++j;
+    const size_t count = j - i, first = i;
+    i = j;
+    if (count != 2) continue;
+    const auto& p = m.triangles[sides[first].second];
+    const auto& q = m.triangles[sides[first + 1].second];
     Vec3 n = geo::Cross(m.positions[p[1]] - m.positions[p[0]], m.positions[p[2]] - m.positions[p[0]]);
     Vec3 o = geo::Cross(m.positions[q[1]] - m.positions[q[0]], m.positions[q[2]] - m.positions[q[0]]);
     double ln = geo::Length(n), lo = geo::Length(o);
@@ -210,7 +240,7 @@ void VerifyLabels(const Model& m, const std::vector<std::array<uint32_t, 3>>& we
           if (verts.empty()) verts = VerticesOf(m, c);
           frame = FitFrame(m, verts, c.frame.yaw + turn);
         }
-        double d = Deviation(CarriedTriangles(m, source, frame), target);
+        double d = Deviation(CarriedTriangles(m, source, frame), target, tol);
         if (d > tol) continue;
         if (turn != 0) ++seg.refitted;
         c.frame = frame;
