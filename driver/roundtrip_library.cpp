@@ -22,7 +22,7 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <toml.hpp>
+#include <toml++/toml.h>
 
 #include "driver/roundtrip.h"
 #include "runtime/export/export.h"
@@ -67,33 +67,39 @@ bool ReadableModel(const fs::path& p) {
 
 // ---- Manifests -----------------------------------------------------------
 
-// A TOML document as JSON, so that one validator serves both formats.
-nlohmann::json FromToml(const toml::value& v) {
-  switch (v.type()) {
-    case toml::value_t::table: {
-      nlohmann::json j = nlohmann::json::object();
-      for (const auto& [k, x] : v.as_table()) j[k] = FromToml(x);
-      return j;
-    }
-    case toml::value_t::array: {
-      nlohmann::json j = nlohmann::json::array();
-      for (const auto& x : v.as_array()) j.push_back(FromToml(x));
-      return j;
-    }
-    case toml::value_t::string: return v.as_string().str;
-    case toml::value_t::integer: return v.as_integer();
-    case toml::value_t::floating: return v.as_floating();
-    case toml::value_t::boolean: return v.as_boolean();
-    default: return toml::format(v);  // dates and times: no key takes one, so the check below names it
+// A TOML document as JSON, so that one validator serves both formats
+// (toml++, which upstream fuzzes; Debian's toml11 3.7 read past the end of
+// its buffer on a malformed literal string, found by fuzz_manifest).
+nlohmann::json FromToml(const toml::node& v) {
+  if (const toml::table* t = v.as_table()) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& [k, x] : *t) j[std::string(k.str())] = FromToml(x);
+    return j;
   }
+  if (const toml::array* a = v.as_array()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const toml::node& x : *a) j.push_back(FromToml(x));
+    return j;
+  }
+  if (auto s = v.value_exact<std::string>()) return *s;
+  if (auto i = v.value_exact<int64_t>()) return *i;
+  if (auto d = v.value_exact<double>()) return *d;
+  if (auto b = v.value_exact<bool>()) return *b;
+  // Dates and times: no key takes one, so the check names the key.
+  return nlohmann::json::array({"a date or time"});
 }
 
 // A manifest's text as JSON (TOML when `toml`); `where` names it in errors.
 bool ParseManifest(const std::string& text, bool toml, const std::string& where, nlohmann::json& out, std::string& error) {
   try {
     if (toml) {
-      std::istringstream in(text);
-      out = FromToml(toml::parse(in, where));
+#if TOML_EXCEPTIONS
+      out = FromToml(toml::parse(text, where));
+#else
+      toml::parse_result r = toml::parse(text, where);
+      if (!r) throw std::runtime_error(std::string(r.error().description()));
+      out = FromToml(r.table());
+#endif
     } else {
       out = nlohmann::json::parse(text);
     }

@@ -8,7 +8,7 @@ PACKAGES=(
   default-jre-headless antlr4 libantlr4-runtime-dev uuid-dev
   llvm-14-dev
   libeigen3-dev libcgal-dev libpcl-dev libnlopt-cxx-dev
-  libtinygltf-dev nlohmann-json3-dev libtoml11-dev libstb-dev libembree-dev
+  libtinygltf-dev nlohmann-json3-dev libtomlplusplus-dev libstb-dev libembree-dev
   libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtbb-dev libassimp-dev
   python3
   clang-14 libclang-rt-14-dev
