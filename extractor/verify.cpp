@@ -107,8 +107,14 @@ double Deviation(const std::vector<double>& copy, const Target& target, double e
   if (!target.tree && copy.size() / 9 <= kSmall) {
     return std::max(FarthestBrute(copy, target.triangles), FarthestBrute(target.triangles, copy));
   }
-  SurfaceDistance target_surface(target.triangles);
-  double out = target.tree ? target.tree->FarthestOf(copy) : target_surface.FarthestOf(copy);
+  // The target's tree: the one it keeps when large, else one for this call.
+  std::unique_ptr<SurfaceDistance> own;
+  const SurfaceDistance* target_surface = target.tree.get();
+  if (!target_surface) {
+    own = std::make_unique<SurfaceDistance>(target.triangles);
+    target_surface = own.get();
+  }
+  double out = target_surface->FarthestOf(copy);
   if (!std::isfinite(out)) return out;
   SurfaceDistance copy_surface(copy);
   return std::max(out, copy_surface.FarthestOf(target.triangles));
