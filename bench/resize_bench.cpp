@@ -85,9 +85,9 @@ bool Touch(const Instance& a, const Instance& b, double eps) {
   return near(a, b) || near(b, a);
 }
 
+// `--scope` semantics: a box, or a recorded lot stretched to box.x by box.z.
 bool DeriveOn(const ir::Program& p, const Vec3& box, DeriveResult& out) {
-  StartShape s;
-  s.box = box;
+  StartShape s = ScopeStart(p, box);
   out = Derive(p, {s}, {});
   return out.ok();
 }
@@ -123,8 +123,16 @@ int main(int argc, char** argv) {
     }
     DiagnosticEngine diags;
     Compilation c = CompileFile((out / (extract::GrammarStem(path) + ".sg")).string(), diags);
-    if (!c.program || !c.program->start_scope) continue;
-    const auto& sc = *c.program->start_scope;
+    if (!c.program || (!c.program->start_scope && c.program->start_lot.size() < 3)) continue;
+    // The recorded start: a box, or a massing grammar's lot (its first edge
+    // and the next as width and depth).
+    std::array<double, 3> sc{0, 0, 0};
+    if (c.program->start_scope) {
+      sc = *c.program->start_scope;
+    } else {
+      const auto& l = c.program->start_lot;
+      sc = {std::hypot(l[1][0] - l[0][0], l[1][1] - l[0][1]), 1, std::hypot(l[2][0] - l[1][0], l[2][1] - l[1][1])};
+    }
     DeriveResult a, b;
     if (!DeriveOn(*c.program, {sc[0], sc[1], sc[2]}, a) || !DeriveOn(*c.program, {1.5 * sc[0], sc[1], sc[2]}, b)) {
       fmt::print("{:<34} derive failed\n", fs::path(path).filename().string());

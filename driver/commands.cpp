@@ -283,12 +283,15 @@ bool BuildStarts(const DeriveArgs& a, const ir::Program& p, std::vector<StartSha
   }
   if (!a.lots_file.empty() && !LoadGeoJsonLots(a.lots_file, p, starts, error)) return false;
   if (starts.empty()) {
-    StartShape s = a.grammar.scope.empty() && !p.start_scope ? DefaultLot() : StartShape{};
+    StartShape s;
     if (!a.grammar.scope.empty()) {
-      if (!ParseScope(a.grammar.scope, s.box, error)) return false;
-    } else if (p.start_scope) {
-      // The grammar records its start shape (`@StartScope`, written by `extract`).
-      s.box = {(*p.start_scope)[0], (*p.start_scope)[1], (*p.start_scope)[2]};
+      geo::Vec3 box;
+      if (!ParseScope(a.grammar.scope, box, error)) return false;
+      s = ScopeStart(p, box);
+    } else {
+      // The grammar's own start shape (`@StartLot`, `@StartScope`, written by
+      // `extract`), else the default lot.
+      s = RecordedStart(p);
     }
     starts.push_back(std::move(s));
   }
@@ -436,6 +439,7 @@ struct ExtractArgs {
   bool list_params = false;
   bool json = false;
   std::string target, weights, from;
+  std::string form = "auto";
   int max_evaluations = 1000;
   DeriveLimits limits;
 };
@@ -451,6 +455,8 @@ int RunExtract(const ExtractArgs& a, Console& con) {
   }
   extract::ExtractOptions o;
   o.load.up = a.up;
+  o.massing = a.form != "placement";
+  o.massing_force = a.form == "massing";
   o.load.limits = a.limits.mesh();
   std::string error;
   // Start from the parameters an earlier extraction recorded (`@Extracted`), then --param.
@@ -626,6 +632,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
       ->check(CLI::IsMember({"auto", "y", "z"}))
       ->capture_default_str();
   extract_cmd->add_flag("--explain", ea.explain, "Print which components went to which rule");
+  extract_cmd->add_option("--form", ea.form,
+                          "auto: the massing form (extrude, comp(f), splits, roof) when it derives the model, else the "
+                          "placement form; placement; massing: the massing form whenever one is found")
+      ->check(CLI::IsMember({"auto", "placement", "massing"}))
+      ->capture_default_str();
   extract_cmd->add_option("--report", ea.report_dir, "Write the label table and PNGs coloured by label into DIR");
   extract_cmd->add_option("--class", ea.classes,
                           "A ground-truth class word in the input's part names (repeatable): labels and purity per class");

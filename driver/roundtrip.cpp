@@ -357,8 +357,15 @@ struct Check {
 };
 
 // Patterns of a discovery as (label name, dims, counts), for idempotence.
+// A grammar in the massing form has its repeats in its splits, which its
+// values (repetitions, nonterminals) count: its signature is the form and
+// the roof operation.
 std::vector<std::string> PatternSignature(const extract::Extraction& e) {
   std::vector<std::string> out;
+  if (e.massing_kept) {
+    out.push_back(fmt::format("massing, {} roof", extract::RoofName(e.massing.roof)));
+    return out;
+  }
   for (int l : extract::ReachableLabels(e.discovery)) {
     for (const extract::Pattern& p : e.discovery.rules[static_cast<size_t>(l)].patterns) {
       out.push_back(fmt::format("{}x{}{}", p.count[0], p.count[1], p.yaw_step != 0 ? " turning" : ""));
@@ -589,6 +596,10 @@ int RunRoundtrip(const RoundtripArgs& args, std::ostream& out, std::ostream& err
     // model's up axis (not the .glb's y-up default): a z-up OFF read y-up
     // would turn every part and change the instance tree.
     extract::ExtractOptions again = eo;
+    // The same form as the first extraction: a model the massing did not
+    // derive is checked in the placement form (its derivation, being the
+    // placement form's, may well have a massing of its own).
+    again.massing = eo.massing && first.massing_kept;
     extract::UpAxis up = extract::UpAxis::Y;
     if (!extract::ResolveUp(a.model, a.up, up, error)) return fail(error);
     again.load.up = up == extract::UpAxis::Z ? "z" : "y";

@@ -6,6 +6,9 @@ add_library(sg_extractor STATIC
   verify.cpp
   discover.cpp
   emit.cpp
+  emit_massing.cpp
+  facade.cpp
+  massing.cpp
   evaluate.cpp
   guide.cpp
   extract.cpp)

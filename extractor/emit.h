@@ -39,6 +39,12 @@ bool TilesFit(double length, int count, double step, double ins, double quantum)
 EmitResult Emit(const Model& model, const Segmentation& seg, const Discovery& d, const Params& params,
                 const std::string& stem);
 
+struct Massing;
+// The massing form (emit_massing.cpp): Lot --> extrude Mass, comp(f)
+// facades cut into splits with repeats, the roof operation.
+EmitResult EmitMassing(const Model& model, const Segmentation& seg, const Discovery& d, const Params& params,
+                       const std::string& stem, const Massing& ms);
+
 // Writes the grammar as DIR/<stem>.sg and its assets under DIR/assets/<stem>/:
 // everything goes to a staging folder first and is moved into place at the
 // end, so a failure leaves no half-written output.

@@ -1,5 +1,7 @@
 #include "extractor/extract.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -11,6 +13,8 @@
 
 #include "compiler/check/check.h"
 #include "extractor/verify.h"
+#include "runtime/compare/compare.h"
+#include "runtime/export/export.h"
 
 namespace sg::extract {
 
@@ -96,13 +100,7 @@ bool EvaluateFile(const std::string& path, GrammarValues& out, std::string& erro
     if (error.empty()) error = fmt::format("`{}` does not compile", path);
     return false;
   }
-  StartShape start;
-  if (c.program->start_scope) {
-    const auto& s = *c.program->start_scope;
-    start.box = {s[0], s[1], s[2]};
-  } else {
-    start.footprint = {{0, 0, 0}, {10, 0, 0}, {10, 0, 10}, {0, 0, 10}};  // the default lot of derive
-  }
+  StartShape start = RecordedStart(*c.program);
   DeriveOptions opts;
   DeriveResult r = Derive(*c.program, {start}, opts);
   if (!r.ok()) {
@@ -191,6 +189,115 @@ bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, 
     return false;
   }
   e.stages.push_back({"evaluate", Since(t0), FormatValues(e.values)});
+  if (options.massing && !TryMassing(e, out_dir, stem, options, error)) return false;
+  return true;
+}
+
+namespace {
+
+Mesh ModelMesh(const Model& m) {
+  Mesh mesh;
+  mesh.materials.push_back(MeshMaterial{{0.8f, 0.8f, 0.8f}, "model"});
+  mesh.symbols.push_back(MeshSymbol{"Model", "Model", "", 0});
+  mesh.symbol_instances.push_back(1);
+  mesh.groups.push_back(MeshGroup{0, 0});
+  for (const geo::Vec3& p : m.positions) {
+    for (int k = 0; k < 3; ++k) mesh.positions.push_back(static_cast<float>(p[k]));
+  }
+  for (const auto& t : m.triangles) {
+    for (uint32_t v : t) mesh.indices.push_back(v);
+    mesh.triangle_group.push_back(0);
+  }
+  return mesh;
+}
+
+}  // namespace
+
+bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& stem, const ExtractOptions& options,
+                std::string& error) {
+  auto t0 = std::chrono::steady_clock::now();
+  const Model& m = e.model;
+  e.massing = FindMassing(m, e.segmentation, e.discovery, options.params);
+  const Massing& ms = e.massing;
+  if (!ms.found) {
+    e.stages.push_back({"massing", Since(t0), fmt::format("none ({}); the placement form is kept", ms.why)});
+    return true;
+  }
+  size_t items = 0, walls = 0;
+  for (const MassingFace& f : ms.faces) {
+    items += f.items.size();
+    walls += f.walls.size();
+  }
+  std::string found = fmt::format("footprint {:.4g} x {:.4g} turned {:.4g} degrees, eave {:.4g}; {} wall parts, {} facade "
+                                  "parts, roof {}{}, {} parts placed as they are",
+                                  ms.lot.size.x, ms.lot.size.z, ms.lot.yaw, ms.lot.size.y, walls, items, RoofName(ms.roof),
+                                  ms.roof == RoofKind::None || ms.roof == RoofKind::Flat ? "" : fmt::format(" {:.4g}", ms.roof_angle),
+                                  ms.residual.size());
+  EmitResult mass = EmitMassing(m, e.segmentation, e.discovery, options.params, stem, ms);
+  if (!WriteGrammar(mass, out_dir, stem, error)) return false;
+  std::string grammar = (fs::path(out_dir) / (stem + ".sg")).string();
+  GrammarValues values;
+  DeriveResult derived;
+  std::string why;
+  // The massing is a hypothesis: kept only when its derivation is the model.
+  bool keep = EvaluateFile(grammar, values, why, &derived);
+  Comparison cmp;
+  if (keep) {
+    CompareOptions co;
+    co.samples = 50'000;
+    keep = CompareMeshes(ModelMesh(m), derived.mesh, co, cmp, why);
+  }
+  const double chamfer = 100 * cmp.chamfer / std::max(cmp.diagonal, 1e-300),
+               hausdorff = 100 * cmp.hausdorff / std::max(cmp.diagonal, 1e-300);
+  if (keep && !options.massing_force && (chamfer > kMassingChamfer || hausdorff > kMassingHausdorff)) {
+    why = fmt::format("its derivation lies {:.3g}% (Chamfer) and {:.3g}% (Hausdorff) of the diagonal from the model", chamfer,
+                      hausdorff);
+    keep = false;
+  }
+  if (keep && options.massing_again && !options.massing_force) {
+    // And extracting that derivation must give the massing form again, with
+    // the same values: a grammar that changes when its own output is
+    // extracted would not survive the round trip's idempotence gate. The
+    // derived parts are kept apart (one node per terminal instance), as the
+    // model's were.
+    std::error_code ec;
+    const fs::path again = fs::temp_directory_path() / fmt::format("splitgram-massing-{}-{}", ::getpid(), stem);
+    fs::create_directories(again, ec);
+    ExportOptions instances;
+    instances.instance_nodes = true;
+    const std::string mesh = (again / "derived.glb").string();
+    Extraction second;
+    ExtractOptions inner = options;
+    inner.massing_again = false;
+    inner.stem = stem;
+    inner.load.up = "y";
+    std::string inner_error;
+    if (!WriteMesh(derived.mesh, mesh, MeshFormat::Glb, inner_error, instances) ||
+        !Extract(mesh, (again / "out").string(), inner, second, inner_error)) {
+      keep = false;
+      why = "its derivation cannot be extracted again: " + inner_error;
+    } else if (!second.massing_kept || second.massing.roof != ms.roof || !(second.values.alphabet == values.alphabet) ||
+               !(second.values.nonterminals == values.nonterminals) || !(second.values.components == values.components) ||
+               std::fabs(second.values.repetitions - values.repetitions) > 1e-9) {
+      keep = false;
+      why = fmt::format("extracting its derivation gives {} ({})", second.massing_kept ? "other values" : "the placement form",
+                        FormatValues(second.values));
+    }
+    fs::remove_all(again, ec);
+  }
+  if (!keep) {
+    if (!WriteGrammar(e.emitted, out_dir, stem, error)) return false;
+    e.stages.push_back({"massing", Since(t0), fmt::format("{}; not kept: {}; the placement form is kept", found, why)});
+    return true;
+  }
+  e.emitted = std::move(mass);
+  e.values = values;
+  e.massing_kept = true;
+  e.stages.push_back({"massing", Since(t0),
+                      fmt::format("{}; kept (derivation within {:.3g}% Chamfer, {:.3g}% Hausdorff): {} bytes, {} attrs, {} "
+                                  "assets; {}",
+                                  found, chamfer, hausdorff, e.emitted.text.size(), e.emitted.attrs, e.emitted.assets.size(),
+                                  FormatValues(e.values))});
   return true;
 }
 

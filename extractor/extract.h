@@ -10,6 +10,7 @@
 #include "extractor/discover.h"
 #include "extractor/emit.h"
 #include "extractor/evaluate.h"
+#include "extractor/massing.h"
 #include "extractor/model.h"
 #include "extractor/params.h"
 #include "extractor/segment.h"
@@ -32,7 +33,14 @@ struct Extraction {
   // Per label (discovery's), the farthest any member's derived copy of the
   // representative lies from the member, in model units (LabelDeviations).
   std::vector<double> label_deviation;
+  // The massing found, and whether the grammar written is its form.
+  Massing massing;
+  bool massing_kept = false;
 };
+
+// How near the massing form's derivation must lie to the model to be kept,
+// in percent of the diagonal (well inside the round-trip gate's 0.2 and 1).
+constexpr double kMassingChamfer = 0.01, kMassingHausdorff = 0.05;
 
 // How far each label's members lie from the copies of its representative the
 // grammar derives for them: the largest over its members, per label.
@@ -43,7 +51,21 @@ struct ExtractOptions {
   Params params;
   // The grammar's file name without `.sg` (default: the model's).
   std::string stem;
+  // Try the massing form (extrude, comp(f), splits, roof operation) and keep
+  // it when its derivation matches the model.
+  bool massing = true;
+  // Keep the massing form only when extracting its own derivation gives it
+  // again (off for that inner extraction).
+  bool massing_again = true;
+  // Keep the massing form whenever one is found (the deviation is reported).
+  bool massing_force = false;
 };
+
+// The massing step of ExtractModel: finds the massing, writes its form over
+// the placement form, derives and compares it, and writes the placement form
+// back when it does not match.
+bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& stem, const ExtractOptions& options,
+                std::string& error);
 
 // Runs the pipeline and writes DIR/<stem>.sg with DIR/assets/<stem>/; false
 // with a reason when the model cannot be read, the output cannot be written,

@@ -1,6 +1,6 @@
 #!/bin/sh
 # ctest (label realdata): every shared real model, extracted, derived on its
-# recorded start scope and on one 1.5 times as wide (derive --scope): the wide
+# recorded start scope (or lot) and on one 1.5 times as wide (derive --scope): the wide
 # mesh's box must be 1.5 times as wide (within 2 %) and no higher or deeper, so
 # no triangle lies outside the widened box. (Issue #14's other resize checks,
 # patterns growing with their span and contacts kept, are not measured here.)
@@ -22,6 +22,12 @@ for model in $(find "$data" -type f \( -name '*.obj' -o -name '*.glb' -o -name '
   fi
   grammar="$dir/$(echo "$stem" | sed 's/[^A-Za-z0-9_-]/_/g').sg"
   scope=$(sed -n 's/^@StartScope(x=\([^,]*\), y=\([^,]*\), z=\([^)]*\)).*/\1 \2 \3/p' "$grammar")
+  if [ -z "$scope" ]; then
+    # A massing grammar records its lot (@StartLot("x,z ...")): --scope W x H x D
+    # stretches it along its first edge (W) and across it (D); H is the attrs'.
+    scope=$(sed -n 's/^@StartLot("\([^"]*\)").*/\1/p' "$grammar" | tr ', ' '  ' | awk '{
+      w = sqrt(($3 - $1) ^ 2 + ($4 - $2) ^ 2); d = sqrt(($5 - $3) ^ 2 + ($6 - $4) ^ 2); printf "%.6f 1 %.6f", w, d }')
+  fi
   set -- $scope
   wide=$(awk -v w="$1" 'BEGIN {printf "%.6f", 1.5 * w}')
   box0=$("$bin" derive "$grammar" -o "$dir/same.glb" --summary 2>&1 | sed -n 's/^bbox: //p')

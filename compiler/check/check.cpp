@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -42,7 +43,7 @@ const std::set<std::string>& QuietAnnotations() {
   static const std::set<std::string> names = {
       "Hidden", "Group", "Order", "Handle", "Color", "File", "Directory", "Angle", "Percent", "Distance",
       "Location", "Macro", "InPorts", "OutPorts", "Static", "Dynamic", "Description", "Enum", "Range",
-      "StartRule", "Grammar", "Rename", "Tooltip", "Location", "CompressedName", "Internal", "StartScope", "Extracted"};
+      "StartRule", "Grammar", "Rename", "Tooltip", "Location", "CompressedName", "Internal", "StartScope", "StartLot", "Extracted"};
   return names;
 }
 
@@ -1577,6 +1578,10 @@ class Checker {
   // flags); `@Extracted(name=value, ...)` records the parameters it came from.
   void ReadStartAnnotations(const ast::Decl& d) {
     for (const ast::Annotation& an : d.annotations) {
+      if (an.name == "StartLot") {
+        ReadStartLot(an);
+        continue;
+      }
       if (an.name != "StartScope" && an.name != "Extracted") continue;
       std::array<double, 3> scope{0, 0, 0};
       bool ok = true;
@@ -1617,6 +1622,51 @@ class Checker {
       }
       if (an.name == "StartScope" && ok) p_->start_scope = scope;
     }
+  }
+
+  // `@StartLot("x,z x,z ...")`: the footprint the start rule was extracted on
+  // (at least 3 points, each coordinate a finite number within 1e9).
+  void ReadStartLot(const ast::Annotation& an) {
+    const ast::Expr* e = an.args.size() == 1 ? an.args[0].value.get() : nullptr;
+    if (!e || e->kind != ast::ExprKind::String) {
+      diags_.Emit(DiagKind::BadAnnotation, an.args.empty() ? an.span : an.args[0].span,
+                  "`@StartLot` takes one string of points, \"x,z x,z ...\"");
+      return;
+    }
+    std::vector<std::array<double, 2>> lot;
+    std::string text = e->text;
+    size_t i = 0;
+    while (i < text.size()) {
+      while (i < text.size() && text[i] == ' ') ++i;
+      if (i >= text.size()) break;
+      size_t end = text.find(' ', i);
+      std::string point = text.substr(i, end == std::string::npos ? std::string::npos : end - i);
+      i = end == std::string::npos ? text.size() : end;
+      size_t comma = point.find(',');
+      char* stop = nullptr;
+      std::array<double, 2> xz{0, 0};
+      bool ok = comma != std::string::npos && comma > 0;
+      if (ok) {
+        std::string a = point.substr(0, comma), b = point.substr(comma + 1);
+        xz[0] = std::strtod(a.c_str(), &stop);
+        ok = !a.empty() && *stop == 0;
+        xz[1] = std::strtod(b.c_str(), &stop);
+        ok = ok && !b.empty() && *stop == 0;
+      }
+      ok = ok && std::isfinite(xz[0]) && std::isfinite(xz[1]) && std::fabs(xz[0]) <= 1e9 && std::fabs(xz[1]) <= 1e9;
+      if (!ok) {
+        diags_.Emit(DiagKind::BadAnnotation, an.args[0].span,
+                    fmt::format("`@StartLot` point `{}` is not x,z with finite numbers within 1e9", point));
+        return;
+      }
+      lot.push_back(xz);
+    }
+    if (lot.size() < 3) {
+      diags_.Emit(DiagKind::BadAnnotation, an.args[0].span,
+                  fmt::format("`@StartLot` needs at least 3 points, not {}", lot.size()));
+      return;
+    }
+    p_->start_lot = std::move(lot);
   }
 
   void AnalyseRuleGraph() {

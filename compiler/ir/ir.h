@@ -315,6 +315,9 @@ struct Program {
   // `@StartScope(x=, y=, z=)` on the start rule: the start shape's size when
   // no lot or scope is given.
   std::optional<std::array<double, 3>> start_scope;
+  // `@StartLot("x,z ...")` on the start rule: the footprint (world x, z) the
+  // start shape is when no lot or scope is given; it wins over @StartScope.
+  std::vector<std::array<double, 2>> start_lot;
   // `@Extracted(...)` on the start rule: the extractor's parameters and input.
   std::vector<std::pair<std::string, double>> extracted_params;
   std::string extracted_source;

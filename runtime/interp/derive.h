@@ -30,6 +30,14 @@ struct StartShape {
   std::vector<std::pair<std::string, ir::Value>> attrs;
 };
 
+// The start shape a program records for itself: its `@StartLot`, else its
+// `@StartScope` box, else CityEngine's default 10 x 10 lot.
+StartShape RecordedStart(const ir::Program& program);
+// `--scope WxHxD` for a program: a box, or for a program that records a lot,
+// that lot stretched in its own frame (x along its first edge, z across it)
+// to W x D (the height comes from the grammar's attrs).
+StartShape ScopeStart(const ir::Program& program, const geo::Vec3& box);
+
 struct DeriveLimits {
   // Shapes created in all (each rule application and each split part is one).
   uint64_t max_shapes = 50'000'000;

@@ -1,0 +1,895 @@
+// The emitter's builder, shared by the placement form (emit.cpp) and the
+// massing form (emit_massing.cpp): ast helpers, attrs, placements, assets.
+// Internal to the extractor.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <unordered_map>
+
+#include <fmt/format.h>
+
+#include "compiler/ast/ast_print.h"
+#include "extractor/emit.h"
+#include "extractor/massing.h"
+
+namespace sg::extract::detail {
+
+namespace fs = std::filesystem;
+using geo::Vec3;
+inline std::string Snake(const std::string& camel) {
+  std::string out;
+  for (size_t i = 0; i < camel.size(); ++i) {
+    char c = camel[i];
+    if (std::isupper(static_cast<unsigned char>(c))) {
+      if (i > 0 && !std::isdigit(static_cast<unsigned char>(camel[i - 1]))) out += '_';
+      out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+inline constexpr const char* kAxisName[3] = {"x", "y", "z"};
+inline constexpr const char* kSizeName[3] = {"width", "height", "depth"};
+
+class Builder {
+ public:
+  Builder(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params, std::string stem)
+      : m_(m), seg_(seg), d_(d), params_(params), stem_(std::move(stem)) {
+    decimals_ = static_cast<int>(std::lround(-std::log10(NumberQuantum(m.diagonal))));
+  }
+
+  EmitResult Run() {
+    std::vector<int> labels = ReachableLabels(d_);
+    // Sizes of every placed label become attrs.
+    for (int l : labels) {
+      if (l == d_.root_label) continue;
+      const LabelRule& r = d_.rules[static_cast<size_t>(l)];
+      for (int k = 0; k < 3; ++k) {
+        if (r.mean_size[k] > Tiny()) {
+          size_attr_[{l, k}] = AddAttr(Snake(r.name) + "_" + kSizeName[k], r.mean_size[k],
+                                       fmt::format("{} of {} (mean of {} instances)", kSizeName[k], r.name, r.instances));
+        }
+      }
+    }
+    MakeAssets(labels);
+    for (int l : labels) rules_.push_back(RuleDecl(d_.rules[static_cast<size_t>(l)]));
+    return Finish(labels.size());
+  }
+
+  // The massing form (emit_massing.cpp): the lot extruded, comp(f) facades
+  // cut into splits with repeats, the roof operation, and the parts no face
+  // or roof took placed in the mass's scope.
+  EmitResult RunMassing(const Massing& ms);
+
+ private:
+  // One asset per surface (labels whose representatives are one surface
+  // scaled share it), named after its labels when they share a name, else
+  // Shared<n>.
+  void MakeAssets(const std::vector<int>& labels) {
+    std::vector<std::vector<std::string>> users;
+    for (int l : labels) {
+      if (l == d_.root_label) continue;
+      const LabelRule& r = d_.rules[static_cast<size_t>(l)];
+      int mirror = 0;
+      size_t a = AssetIndex(r, mirror);
+      asset_of_[l] = a;
+      mirror_of_[l] = mirror;
+      users.resize(assets_.size());
+      users[a].push_back(r.name);
+    }
+    std::set<std::string> names;
+    for (int l : labels) names.insert(d_.rules[static_cast<size_t>(l)].name);
+    auto base = [](const std::string& n) { return n.substr(0, n.find_last_not_of("0123456789") + 1); };
+    int shared = 0;
+    for (size_t a = 0; a < assets_.size(); ++a) {
+      std::string name = users[a].front();
+      for (const std::string& u : users[a]) {
+        if (base(u) != base(name)) {
+          do {
+            name = fmt::format("Shared{}", ++shared);
+          } while (names.count(name));
+          break;
+        }
+      }
+      assets_[a].path = fmt::format("assets/{}/{}.glb", stem_, name);
+    }
+  }
+
+  // The file: attrs, then rules; `rules` of them are rules.
+  EmitResult Finish(size_t rules) {
+    EmitResult out;
+    ast::File file;
+    for (ast::Decl& a : attrs_) file.decls.push_back(std::move(a));
+    for (ast::Decl& r : rules_) file.decls.push_back(std::move(r));
+    SourceFile empty(stem_ + ".sg", "");
+    out.text = ast::Print(file, empty);
+    out.assets = std::move(assets_);
+    out.attrs = file.decls.size() - rules;
+    return out;
+  }
+
+  // emit_massing.cpp
+  std::string NewRuleName(const std::string& base);
+  ast::Decl Rule(const std::string& name, std::vector<ast::Element> body);
+  std::vector<ast::Element> CellBody(const MassingFace& face, const FacadeCell& cell, int role);
+  ast::Element SplitOf(const MassingFace& face, const FacadeCell& cell, int role);
+  ast::Part RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
+  std::vector<ast::Element> TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
+  std::vector<ast::Element> SharedCell(const MassingFace& face, const FacadeCell& cell, int role, const std::string& base);
+  void PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope, const geo::Bounds& box);
+  geo::Bounds NodeBox(int node, const Frame& f) const;
+  std::vector<ast::Decl> MassingRoot(const Massing& ms, std::vector<ast::Element> mass);
+  std::set<std::string> rule_names_;
+  std::map<std::string, std::string> cell_rule_;  // signature -> rule
+  std::map<std::string, int> cell_uses_;          // signature -> content cells with it
+  double cut_eps_ = 0;
+  std::string wall_terminal_;
+
+  double Tiny() const { return NumberQuantum(m_.diagonal); }
+
+  double Round(double v) const {
+    double q = Tiny();
+    double r = std::round(v / q) * q;
+    return r == 0 ? 0.0 : r;  // no -0
+  }
+
+  ast::ExprPtr Num(double v) const {
+    v = Round(v);
+    std::string text = fmt::format("{:.{}f}", v, decimals_);
+    if (text.find('.') != std::string::npos) {
+      while (text.back() == '0') text.pop_back();
+      if (text.back() == '.') text.pop_back();
+    }
+    if (text == "-0") text = "0";
+    if (text[0] == '-') {
+      auto e = std::make_unique<ast::Expr>();
+      e->kind = ast::ExprKind::Unary;
+      e->op = ast::Op::Neg;
+      auto n = ast::MakeNumber(-v);
+      n->text = text.substr(1);
+      e->args.push_back(std::move(n));
+      return e;
+    }
+    auto e = ast::MakeNumber(v);
+    e->text = text;
+    return e;
+  }
+
+  static ast::ExprPtr Name(const std::string& n) { return ast::MakeName(n); }
+  static ast::ExprPtr Str(const std::string& s) {
+    auto e = std::make_unique<ast::Expr>();
+    e->kind = ast::ExprKind::String;
+    e->text = s;
+    return e;
+  }
+  static ast::ExprPtr Bin(ast::Op op, ast::ExprPtr a, ast::ExprPtr b) {
+    auto e = std::make_unique<ast::Expr>();
+    e->kind = ast::ExprKind::Binary;
+    e->op = op;
+    e->args.push_back(std::move(a));
+    e->args.push_back(std::move(b));
+    return e;
+  }
+
+  static ast::Element Op(const std::string& name, std::vector<ast::ExprPtr> args) {
+    ast::Element el;
+    el.kind = ast::ElementKind::Call;
+    el.name = name;
+    el.has_parens = true;
+    for (ast::ExprPtr& a : args) {
+      ast::Arg arg;
+      arg.value = std::move(a);
+      el.args.push_back(std::move(arg));
+    }
+    return el;
+  }
+  static ast::Element Successor(const std::string& name, bool leaf = false) {
+    ast::Element el;
+    el.kind = ast::ElementKind::Call;
+    el.name = name;
+    el.leaf = leaf;
+    return el;
+  }
+  static ast::Element Nil() {
+    ast::Element el;
+    el.kind = ast::ElementKind::Nil;
+    return el;
+  }
+  static ast::Element Push(std::vector<ast::Element> children) {
+    ast::Element el;
+    el.kind = ast::ElementKind::Push;
+    el.children = std::move(children);
+    return el;
+  }
+  static ast::BodyPtr Seq(std::vector<ast::Element> els) {
+    auto b = std::make_unique<ast::Body>();
+    b->kind = ast::Body::Kind::Sequence;
+    b->elements = std::move(els);
+    return b;
+  }
+  static ast::Part Sized(ast::SizeKind kind, ast::ExprPtr size, std::vector<ast::Element> body) {
+    ast::Part p;
+    p.kind = ast::Part::Kind::Sized;
+    p.size_kind = kind;
+    p.key = std::move(size);
+    p.body = Seq(std::move(body));
+    return p;
+  }
+
+  std::string UniqueAttrName(std::string base) {
+    std::string name = base;
+    for (int i = 2; attr_names_.count(name); ++i) name = base + "_" + std::to_string(i);
+    attr_names_.insert(name);
+    return name;
+  }
+
+  // An attr for a discovered dimension; one already made for the same
+  // quantity with the same value is reused.
+  std::string AddAttr(const std::string& base, double value, const std::string& description, bool integer = false) {
+    auto key = std::make_pair(base, Round(value));
+    auto found = attr_by_value_.find(key);
+    if (found != attr_by_value_.end()) return found->second;
+    std::string name = UniqueAttrName(base);
+    attr_by_value_[key] = name;
+    ast::Decl d;
+    d.kind = ast::DeclKind::Attr;
+    d.name = name;
+    d.value = Num(value);
+    ast::Annotation desc;
+    desc.name = "Description";
+    desc.has_parens = true;
+    desc.args.push_back({"", Str(description), {}});
+    ast::Annotation range;
+    range.name = "Range";
+    range.has_parens = true;
+    double v = Round(value);
+    double lo = integer ? 1 : Round(v * 0.5), hi = integer ? std::max(4 * v, v + 4) : Round(v * 2);
+    range.args.push_back({"min", Num(lo), {}});
+    range.args.push_back({"max", Num(hi), {}});
+    d.annotations.push_back(std::move(desc));
+    d.annotations.push_back(std::move(range));
+    attrs_.push_back(std::move(d));
+    return name;
+  }
+
+  ast::ExprPtr SizeExpr(int label, int k, double fallback) {
+    auto it = size_attr_.find({label, k});
+    if (it != size_attr_.end()) return Name(it->second);
+    return Num(fallback);
+  }
+
+  // Where a child's frame origin `o` sits along axis k of a parent scope of
+  // length L, written against the side of the scope the child's box
+  // [lo, hi] is nearest: the start (`o`), the end (`scope.sx - (L - o)`), or,
+  // for a child in the middle, the middle (`scope.sx / 2 + ...`). At the
+  // parent's size each form gives `o`; resized, the child stays with its side
+  // (what touched the right wall still does). Only where `attach` (the
+  // parent is derived at one size: otherwise its members' children sit where
+  // the representative's do, which a side would move).
+  ast::ExprPtr AttachedOffset(int k, double o, double lo, double hi, double L, bool attach, bool stretch) {
+    if (!attach || L <= Tiny()) return Num(o);
+    const double start = lo, end = L - hi, mid = 0.5 * (lo + hi) - 0.5 * L;
+    auto scope = [&] { return Name(std::string("scope.s") + kAxisName[k]); };
+    // A part that stretches keeps its share of the span: scope.sx * o / L.
+    if (stretch && !Spans(lo, hi, L)) {
+      return Round(o) == 0 ? Num(0) : Bin(ast::Op::Div, Bin(ast::Op::Mul, scope(), Num(o)), Num(L));
+    }
+    if (std::fabs(mid) <= 1e-3 * L && start > Tiny() && end > Tiny()) {
+      auto half = Bin(ast::Op::Div, scope(), Num(2));
+      double off = Round(o - 0.5 * L);
+      return off == 0 ? std::move(half) : Bin(off > 0 ? ast::Op::Add : ast::Op::Sub, std::move(half), Num(std::fabs(off)));
+    }
+    // A child that spans the scope keeps the side its frame's origin is on
+    // (its size follows the scope: Spans).
+    const bool at_end = Spans(lo, hi, L) ? std::fabs(o - hi) < std::fabs(o - lo) : end < start;
+    if (at_end) {
+      double back = Round(L - o);
+      return back == 0 ? scope() : Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, scope(), Num(std::fabs(back)));
+    }
+    return Num(o);
+  }
+
+  // A yaw within a thousandth of a degree of a quarter turn is that quarter
+  // turn (float noise of the frames: r(0, -89.99999, 0) is r(0, -90, 0)).
+  static double SnapYaw(double yaw) {
+    double q = 90.0 * std::round(yaw / 90.0);
+    return std::fabs(yaw - q) <= 1e-3 ? (q == 0 ? 0.0 : q) : yaw;
+  }
+
+  // The child's own axis along parent axis k, for a child turned by a
+  // multiple of a quarter turn (-1 for any other turn: it keeps its sizes).
+  static int OwnAxis(double yaw, int k) {
+    double q = std::fmod(std::fabs(SnapYaw(yaw)), 180.0);
+    return k == 1 ? 1 : q == 0 ? k : q == 90 ? 2 - k : -1;
+  }
+
+  // Does the child's box span the parent along axis k (touch both ends)?
+  bool Spans(double lo, double hi, double L) const {
+    return L > Tiny() && std::fabs(lo) <= Tiny() && std::fabs(L - hi) <= Tiny();
+  }
+
+  // Which children stretch with their parent along each axis, keeping their
+  // share of the span: a large one (a quarter of the span or more), and one
+  // whose end meets another child's end (wall pieces, roof panels that tile
+  // the parent between them: both stretch, so they keep touching). The
+  // others keep their size and stay with their side. Only children inside
+  // the parent's scope along the axis. The boxes of the singles and of the
+  // patterns of one rule, in the parent's frame.
+  using Box6 = std::array<double, 6>;  // min x, y, z, max x, y, z in the parent's frame
+
+  static Box6 BoxOf(const Placement& p) {
+    const Vec3 c = p.Centre();
+    Box6 b;
+    for (int k = 0; k < 3; ++k) {
+      b[k] = c[k] - p.HalfExtent(k);
+      b[3 + k] = c[k] + p.HalfExtent(k);
+    }
+    return b;
+  }
+
+  // The box all of a pattern's members fill.
+  static Box6 BoxOf(const Pattern& p) {
+    Box6 b = BoxOf(p.first);
+    for (int i = 0; i < p.dims; ++i) b[3 + p.axis[i]] += (p.count[i] - 1) * p.step[i];
+    return b;
+  }
+
+  std::vector<std::array<bool, 3>> StretchAxes(const std::vector<Box6>& box, const Vec3& L) const {
+    const double eps = std::max(Tiny(), 1e-3 * geo::Length(L));
+    std::vector<std::array<bool, 3>> out(box.size(), {false, false, false});
+    for (size_t i = 0; i < box.size(); ++i) {
+      for (int k = 0; k < 3; ++k) {
+        const double lo = box[i][k], hi = box[i][3 + k];
+        if (L[k] <= Tiny() || lo < -Tiny() || hi > L[k] + Tiny()) continue;
+        bool meets = hi - lo >= 0.25 * L[k];
+        for (size_t j = 0; j < box.size() && !meets; ++j) {
+          if (j == i) continue;
+          bool beside = true;
+          for (int m = 0; m < 3 && beside; ++m) {
+            if (m != k) beside = box[j][m] <= box[i][3 + m] + eps && box[i][m] <= box[j][3 + m] + eps;
+          }
+          meets = beside && (std::fabs(box[j][3 + k] - lo) <= eps || std::fabs(box[j][k] - hi) <= eps);
+        }
+        out[i][static_cast<size_t>(k)] = meets;
+      }
+    }
+    return out;
+  }
+
+  // Is every member of `label` one size (the root has one member), so that
+  // children may be written against the sides of its scope?
+  bool OneSize(int label) const {
+    if (label == d_.root_label) return true;
+    const LabelRule& r = d_.rules[static_cast<size_t>(label)];
+    for (const Node& n : d_.nodes) {
+      if (n.label != label) continue;
+      for (int k = 0; k < 3; ++k) {
+        if (std::fabs(n.frame.size[k] - r.mean_size[k]) > Tiny()) return false;
+      }
+    }
+    return true;
+  }
+
+  // The scope a label's rule places its children in: the root's box, else
+  // the label's size.
+  const Vec3& ScopeOf(const LabelRule& r) const { return r.label == d_.root_label ? d_.nodes[0].frame.size : r.mean_size; }
+
+  // t(o) r(0, yaw, 0) s(size) Child: a child placed in its parent's (or tile's)
+  // scope. Along an axis where this placement's size differs from its label's
+  // mean, the size is written as the label's size attr plus the difference, so
+  // the box is the instance's own and editing the attr still moves every one.
+  void Place(std::vector<ast::Element>& out, int label, const Vec3& origin, double yaw, const Vec3& size,
+             std::vector<ast::ExprPtr> t, const int span_of[3] = nullptr, const double span_length[3] = nullptr) {
+    if (t.empty()) {
+      for (int k = 0; k < 3; ++k) t.push_back(Num(origin[k]));
+    }
+    bool moved = false;
+    for (const ast::ExprPtr& e : t) moved |= !(e->kind == ast::ExprKind::Number && e->number == 0);
+    if (moved) out.push_back(Op("t", std::move(t)));
+    yaw = SnapYaw(yaw);
+    if (std::fabs(Round(yaw)) > 0) {
+      std::vector<ast::ExprPtr> r;
+      r.push_back(Num(0));
+      r.push_back(Num(yaw));
+      r.push_back(Num(0));
+      out.push_back(Op("r", std::move(r)));
+    }
+    const LabelRule& rule = d_.rules[static_cast<size_t>(label)];
+    std::vector<ast::ExprPtr> s;
+    for (int k = 0; k < 3; ++k) {
+      // A size that spans the parent's scope along its axis `span_of[k]` is
+      // that scope's size: the child stretches with its parent.
+      if (span_of && span_of[k] >= 0) {
+        const int along = span_of[k] % 3;
+        auto scope = Name(std::string("scope.s") + kAxisName[along]);
+        // span_of[k] >= 3: a share of the span, size / L of it.
+        s.push_back(span_of[k] < 3 ? std::move(scope)
+                                   : Bin(ast::Op::Div, Bin(ast::Op::Mul, std::move(scope), Num(size[k])), Num(span_length[k])));
+        continue;
+      }
+      double diff = Round(size[k] - rule.mean_size[k]);
+      ast::ExprPtr mean = SizeExpr(label, k, rule.mean_size[k]);
+      if (diff == 0 || mean->kind == ast::ExprKind::Number) {
+        s.push_back(diff == 0 ? std::move(mean) : Num(size[k]));
+      } else {
+        s.push_back(Bin(diff > 0 ? ast::Op::Add : ast::Op::Sub, std::move(mean), Num(std::fabs(diff))));
+      }
+    }
+    out.push_back(Op("s", std::move(s)));
+    out.push_back(Successor(rule.name));
+  }
+
+  // The body placing the first instance of a pattern in its innermost tile,
+  // whose start (per axis) is `tile_start`. Along a tiled axis where the
+  // instance sits in the middle of its tile, its offset is written as
+  // `scope.sx / 2 - ...` so that stretched tiles keep it centred.
+  // Along the other axes (not the pattern's), the instance is attached to the
+  // side of the parent's scope `L` it is nearest, when `attach`.
+  std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3],
+                                     const Vec3& L, bool attach, const std::array<bool, 3>& stretch) {
+    const Placement& f = p.first;
+    Vec3 c = f.Centre();
+    std::vector<ast::ExprPtr> t;
+    int span_of[3] = {-1, -1, -1};
+    double span_length[3] = {0, 0, 0};
+    for (int k = 0; k < 3; ++k) {
+      double o = f.origin[k] - tile_start[k];
+      double tol = params_[ParamId::Ins] * step[k];
+      // Near the middle: the offset from it is kept, so the tile of the
+      // input's size places the instance exactly where it was (a sloped
+      // strip 7 off the middle of a 28 tile is not centred).
+      const double off_middle = c[k] - tile_start[k] - step[k] / 2;
+      if (tiled[k] && std::fabs(off_middle) <= tol) {
+        double back = c[k] - f.origin[k] - off_middle;
+        auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
+        t.push_back(std::fabs(Round(back)) > 0 ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
+                                               : std::move(half));
+      } else if (k != p.axis[0] && (p.dims == 1 || k != p.axis[1])) {
+        const double h = f.HalfExtent(k), lo = c[k] - h - tile_start[k], hi = c[k] + h - tile_start[k];
+        const bool stretches = attach && stretch[static_cast<size_t>(k)];
+        t.push_back(AttachedOffset(k, o, lo, hi, L[k], attach, stretches));
+        if (attach && (Spans(lo, hi, L[k]) || stretches)) {
+          int own = OwnAxis(f.yaw, k);
+          if (own >= 0) {
+            span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
+            span_length[own] = L[k];
+          }
+        }
+      } else {
+        t.push_back(Num(o));
+      }
+    }
+    std::vector<ast::Element> body;
+    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t), span_of, span_length);
+    return body;
+  }
+
+  // split(k, noAdjust) { start : NIL | { ~step : inner }* | rest : NIL }, or
+  // false when the tiles would not fit the parent's scope.
+  bool TileSplit(int k, double length, double start, int count, double step, const std::string& step_attr,
+                 std::vector<ast::Element> inner, ast::Element& out) {
+    double rest = length - start - count * step;
+    if (start < 0 || !TilesFit(length, count, step, params_[ParamId::Ins], Tiny())) return false;
+    ast::Element split = Op("split", {});
+    ast::Arg axis;
+    axis.value = Name(kAxisName[k]);
+    split.args.push_back(std::move(axis));
+    ast::Arg keep;
+    keep.value = Name("noAdjust");
+    split.args.push_back(std::move(keep));
+    split.has_block = true;
+    ast::Part tile = Sized(ast::SizeKind::Floating, Name(step_attr), std::move(inner));
+    if (Round(start) <= 0 && Round(rest) <= 0) {
+      split.parts.push_back(std::move(tile));
+      split.repeat = true;
+    } else {
+      if (Round(start) > 0) {
+        std::vector<ast::Element> nil;
+        nil.push_back(Nil());
+        split.parts.push_back(Sized(ast::SizeKind::Absolute, Num(start), std::move(nil)));
+      }
+      ast::Part group;
+      group.kind = ast::Part::Kind::Group;
+      group.group.push_back(std::move(tile));
+      split.parts.push_back(std::move(group));
+      if (Round(rest) > 0) {
+        std::vector<ast::Element> nil;
+        nil.push_back(Nil());
+        split.parts.push_back(Sized(ast::SizeKind::Absolute, Num(rest), std::move(nil)));
+      }
+    }
+    out = std::move(split);
+    return true;
+  }
+
+  // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
+  // or rows whose tiles would not fit the scope.
+  ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr, const Vec3& L,
+                         bool attach, const std::array<bool, 3>& stretch) {
+    int k = p.axis[0];
+    Vec3 c = p.first.Centre();
+    double start = c[k] - p.step[0] / 2;
+    Vec3 tile_start;
+    tile_start[k] = start;
+    std::vector<ast::Element> push;
+    if (std::fabs(Round(start)) > 0) {
+      std::vector<ast::ExprPtr> t;
+      for (int a = 0; a < 3; ++a) t.push_back(Num(a == k ? start : 0));
+      push.push_back(Op("t", std::move(t)));
+    }
+    std::vector<ast::ExprPtr> args;
+    args.push_back(Name(kAxisName[k]));
+    args.push_back(Name(count_attr));
+    args.push_back(Name(step_attr));
+    if (std::fabs(Round(p.yaw_step)) > 0) {
+      args.push_back(Num(0));
+      args.push_back(Num(p.yaw_step));
+      args.push_back(Num(0));
+    }
+    ast::Element rep = Op("repeat", std::move(args));
+    rep.has_block = true;
+    bool tiled[3] = {false, false, false};
+    double step[3] = {0, 0, 0};
+    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, attach, stretch)));
+    push.push_back(std::move(rep));
+    return Push(std::move(push));
+  }
+
+  void EmitPattern(const LabelRule& parent, const Pattern& p, const std::array<bool, 3>& stretch, std::vector<ast::Element>& out) {
+    const LabelRule& child = d_.rules[static_cast<size_t>(p.label)];
+    std::string base = Snake(child.name);
+    const Vec3& L = ScopeOf(parent);
+    const bool attach = OneSize(parent.label);
+    const char* what[3] = {"spacing along x", "spacing up (floor height)", "spacing along z"};
+    std::string step_attr[2];
+    for (int i = 0; i < p.dims; ++i) {
+      step_attr[i] = AddAttr(base + "_spacing_" + kAxisName[p.axis[i]], p.step[i],
+                             fmt::format("{} {} of the {} {} in {}", child.name, what[p.axis[i]], p.count[i],
+                                         p.dims == 2 ? (i == 0 ? "columns" : "rows") : "instances", parent.name));
+    }
+    if (p.dims == 1 && std::fabs(Round(p.yaw_step)) == 0) {
+      int k = p.axis[0];
+      Vec3 c = p.first.Centre();
+      double start = std::clamp(c[k] - p.step[0] / 2, 0.0, std::max(0.0, L[k] - p.count[0] * p.step[0]));
+      Vec3 tile_start;
+      tile_start[k] = start;
+      bool tiled[3] = {false, false, false};
+      double step[3] = {0, 0, 0};
+      tiled[k] = true;
+      step[k] = p.step[0];
+      ast::Element split;
+      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach, stretch),
+                    split)) {
+        out.push_back(Push(Vec(std::move(split))));
+        return;
+      }
+    } else if (p.dims == 2) {
+      int a = p.axis[0], b = p.axis[1];
+      Vec3 c = p.first.Centre();
+      double sa = std::clamp(c[a] - p.step[0] / 2, 0.0, std::max(0.0, L[a] - p.count[0] * p.step[0]));
+      double sb = std::clamp(c[b] - p.step[1] / 2, 0.0, std::max(0.0, L[b] - p.count[1] * p.step[1]));
+      Vec3 tile_start;
+      tile_start[a] = sa;
+      tile_start[b] = sb;
+      bool tiled[3] = {false, false, false};
+      double step[3] = {0, 0, 0};
+      tiled[a] = tiled[b] = true;
+      step[a] = p.step[0];
+      step[b] = p.step[1];
+      ast::Element inner, outer;
+      // The inner split runs in a row tile, whose origin along a is the parent's.
+      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach, stretch),
+                    inner) &&
+          TileSplit(b, L[b], sb, p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
+        out.push_back(Push(Vec(std::move(outer))));
+        return;
+      }
+      // Tiles do not fit: one repeat per row.
+      for (int row = 0; row < p.count[1]; ++row) {
+        Pattern r = p;
+        r.dims = 1;
+        r.first.origin[b] += row * p.step[1];
+        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, attach, stretch));
+      }
+      return;
+    }
+    std::string count_attr =
+        AddAttr(base + "_count", p.count[0], fmt::format("number of {} in {}", child.name, parent.name), true);
+    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, attach, stretch));
+  }
+
+  static std::vector<ast::Element> Vec(ast::Element e) {
+    std::vector<ast::Element> v;
+    v.push_back(std::move(e));
+    return v;
+  }
+
+  ast::Decl RuleDecl(const LabelRule& r) {
+    ast::Decl d;
+    d.kind = ast::DeclKind::Rule;
+    d.name = r.name;
+    std::vector<ast::Element> body;
+    if (r.label == d_.root_label) {
+      ast::Annotation start;
+      start.name = "StartRule";
+      d.annotations.push_back(std::move(start));
+      ast::Annotation scope;
+      scope.name = "StartScope";
+      scope.has_parens = true;
+      const Vec3& size = d_.nodes[0].frame.size;
+      for (int k = 0; k < 3; ++k) scope.args.push_back({kAxisName[k], Num(size[k]), {}});
+      d.annotations.push_back(std::move(scope));
+      ast::Annotation ex;
+      ex.name = "Extracted";
+      ex.has_parens = true;
+      ex.args.push_back({"source", Str(fs::path(m_.path).filename().string()), {}});
+      for (int i = 0; i < kParamCount; ++i) {
+        auto n = ast::MakeNumber(params_.values[static_cast<size_t>(i)]);
+        n->text = fmt::format("{}", params_.values[static_cast<size_t>(i)]);
+        ex.args.push_back({InfoOf(static_cast<ParamId>(i)).name, std::move(n), {}});
+      }
+      d.annotations.push_back(std::move(ex));
+      // The start scope is a box at the origin; a z-up file is turned back.
+      if (m_.up == UpAxis::Z) body.push_back(Op("r", Nums(90, 0, 0)));
+      const Vec3& o = d_.nodes[0].frame.origin;
+      if (geo::Length(o) > 0) body.push_back(Op("t", Nums(o.x, o.y, o.z)));
+    } else {
+      std::vector<ast::Element> own;
+      own.push_back(Op("i", Strs(assets_[asset_of_.at(r.label)].path)));
+      // Another label's asset, mirrored.
+      if (int mirror = mirror_of_.at(r.label)) {
+        std::vector<ast::ExprPtr> flags;
+        for (int k = 0; k < 3; ++k) {
+          auto flag = std::make_unique<ast::Expr>();
+          flag->kind = ast::ExprKind::Bool;
+          flag->boolean = (mirror & (1 << k)) != 0;
+          flags.push_back(std::move(flag));
+        }
+        own.push_back(Op("mirror", std::move(flags)));
+      }
+      if (r.terminal()) {
+        for (ast::Element& e : own) body.push_back(std::move(e));
+      } else {
+        own.push_back(Successor(r.name, true));
+        body.push_back(Push(std::move(own)));
+      }
+    }
+    const bool attach = OneSize(r.label);
+    const Vec3& L = ScopeOf(r);
+    std::vector<Box6> boxes;
+    for (const Placement& s : r.singles) boxes.push_back(BoxOf(s));
+    for (const Pattern& p : r.patterns) boxes.push_back(BoxOf(p));
+    const std::vector<std::array<bool, 3>> stretch = StretchAxes(boxes, L);
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi) EmitPattern(r, r.patterns[pi], stretch[r.singles.size() + pi], body);
+    for (size_t si = 0; si < r.singles.size(); ++si) {
+      const Placement& s = r.singles[si];
+      std::vector<ast::Element> push;
+      std::vector<ast::ExprPtr> t;
+      int span_of[3] = {-1, -1, -1};
+      double span_length[3] = {0, 0, 0};
+      const Vec3 c = s.Centre();
+      for (int k = 0; k < 3; ++k) {
+        const double h = s.HalfExtent(k), lo = c[k] - h, hi = c[k] + h;
+        const bool stretches = stretch[si][static_cast<size_t>(k)];
+        t.push_back(AttachedOffset(k, s.origin[k], lo, hi, L[k], attach, stretches));
+        // The child's own axis along parent axis k (turned by a multiple of
+        // a quarter turn; any other turn keeps its own sizes).
+        if (attach && (Spans(lo, hi, L[k]) || stretches)) {
+          int own = OwnAxis(s.yaw, k);
+          if (own >= 0) {
+            span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
+            span_length[own] = L[k];
+          }
+        }
+      }
+      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, s.size, std::move(t), span_of, span_length);
+      body.push_back(Push(std::move(push)));
+    }
+    if (body.empty()) body.push_back(Nil());
+    d.body = Seq(std::move(body));
+    return d;
+  }
+
+  std::vector<ast::ExprPtr> Nums(double a, double b, double c) const {
+    std::vector<ast::ExprPtr> v;
+    v.push_back(Num(a));
+    v.push_back(Num(b));
+    v.push_back(Num(c));
+    return v;
+  }
+  static std::vector<ast::ExprPtr> Strs(const std::string& s) {
+    std::vector<ast::ExprPtr> v;
+    v.push_back(Str(s));
+    return v;
+  }
+
+  // The representative's triangles in its own frame, each corner divided by
+  // the frame's size: what i() fits to a scope.
+  std::vector<std::array<Vec3, 3>> Normalized(const Node& n, const Component& c) const {
+    std::vector<std::array<Vec3, 3>> out;
+    out.reserve(c.triangles.size());
+    for (uint32_t t : c.triangles) {
+      std::array<Vec3, 3> tri;
+      for (int k = 0; k < 3; ++k) {
+        Vec3 p = n.frame.ToLocal(m_.positions[m_.triangles[t][k]]);
+        for (int j = 0; j < 3; ++j) tri[static_cast<size_t>(k)][j] = n.frame.size[j] > Tiny() ? p[j] / n.frame.size[j] : 0.0;
+      }
+      out.push_back(tri);
+    }
+    return out;
+  }
+
+  // The area of a normalized triangle set, and its area-weighted normal.
+  static double Area(const std::vector<std::array<Vec3, 3>>& s, Vec3* normal = nullptr) {
+    double area = 0;
+    for (const auto& t : s) {
+      Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]) * 0.5;
+      area += geo::Length(n);
+      if (normal) *normal += n;
+    }
+    return area;
+  }
+
+  // `s` mirrored across the middle of the unit box along each axis in
+  // `mask` (bit k: axis k), corners reordered when the flips are odd, as
+  // mirror() does.
+  static std::vector<std::array<Vec3, 3>> Mirrored(std::vector<std::array<Vec3, 3>> s, int mask) {
+    for (auto& t : s) {
+      for (Vec3& p : t) {
+        for (int k = 0; k < 3; ++k) {
+          if (mask & (1 << k)) p[k] = 1 - p[k];
+        }
+      }
+      if (__builtin_popcount(static_cast<unsigned>(mask)) % 2 == 1) std::swap(t[1], t[2]);
+    }
+    return s;
+  }
+
+  // Are two normalized triangle sets the same surface within `tol`, however
+  // each is triangulated? Same triangle count, area and area-weighted normal
+  // (so a face does not turn its back), and every corner, edge midpoint and
+  // centroid of each set on the other's surface.
+  static bool SameSurface(const std::vector<std::array<Vec3, 3>>& a, const std::vector<std::array<Vec3, 3>>& b,
+                          double tol) {
+    if (a.size() != b.size() || a.empty()) return false;
+    Vec3 na, nb;
+    double aa = Area(a, &na), ab = Area(b, &nb);
+    if (std::fabs(aa - ab) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
+    if (geo::Length(na - nb) > 1e-3 * std::max(aa, ab) + tol * tol) return false;
+    return OnSurface(b, a, tol) && OnSurface(a, b, tol);
+  }
+
+  // Is every corner, edge midpoint and centroid of `from` within `tol` of a
+  // triangle of `to` (both normalized, inside the unit box)?
+  static bool OnSurface(const std::vector<std::array<Vec3, 3>>& from, const std::vector<std::array<Vec3, 3>>& to,
+                        double tol) {
+    constexpr int kCells = 32;
+    auto cell = [](double v) { return std::clamp(static_cast<int>(std::floor(v * kCells)), 0, kCells - 1); };
+    std::unordered_map<int, std::vector<uint32_t>> grid;
+    for (uint32_t i = 0; i < to.size(); ++i) {
+      int lo[3], hi[3];
+      for (int k = 0; k < 3; ++k) {
+        double mn = std::min({to[i][0][k], to[i][1][k], to[i][2][k]}), mx = std::max({to[i][0][k], to[i][1][k], to[i][2][k]});
+        lo[k] = cell(mn - tol);
+        hi[k] = cell(mx + tol);
+      }
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        for (int y = lo[1]; y <= hi[1]; ++y) {
+          for (int z = lo[2]; z <= hi[2]; ++z) grid[(x * kCells + y) * kCells + z].push_back(i);
+        }
+      }
+    }
+    for (const auto& t : from) {
+      const Vec3 probes[7] = {t[0], t[1], t[2], (t[0] + t[1]) * 0.5, (t[1] + t[2]) * 0.5, (t[2] + t[0]) * 0.5,
+                              (t[0] + t[1] + t[2]) * (1.0 / 3)};
+      for (const Vec3& p : probes) {
+        auto it = grid.find((cell(p.x) * kCells + cell(p.y)) * kCells + cell(p.z));
+        bool near = false;
+        if (it != grid.end()) {
+          for (uint32_t i : it->second) {
+            if (geo::Length(p - geo::ClosestOnTriangle(p, to[i][0], to[i][1], to[i][2])) <= tol) {
+              near = true;
+              break;
+            }
+          }
+        }
+        if (!near) return false;
+      }
+    }
+    return true;
+  }
+
+  // The asset of a label: its representative's triangles in its own frame
+  // (a binary glTF), or the asset of an earlier label whose representative is
+  // the same surface scaled (as i() fits it), however triangulated, or its
+  // mirror image (`mirror` gets the axes to flip, as bits): a window type
+  // whose copies have different sashes (so their labels split), railings of
+  // several lengths, boxes, left and right hands of one piece of furniture
+  // keep one copy of their geometry. Surfaces must agree within 1e-4 of the
+  // size along each axis. An index into assets_, whose path is set once every
+  // label has its asset.
+  size_t AssetIndex(const LabelRule& r, int& mirror) {
+    const Node& n = d_.nodes[static_cast<size_t>(r.representative)];
+    const Component& c = seg_.components[static_cast<size_t>(n.component)];
+    std::vector<std::array<Vec3, 3>> shape = Normalized(n, c);
+    const double area = Area(shape);
+    mirror = 0;
+    // Candidates by triangle count and area (neither changes in a mirror), so
+    // that many labels cost about one full comparison each.
+    std::vector<size_t> candidates;
+    for (size_t i = 0; i < shapes_.size(); ++i) {
+      if (shapes_[i].size() == shape.size() && std::fabs(shape_area_[i] - area) <= 1e-3 * std::max(area, shape_area_[i])) {
+        candidates.push_back(i);
+      }
+    }
+    for (int mask = 0; mask < 8; ++mask) {
+      for (size_t i : candidates) {
+        if (SameSurface(mask == 0 ? shapes_[i] : Mirrored(shapes_[i], mask), shape, 1e-4)) {
+          mirror = mask;
+          return i;
+        }
+      }
+    }
+    AssetOut a;
+    Mesh& mesh = a.mesh;
+    mesh.materials.push_back(MeshMaterial{{0.8f, 0.8f, 0.8f}, Snake(r.name)});
+    mesh.symbols.push_back(MeshSymbol{r.name, r.name, "", 0});
+    mesh.symbol_instances.push_back(1);
+    mesh.groups.push_back(MeshGroup{0, 0});
+    // Shared vertices (a binary glTF keeps the asset small), with normals
+    // averaged over the triangles around each vertex for viewers; i() reads
+    // positions only.
+    std::unordered_map<uint32_t, uint32_t> index;
+    std::vector<Vec3> normal_sum;
+    for (uint32_t t : c.triangles) {
+      Vec3 p[3];
+      for (int k = 0; k < 3; ++k) p[k] = n.frame.ToLocal(m_.positions[m_.triangles[t][k]]);
+      Vec3 nrm = geo::Cross(p[1] - p[0], p[2] - p[0]);
+      for (int k = 0; k < 3; ++k) {
+        auto [it, fresh] = index.emplace(m_.triangles[t][k], static_cast<uint32_t>(normal_sum.size()));
+        if (fresh) {
+          for (int j = 0; j < 3; ++j) mesh.positions.push_back(static_cast<float>(p[k][j]));
+          normal_sum.push_back({});
+        }
+        normal_sum[it->second] += nrm;
+        mesh.indices.push_back(it->second);
+      }
+      mesh.triangle_group.push_back(0);
+    }
+    for (const Vec3& ns : normal_sum) {
+      Vec3 u = geo::Normalized(ns);
+      if (geo::Length(u) == 0) u = {0, 1, 0};
+      for (int j = 0; j < 3; ++j) mesh.normals.push_back(static_cast<float>(u[j]));
+    }
+    assets_.push_back(std::move(a));
+    shapes_.push_back(std::move(shape));
+    shape_area_.push_back(area);
+    return assets_.size() - 1;
+  }
+
+  const Model& m_;
+  const Segmentation& seg_;
+  const Discovery& d_;
+  const Params& params_;
+  std::string stem_;
+  int decimals_ = 6;
+  std::vector<ast::Decl> attrs_;
+  std::vector<ast::Decl> rules_;
+  std::set<std::string> attr_names_;
+  std::map<std::pair<std::string, double>, std::string> attr_by_value_;
+  std::map<std::pair<int, int>, std::string> size_attr_;
+  std::vector<AssetOut> assets_;
+  std::vector<std::vector<std::array<Vec3, 3>>> shapes_;  // Normalized(), by asset
+  std::vector<double> shape_area_;                       // Area() of each
+  std::map<int, size_t> asset_of_;                       // label -> asset
+  std::map<int, int> mirror_of_;                         // label -> axes its asset is mirrored along (bits)
+};
+
+}  // namespace sg::extract::detail

@@ -1,0 +1,434 @@
+// The massing form of an extracted grammar (issue #14): the footprint is the
+// start lot, extruded to the eave; comp(f) gives each side a facade rule
+// whose body is the face cut into splits (facade.h), rows of equal cells
+// written as floating repeats; the roof is the operation FindMassing matched;
+// the parts neither a face nor the roof took are placed in the mass's scope,
+// attached to its sides, as the placement form places them.
+#include <algorithm>
+#include <cmath>
+
+#include "extractor/emit_builder.h"
+
+namespace sg::extract::detail {
+
+namespace {
+
+enum Role { kFacade = 0, kFloor = 1, kOther = 2 };
+
+std::vector<int> Closure(const Discovery& d, std::vector<int> labels) {
+  std::sort(labels.begin(), labels.end());
+  labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  std::set<int> seen(labels.begin(), labels.end());
+  for (size_t i = 0; i < labels.size(); ++i) {
+    const LabelRule& r = d.rules[static_cast<size_t>(labels[i])];
+    std::vector<int> next;
+    for (const Placement& s : r.singles) next.push_back(d.nodes[static_cast<size_t>(s.node)].label);
+    for (const Pattern& p : r.patterns) next.push_back(p.label);
+    for (int l : next) {
+      if (l >= 0 && seen.insert(l).second) labels.push_back(l);
+    }
+  }
+  std::sort(labels.begin(), labels.end());
+  return labels;
+}
+
+std::string Base(const std::string& n) { return n.substr(0, n.find_last_not_of("0123456789") + 1); }
+
+}  // namespace
+
+std::string Builder::NewRuleName(const std::string& base) {
+  std::string name = base;
+  for (int i = 2; rule_names_.count(name); ++i) name = base + std::to_string(i);
+  rule_names_.insert(name);
+  return name;
+}
+
+ast::Decl Builder::Rule(const std::string& name, std::vector<ast::Element> body) {
+  ast::Decl d;
+  d.kind = ast::DeclKind::Rule;
+  d.name = name;
+  if (body.empty()) body.push_back(Nil());
+  d.body = Seq(std::move(body));
+  return d;
+}
+
+geo::Bounds Builder::NodeBox(int node, const Frame& f) const {
+  const Component& c = seg_.components[static_cast<size_t>(d_.nodes[static_cast<size_t>(node)].component)];
+  geo::Bounds b;
+  for (uint32_t t : c.triangles) {
+    for (int k = 0; k < 3; ++k) b.Add(f.ToLocal(m_.positions[m_.triangles[t][k]]));
+  }
+  return b;
+}
+
+// A node placed in a scope of size `scope` whose frame is `parent`: attached
+// to the sides it is nearest along x and y, spanning the scope where it does.
+void Builder::PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope,
+                      const geo::Bounds& box) {
+  const Node& n = d_.nodes[static_cast<size_t>(node)];
+  const Vec3 o = parent.ToLocal(n.frame.origin);
+  const double yaw = WrapDegrees(n.frame.yaw - parent.yaw);
+  std::vector<ast::ExprPtr> t;
+  int span_of[3] = {-1, -1, -1};
+  double span_length[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) {
+    const double lo = box.min[k], hi = box.max[k];
+    t.push_back(AttachedOffset(k, o[k], lo, hi, scope[k], k != 2 || scope[k] > Tiny(), false));
+    if (Spans(lo, hi, scope[k])) {
+      const int own = OwnAxis(yaw, k);
+      if (own >= 0) span_of[own] = k;
+    }
+  }
+  Place(out, n.label, o, yaw, n.frame.size, std::move(t), span_of, span_length);
+}
+
+std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const FacadeCell& cell, int role) {
+  std::vector<ast::Element> body;
+  if (cell.wall()) {
+    body.push_back(wall_terminal_.empty() ? Nil() : Successor(wall_terminal_, true));
+    return body;
+  }
+  if (cell.axis >= 0) {
+    body.push_back(SplitOf(face, cell, role));
+    return body;
+  }
+  Frame f = face.frame;
+  f.origin = face.frame.ToWorld({cell.lo[0], cell.lo[1], 0});
+  const Vec3 scope{cell.Size(0), cell.Size(1), 0};
+  for (const FacadeItem& item : face.items) {
+    if (std::find_if(cell.items.begin(), cell.items.end(), [&](int i) { return face.items[static_cast<size_t>(i)].node == item.node; }) ==
+        cell.items.end()) {
+      continue;
+    }
+    geo::Bounds box = NodeBox(item.node, f);
+    // Cut to the cell (the face's rectangle clamps what crosses its edge).
+    for (int k = 0; k < 2; ++k) {
+      if (std::fabs(box.min[k]) <= cut_eps_) box.min[k] = 0;
+      if (std::fabs(box.max[k] - scope[k]) <= cut_eps_) box.max[k] = scope[k];
+    }
+    std::vector<ast::Element> one;
+    PlaceIn(one, item.node, f, scope, box);
+    if (cell.items.size() == 1) return one;
+    body.push_back(Push(std::move(one)));
+  }
+  return body;
+}
+
+// A content cell that recurs (same signature elsewhere) is a rule of its own.
+std::vector<ast::Element> Builder::SharedCell(const MassingFace& face, const FacadeCell& cell, int role,
+                                              const std::string& base) {
+  if (cell.axis < 0 || (cell_uses_[cell.signature] < 2 && base.empty())) return CellBody(face, cell, role);
+  auto it = cell_rule_.find(cell.signature);
+  std::string name;
+  if (it != cell_rule_.end()) {
+    name = it->second;
+  } else {
+    name = NewRuleName(base.empty() ? "Panel" : base);
+    cell_rule_[cell.signature] = name;
+    std::vector<ast::Element> body = CellBody(face, cell, role);
+    rules_.push_back(Rule(name, std::move(body)));
+  }
+  std::vector<ast::Element> call;
+  call.push_back(Successor(name));
+  return call;
+}
+
+// One tile of a run: the cell with its share of the wall on each side,
+// `split(axis) { ~before : Wall | size : Cell | ~after : Wall }`.
+std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role) {
+  const FacadeCell& cell = split.parts[run.first];
+  const int k = split.axis;
+  const double w = cell.Size(k), before = run.offset, after = run.step - w - run.offset;
+  const std::string inner = role == kFacade ? "Floor" : k == 0 ? "Window" : "";
+  std::vector<ast::Element> body = SharedCell(face, cell, role == kFacade ? kFloor : kOther, Round(before) > 0 || Round(after) > 0 ? "" : inner);
+  if (Round(before) <= 0 && Round(after) <= 0) return body;
+  ast::Element e = Op("split", {});
+  ast::Arg axis;
+  axis.value = Name(kAxisName[k]);
+  e.args.push_back(std::move(axis));
+  e.has_block = true;
+  auto wall = [&] {
+    std::vector<ast::Element> v;
+    v.push_back(wall_terminal_.empty() ? Nil() : Successor(wall_terminal_, true));
+    return v;
+  };
+  if (Round(before) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(before), wall()));
+  e.parts.push_back(Sized(ast::SizeKind::Absolute, Num(w), std::move(body)));
+  if (Round(after) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(after), wall()));
+  std::vector<ast::Element> out;
+  out.push_back(std::move(e));
+  return out;
+}
+
+// `{ ~step : Tile }*` for a run: the tile rule shared by equal runs.
+ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role) {
+  const int k = split.axis;
+  const bool floors = role == kFacade && k == 1;
+  const std::string step = AddAttr(floors ? "floor_height" : k == 0 ? "bay_width" : "row_height", run.step,
+                                   floors ? "height of a storey (a repeat: a taller facade gets more)"
+                                   : k == 0 ? "width of a bay (a repeat: a wider facade gets more)"
+                                            : "height of a row (a repeat)");
+  ast::Part tile = Sized(ast::SizeKind::Floating, Name(step), {});
+  const std::string tile_rule = floors ? "Floor" : k == 0 ? "Bay" : "Row";
+  std::vector<ast::Element> body = TileOf(face, split, run, role);
+  const bool call = body.size() == 1 && body[0].kind == ast::ElementKind::Call && body[0].args.empty() &&
+                    !body[0].has_block && !body[0].leaf;
+  if (!call) {
+    const std::string sig = fmt::format("T{}|{}|", Round(run.step), Round(run.offset)) + split.parts[run.first].signature;
+    auto it = cell_rule_.find(sig);
+    std::string name;
+    if (it != cell_rule_.end()) {
+      name = it->second;
+    } else {
+      name = NewRuleName(tile_rule);
+      cell_rule_[sig] = name;
+      rules_.push_back(Rule(name, std::move(body)));
+    }
+    body.clear();
+    body.push_back(Successor(name));
+  }
+  tile.body = Seq(std::move(body));
+  ast::Part group;
+  group.kind = ast::Part::Kind::Group;
+  group.group.push_back(std::move(tile));
+  return group;
+}
+
+ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, int role) {
+  const int k = cell.axis;
+  std::vector<FacadeRun> runs = FindRuns(cell, cut_eps_, 2);
+  std::sort(runs.begin(), runs.end(), [](const FacadeRun& a, const FacadeRun& b) { return a.first < b.first; });
+  auto make_split = [&] {
+    ast::Element e = Op("split", {});
+    ast::Arg axis;
+    axis.value = Name(kAxisName[k]);
+    e.args.push_back(std::move(axis));
+    e.has_block = true;
+    return e;
+  };
+  ast::Element e = make_split();
+  bool any_wall = false;
+  size_t largest = 0;
+  for (size_t i = 0; i < cell.parts.size(); ++i) {
+    any_wall |= cell.parts[i].wall();
+    if (cell.parts[i].Size(k) > cell.parts[largest].Size(k)) largest = i;
+  }
+  size_t next = 0;  // the next run
+  for (size_t i = 0; i < cell.parts.size(); ++i) {
+    const FacadeCell& p = cell.parts[i];
+    if (next < runs.size() && i == runs[next].first) {
+      const FacadeRun& run = runs[next++];
+      if (runs.size() == 1) {
+        // One run: its repeat is a group of this split, between fixed parts.
+        e.parts.push_back(RunGroup(face, cell, run, role));
+      } else {
+        // Several: each is a floating part that repeats its tiles.
+        const std::string sig = fmt::format("R{}|{}|{}|", run.count, Round(run.step), Round(run.offset)) +
+                                cell.parts[run.first].signature;
+        auto it = cell_rule_.find(sig);
+        std::string name;
+        if (it != cell_rule_.end()) {
+          name = it->second;
+        } else {
+          name = NewRuleName(k == 0 ? "Bays" : "Rows");
+          cell_rule_[sig] = name;
+          ast::Element inner = make_split();
+          inner.parts.push_back(RunGroup(face, cell, run, role));
+          std::vector<ast::Element> body;
+          body.push_back(std::move(inner));
+          rules_.push_back(Rule(name, std::move(body)));
+        }
+        std::vector<ast::Element> call;
+        call.push_back(Successor(name));
+        e.parts.push_back(Sized(ast::SizeKind::Floating, Num(run.end - run.start), std::move(call)));
+      }
+      i = run.first + (run.count - 1) * run.stride;
+      continue;
+    }
+    double lo = p.lo[k], hi = p.hi[k];
+    for (const FacadeRun& r : runs) {
+      const size_t last = r.first + (r.count - 1) * r.stride;
+      if (i + 1 == r.first) hi = std::min(hi, r.start);
+      if (i == last + 1) lo = std::max(lo, r.end);
+    }
+    if (Round(hi - lo) <= 0) continue;
+    // Fixed parts beside a repeat; with none, the walls float (else the
+    // largest part), so the split fills any size.
+    const bool floats = runs.empty() && (any_wall ? p.wall() : i == largest);
+    ast::ExprPtr size = Num(hi - lo);
+    if (role == kFacade && k == 1 && !runs.empty() && i < runs[0].first && i == 0 && !p.wall()) {
+      size = Name(AddAttr("ground_floor_height", hi - lo, "height of the ground floor"));
+    }
+    std::string base;
+    if (!p.wall() && role == kFacade && k == 1) base = i == 0 ? "GroundFloor" : "Band";
+    e.parts.push_back(Sized(floats ? ast::SizeKind::Floating : ast::SizeKind::Absolute, std::move(size),
+                            p.wall() ? CellBody(face, p, role) : SharedCell(face, p, role == kFacade ? kFloor : kOther, base)));
+  }
+  return e;
+}
+
+EmitResult Builder::RunMassing(const Massing& ms) {
+  cut_eps_ = std::max(1e-4 * m_.diagonal, 4 * seg_.noise);
+  std::vector<int> used;
+  for (const MassingFace& f : ms.faces) {
+    for (const FacadeItem& it : f.items) used.push_back(d_.nodes[static_cast<size_t>(it.node)].label);
+  }
+  for (int n : ms.residual) used.push_back(d_.nodes[static_cast<size_t>(n)].label);
+  std::vector<int> labels = Closure(d_, used);
+  MakeAssets(labels);
+  for (int l : labels) rule_names_.insert(d_.rules[static_cast<size_t>(l)].name);
+  for (const char* n : {"Lot", "Mass", "Roof"}) rule_names_.insert(n);
+  // The faces cut into splits; recurring cells counted first, so that the
+  // second use of a cell finds the rule the first made.
+  FacadeCell trees[4];
+  for (int i = 0; i < 4; ++i) {
+    const MassingFace& f = ms.faces[i];
+    trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
+    std::vector<const FacadeCell*> todo{&trees[i]};
+    while (!todo.empty()) {
+      const FacadeCell* c = todo.back();
+      todo.pop_back();
+      if (!c->wall()) ++cell_uses_[c->signature];
+      for (const FacadeCell& p : c->parts) todo.push_back(&p);
+    }
+  }
+  // Facades: one rule per distinct face (its cuts and its wall).
+  std::vector<ast::Element> mass;
+  ast::Element comp = Op("comp", {});
+  ast::Arg faces;
+  faces.value = Name("f");
+  comp.args.push_back(std::move(faces));
+  comp.has_block = true;
+  std::map<std::string, std::string> facade_rule;
+  const char* facade_base[4] = {"Facade", "SideFacade", "BackFacade", "SideFacade"};
+  for (int i = 0; i < 4; ++i) {
+    const MassingFace& f = ms.faces[i];
+    wall_terminal_ = f.wall_label >= 0 ? Base(d_.rules[static_cast<size_t>(f.wall_label)].name) : "";
+    std::vector<ast::Element> body;
+    if (!trees[i].wall() || !wall_terminal_.empty()) {
+      const std::string key = trees[i].signature + "/" + wall_terminal_;
+      auto it = facade_rule.find(key);
+      std::string name;
+      if (it != facade_rule.end()) {
+        name = it->second;
+      } else {
+        name = NewRuleName(facade_base[i]);
+        facade_rule[key] = name;
+        rules_.push_back(Rule(name, CellBody(f, trees[i], kFacade)));
+      }
+      body.push_back(Successor(name));
+    } else {
+      body.push_back(Nil());
+    }
+    comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name(kSideName[i]), std::move(body)));
+  }
+  // The roof.
+  {
+    std::vector<ast::Element> body;
+    if (ms.roof != RoofKind::None) {
+      std::vector<ast::Element> roof;
+      const std::string surface = ms.roof_label >= 0 ? Base(d_.rules[static_cast<size_t>(ms.roof_label)].name) : "RoofSurface";
+      if (ms.roof != RoofKind::Flat) {
+        std::vector<ast::ExprPtr> args;
+        args.push_back(Name(AddAttr("roof_angle", ms.roof_angle, "pitch of the roof, degrees")));
+        if (ms.roof == RoofKind::Shed) args.push_back(Num(ms.roof_edge));
+        roof.push_back(Op(RoofName(ms.roof), std::move(args)));
+      }
+      if (ms.gable_label >= 0) {
+        ast::Element split = Op("comp", {});
+        ast::Arg fa;
+        fa.value = Name("f");
+        split.args.push_back(std::move(fa));
+        split.has_block = true;
+        std::vector<ast::Element> gable, all;
+        gable.push_back(Successor(Base(d_.rules[static_cast<size_t>(ms.gable_label)].name), true));
+        all.push_back(Successor(surface, true));
+        split.parts.push_back(Sized(ast::SizeKind::Absolute, Name("vertical"), std::move(gable)));
+        split.parts.push_back(Sized(ast::SizeKind::Absolute, Name("all"), std::move(all)));
+        roof.push_back(std::move(split));
+      } else {
+        roof.push_back(Successor(surface, true));
+      }
+      rules_.push_back(Rule("Roof", std::move(roof)));
+      body.push_back(Successor("Roof"));
+    } else {
+      body.push_back(Nil());
+    }
+    comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name("top"), std::move(body)));
+  }
+  {
+    std::vector<ast::Element> body;
+    body.push_back(ms.bottom_label >= 0 ? Successor(Base(d_.rules[static_cast<size_t>(ms.bottom_label)].name), true) : Nil());
+    comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name("bottom"), std::move(body)));
+  }
+  // What no face or roof took, in the mass's scope.
+  for (int n : ms.residual) {
+    std::vector<ast::Element> one;
+    PlaceIn(one, n, ms.lot, ms.lot.size, NodeBox(n, ms.lot));
+    mass.push_back(Push(std::move(one)));
+  }
+  mass.push_back(std::move(comp));
+  std::vector<ast::Decl> root = MassingRoot(ms, std::move(mass));
+  std::vector<ast::Decl> label_rules;
+  for (int l : labels) label_rules.push_back(RuleDecl(d_.rules[static_cast<size_t>(l)]));
+  // Order: the root rules, the facades and their cells, the roof, the labels' rules.
+  std::vector<ast::Decl> all = std::move(root);
+  for (ast::Decl& r : rules_) all.push_back(std::move(r));
+  for (ast::Decl& r : label_rules) all.push_back(std::move(r));
+  rules_ = std::move(all);
+  return Finish(rules_.size());
+}
+
+std::vector<ast::Decl> Builder::MassingRoot(const Massing& ms, std::vector<ast::Element> mass) {
+  ast::Decl lot;
+  lot.kind = ast::DeclKind::Rule;
+  lot.name = "Lot";
+  ast::Annotation start;
+  start.name = "StartRule";
+  lot.annotations.push_back(std::move(start));
+  ast::Annotation where;
+  where.name = "StartLot";
+  where.has_parens = true;
+  std::string pts;
+  for (const auto& p : ms.Footprint()) {
+    auto text = [&](double v) {
+      ast::ExprPtr e = Num(v);
+      return e->kind == ast::ExprKind::Unary ? "-" + e->args[0]->text : e->text;
+    };
+    pts += (pts.empty() ? "" : " ") + text(p[0]) + "," + text(p[1]);
+  }
+  where.args.push_back({"", Str(pts), {}});
+  lot.annotations.push_back(std::move(where));
+  ast::Annotation ex;
+  ex.name = "Extracted";
+  ex.has_parens = true;
+  ex.args.push_back({"source", Str(fs::path(m_.path).filename().string()), {}});
+  for (int i = 0; i < kParamCount; ++i) {
+    auto n = ast::MakeNumber(params_.values[static_cast<size_t>(i)]);
+    n->text = fmt::format("{}", params_.values[static_cast<size_t>(i)]);
+    ex.args.push_back({InfoOf(static_cast<ParamId>(i)).name, std::move(n), {}});
+  }
+  lot.annotations.push_back(std::move(ex));
+  std::vector<ast::Element> body;
+  if (std::fabs(Round(ms.lot.origin.y)) > 0) body.push_back(Op("t", Nums(0, ms.lot.origin.y, 0)));
+  std::vector<ast::ExprPtr> h;
+  h.push_back(Name(AddAttr("wall_height", ms.lot.size.y, "height of the walls up to the eaves")));
+  body.push_back(Op("extrude", std::move(h)));
+  body.push_back(Successor("Mass"));
+  lot.body = Seq(std::move(body));
+  std::vector<ast::Decl> out;
+  out.push_back(std::move(lot));
+  out.push_back(Rule("Mass", std::move(mass)));
+  return out;
+}
+
+}  // namespace sg::extract::detail
+
+namespace sg::extract {
+
+EmitResult EmitMassing(const Model& model, const Segmentation& seg, const Discovery& d, const Params& params,
+                       const std::string& stem, const Massing& ms) {
+  return detail::Builder(model, seg, d, params, stem).RunMassing(ms);
+}
+
+}  // namespace sg::extract

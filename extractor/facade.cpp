@@ -1,0 +1,196 @@
+#include "extractor/facade.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace sg::extract {
+
+namespace {
+
+class Splitter {
+ public:
+  Splitter(const std::vector<FacadeItem>& items, double eps) : items_(items), eps_(eps) {}
+
+  FacadeCell Build(const double lo[2], const double hi[2], std::vector<int> inside, int prefer) {
+    FacadeCell cell;
+    for (int k = 0; k < 2; ++k) {
+      cell.lo[k] = lo[k];
+      cell.hi[k] = hi[k];
+    }
+    if (inside.empty()) {
+      cell.signature = Signature(cell);
+      return cell;
+    }
+    for (int attempt = 0; attempt < 2; ++attempt) {
+      const int axis = attempt == 0 ? prefer : 1 - prefer;
+      std::vector<double> cuts = Cuts(inside, axis, lo[axis], hi[axis]);
+      if (cuts.empty()) continue;
+      cell.axis = axis;
+      std::vector<double> ends;
+      ends.push_back(lo[axis]);
+      for (double c : cuts) ends.push_back(c);
+      ends.push_back(hi[axis]);
+      for (size_t i = 0; i + 1 < ends.size(); ++i) {
+        std::vector<int> part;
+        for (int it : inside) {
+          const double c = 0.5 * (items_[static_cast<size_t>(it)].lo[axis] + items_[static_cast<size_t>(it)].hi[axis]);
+          const bool last = i + 2 == ends.size();
+          if (c >= ends[i] && (c < ends[i + 1] || last)) part.push_back(it);
+        }
+        double plo[2] = {lo[0], lo[1]}, phi[2] = {hi[0], hi[1]};
+        plo[axis] = ends[i];
+        phi[axis] = ends[i + 1];
+        // Two walls in a row are one.
+        if (part.empty() && !cell.parts.empty() && cell.parts.back().wall()) {
+          cell.parts.back().hi[axis] = ends[i + 1];
+          cell.parts.back().signature = Signature(cell.parts.back());
+          continue;
+        }
+        cell.parts.push_back(Build(plo, phi, std::move(part), 1 - axis));
+      }
+      cell.signature = Signature(cell);
+      return cell;
+    }
+    cell.items = std::move(inside);
+    std::sort(cell.items.begin(), cell.items.end(), [&](int a, int b) {
+      const FacadeItem &x = items_[static_cast<size_t>(a)], &y = items_[static_cast<size_t>(b)];
+      return std::tie(x.lo[0], x.lo[1], x.label) < std::tie(y.lo[0], y.lo[1], y.label);
+    });
+    cell.signature = Signature(cell);
+    return cell;
+  }
+
+ private:
+  // Lines across `axis` strictly inside (lo, hi) that no item crosses: the
+  // items' edges, those within eps of each other merged.
+  std::vector<double> Cuts(const std::vector<int>& inside, int axis, double lo, double hi) const {
+    std::vector<double> edges;
+    for (int it : inside) {
+      edges.push_back(items_[static_cast<size_t>(it)].lo[axis]);
+      edges.push_back(items_[static_cast<size_t>(it)].hi[axis]);
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<double> merged;
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      double sum = 0;
+      while (j < edges.size() && edges[j] - edges[i] <= eps_) sum += edges[j++];
+      merged.push_back(sum / static_cast<double>(j - i));
+      i = j;
+    }
+    std::vector<double> out;
+    for (double c : merged) {
+      if (c <= lo + eps_ || c >= hi - eps_) continue;
+      bool crossed = false;
+      for (int it : inside) {
+        const FacadeItem& f = items_[static_cast<size_t>(it)];
+        if (f.lo[axis] < c - eps_ && f.hi[axis] > c + eps_) {
+          crossed = true;
+          break;
+        }
+      }
+      if (!crossed) out.push_back(c);
+    }
+    return out;
+  }
+
+  long long Q(double v) const { return std::llround(v / (4 * eps_)); }
+
+  std::string Signature(const FacadeCell& c) const {
+    std::string s = fmt::format("{}x{}", Q(c.Size(0)), Q(c.Size(1)));
+    if (c.wall()) return s + "W";
+    if (c.axis < 0) {
+      s += "L{";
+      for (int it : c.items) {
+        const FacadeItem& f = items_[static_cast<size_t>(it)];
+        s += fmt::format("{}@{},{},{},{};", f.label, Q(f.lo[0] - c.lo[0]), Q(f.lo[1] - c.lo[1]), Q(f.hi[0] - c.lo[0]),
+                         Q(f.hi[1] - c.lo[1]));
+      }
+      return s + "}";
+    }
+    s += fmt::format("S{}[", c.axis);
+    for (const FacadeCell& p : c.parts) s += p.signature + "|";
+    return s + "]";
+  }
+
+  const std::vector<FacadeItem>& items_;
+  double eps_;
+};
+
+}  // namespace
+
+FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, double height, double eps, int first_axis) {
+  std::vector<int> all;
+  for (size_t i = 0; i < items.size(); ++i) all.push_back(static_cast<int>(i));
+  const double lo[2] = {0, 0}, hi[2] = {width, height};
+  return Splitter(items, eps).Build(lo, hi, std::move(all), first_axis);
+}
+
+std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_count) {
+  std::vector<FacadeRun> runs;
+  if (split.axis < 0) return runs;
+  const int k = split.axis;
+  const auto& parts = split.parts;
+  auto centre = [&](size_t i) { return 0.5 * (parts[i].lo[k] + parts[i].hi[k]); };
+  auto wall_size = [&](size_t i) { return i < parts.size() && parts[i].wall() ? parts[i].Size(k) : 0.0; };
+  // How much of each wall the runs so far have taken.
+  std::vector<double> taken(parts.size(), 0.0);
+  size_t i = 0;
+  while (i < parts.size()) {
+    if (parts[i].wall()) {
+      ++i;
+      continue;
+    }
+    FacadeRun run;
+    run.first = i;
+    run.count = 1;
+    // The next equal cell: adjacent, or past one wall.
+    for (size_t stride = 1; stride <= 2 && run.count == 1; ++stride) {
+      if (stride == 2 && !(i + 1 < parts.size() && parts[i + 1].wall())) break;
+      size_t j = i + stride;
+      if (j >= parts.size() || parts[j].signature != parts[i].signature) continue;
+      const double step = centre(j) - centre(i);
+      run.stride = stride;
+      run.step = step;
+      run.count = 2;
+      for (size_t n = j + stride; n < parts.size(); n += stride) {
+        if (parts[n].signature != parts[i].signature || (stride == 2 && !parts[n - 1].wall())) break;
+        if (std::fabs(centre(n) - centre(n - stride) - step) > eps) break;
+        ++run.count;
+      }
+    }
+    const double w = parts[i].Size(k);
+    if (run.count == 1) run.step = w;
+    const double gap = run.step - w;
+    const size_t last = run.first + (run.count - 1) * run.stride;
+    const double before = run.first > 0 ? wall_size(run.first - 1) - taken[run.first - 1] : 0.0;
+    const double after = wall_size(last + 1);
+    if (run.count >= min_count && gap >= -eps) {
+      // Where the cell sits in its tile: centred (bays), else taking the
+      // whole wall before it (floors from the ground up), else the wall after.
+      bool ok = gap <= eps;
+      run.offset = 0;
+      for (double o : {gap / 2, std::min(before, gap), gap - std::min(after, gap)}) {
+        if (ok) break;
+        if (o <= before + eps && gap - o <= after + eps) {
+          ok = true;
+          run.offset = o;
+        }
+      }
+      if (ok) {
+        run.start = parts[run.first].lo[k] - run.offset;
+        run.end = run.start + static_cast<double>(run.count) * run.step;
+        if (run.first > 0 && run.offset > 0) taken[run.first - 1] += run.offset;
+        if (last + 1 < parts.size()) taken[last + 1] += run.step - w - run.offset;
+        runs.push_back(run);
+      }
+    }
+    i = last + 1;
+  }
+  std::stable_sort(runs.begin(), runs.end(), [](const FacadeRun& a, const FacadeRun& b) { return a.count > b.count; });
+  return runs;
+}
+
+}  // namespace sg::extract

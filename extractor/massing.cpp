@@ -1,0 +1,408 @@
+#include "extractor/massing.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "runtime/compare/compare.h"
+#include "runtime/geometry/footprint_ops.h"
+
+namespace sg::extract {
+
+using geo::Vec3;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double TriangleArea(const Model& m, uint32_t t, Vec3* normal = nullptr) {
+  const auto& tri = m.triangles[t];
+  Vec3 n = geo::Cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]);
+  const double a = 0.5 * geo::Length(n);
+  if (normal) *normal = a > 0 ? n * (0.5 / a) : Vec3{};
+  return a;
+}
+
+// The walls' heading: the area-weighted mode of the vertical triangles'
+// headings modulo a quarter turn, in degrees in [-45, 45).
+double WallHeading(const Model& m) {
+  constexpr int kBins = 360;  // quarter-degree bins over 90 degrees
+  std::vector<double> hist(kBins, 0.0);
+  for (uint32_t t = 0; t < m.triangles.size(); ++t) {
+    Vec3 n;
+    const double a = TriangleArea(m, t, &n);
+    if (a <= 0 || std::fabs(n.y) > 0.1) continue;
+    double h = std::atan2(n.x, n.z) * 180 / kPi;
+    h = std::fmod(std::fmod(h, 90.0) + 90.0, 90.0);
+    hist[static_cast<size_t>(std::min(kBins - 1, static_cast<int>(h / 90.0 * kBins)))] += a;
+  }
+  size_t best = 0;
+  double best_w = -1;
+  for (size_t i = 0; i < hist.size(); ++i) {
+    const double w = hist[i] + 0.5 * (hist[(i + 1) % kBins] + hist[(i + kBins - 1) % kBins]);
+    if (w > best_w) {
+      best_w = w;
+      best = i;
+    }
+  }
+  // Refine: the area-weighted mean within a degree of the mode (circular).
+  const double mode = (static_cast<double>(best) + 0.5) * 90.0 / kBins;
+  double sum = 0, wsum = 0;
+  for (uint32_t t = 0; t < m.triangles.size(); ++t) {
+    Vec3 n;
+    const double a = TriangleArea(m, t, &n);
+    if (a <= 0 || std::fabs(n.y) > 0.1) continue;
+    double h = std::atan2(n.x, n.z) * 180 / kPi;
+    double d = std::fmod(std::fmod(h - mode, 90.0) + 135.0, 90.0) - 45.0;
+    if (std::fabs(d) > 1.0) continue;
+    sum += a * d;
+    wsum += a;
+  }
+  double heading = mode + (wsum > 0 ? sum / wsum : 0.0);
+  heading = std::fmod(heading + 45.0, 90.0) - 45.0;
+  if (std::fabs(heading) < 1e-9) heading = 0;
+  return heading;
+}
+
+struct Plane {
+  double offset = 0, area = 0, top = -1e300, bottom = 1e300;
+};
+
+// Per side of the frame (+x, -x, +z, -z: the normal within ~10 degrees), the
+// plane offset along that axis with the most area (triangles within eps of
+// each other), with the height its triangles reach.
+bool WallPlanes(const Model& m, const Frame& f, double eps, Plane out[4]) {
+  struct Sample {
+    double offset, area, lo, hi;
+  };
+  std::vector<Sample> side[4];
+  const double cos10 = std::cos(10 * kPi / 180);
+  for (uint32_t t = 0; t < m.triangles.size(); ++t) {
+    Vec3 n;
+    const double a = TriangleArea(m, t, &n);
+    if (a <= 0) continue;
+    const Vec3 nl{geo::Dot(n, f.Axis(0)), n.y, geo::Dot(n, f.Axis(2))};
+    int s = nl.x > cos10 ? 0 : nl.x < -cos10 ? 1 : nl.z > cos10 ? 2 : nl.z < -cos10 ? 3 : -1;
+    if (s < 0) continue;
+    Vec3 c{0, 0, 0};
+    double lo = 1e300, hi = -1e300;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = f.ToLocal(m.positions[m.triangles[t][k]]);
+      c += p * (1.0 / 3);
+      lo = std::min(lo, p.y);
+      hi = std::max(hi, p.y);
+    }
+    side[s].push_back({s < 2 ? c.x : c.z, a, lo, hi});
+  }
+  for (int s = 0; s < 4; ++s) {
+    auto& v = side[s];
+    if (v.empty()) return false;
+    std::sort(v.begin(), v.end(), [](const Sample& a, const Sample& b) { return a.offset < b.offset; });
+    double best = -1;
+    for (size_t i = 0, j = 0; i < v.size(); ++i) {
+      // The window [v[i], v[i] + eps].
+      if (j < i) j = i;
+      while (j + 1 < v.size() && v[j + 1].offset - v[i].offset <= eps) ++j;
+      double area = 0, moment = 0, top = -1e300, bottom = 1e300;
+      for (size_t k = i; k <= j; ++k) {
+        area += v[k].area;
+        moment += v[k].area * v[k].offset;
+        top = std::max(top, v[k].hi);
+        bottom = std::min(bottom, v[k].lo);
+      }
+      if (area > best) {
+        best = area;
+        out[s] = {moment / area, area, top, bottom};
+      }
+    }
+  }
+  return true;
+}
+
+// The vertices of a node's component in a frame's coordinates.
+geo::Bounds LocalBounds(const Model& m, const Component& c, const Frame& f) {
+  geo::Bounds b;
+  for (uint32_t t : c.triangles) {
+    for (int k = 0; k < 3; ++k) b.Add(f.ToLocal(m.positions[m.triangles[t][k]]));
+  }
+  return b;
+}
+
+std::vector<double> Triangles(const Model& m, const std::vector<const Component*>& parts) {
+  std::vector<double> out;
+  for (const Component* c : parts) {
+    for (uint32_t t : c->triangles) {
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& p = m.positions[m.triangles[t][k]];
+        out.insert(out.end(), {p.x, p.y, p.z});
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<double> Triangles(const geo::Geometry& g) {
+  std::vector<double> out;
+  for (const geo::Face& f : g.faces) {
+    const Vec3* v = g.FaceVerts(f);
+    for (uint32_t i = 1; i + 1 < f.count; ++i) {
+      for (const Vec3* p : {&v[0], &v[i], &v[i + 1]}) out.insert(out.end(), {p->x, p->y, p->z});
+    }
+  }
+  return out;
+}
+
+bool MakeRoof(RoofKind kind, const geo::Geometry& top, double angle, int edge, geo::Geometry& out) {
+  std::string error;
+  out = geo::Geometry();
+  switch (kind) {
+    case RoofKind::Flat:
+      out = top;
+      return true;
+    case RoofKind::Gable:
+      return geo::RoofGable(top, angle, out, error);
+    case RoofKind::Hip:
+      return geo::RoofHip(top, angle, out, error);
+    case RoofKind::Pyramid:
+      return geo::RoofPyramid(top, angle, out, error);
+    case RoofKind::Shed:
+      return geo::RoofShed(top, angle, edge, out, error);
+    case RoofKind::None:
+      return false;
+  }
+  return false;
+}
+
+// The roof operation that derives the roof parts: each kind (and each edge of
+// a shed) at the angle that gives the parts' height, made on the top face and
+// measured against the parts both ways; the nearest, when within `tol`.
+void FitRoof(const Model& m, const Segmentation& seg, const Discovery& d, Massing& ms, double tol) {
+  if (ms.roof_nodes.empty()) return;
+  std::vector<const Component*> parts;
+  double top_y = -1e300;
+  for (int n : ms.roof_nodes) {
+    const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
+    parts.push_back(&c);
+    top_y = std::max(top_y, c.box.max.y);
+  }
+  const std::vector<double> mine = Triangles(m, parts);
+  SurfaceDistance to_parts(mine);
+  const double eave = ms.lot.origin.y + ms.lot.size.y;
+  std::vector<Vec3> corners;
+  for (const auto& p : ms.Footprint()) corners.push_back({p[0], eave, p[1]});
+  geo::Geometry top;
+  top.AddFace(corners.data(), static_cast<uint32_t>(corners.size()));
+  const double h = top_y - eave;
+  double best = tol;
+  for (RoofKind kind : {RoofKind::Flat, RoofKind::Gable, RoofKind::Hip, RoofKind::Pyramid, RoofKind::Shed}) {
+    for (int edge = 0; edge < (kind == RoofKind::Shed ? 4 : 1); ++edge) {
+      double angle = 0;
+      geo::Geometry roof;
+      if (kind != RoofKind::Flat) {
+        if (h <= tol) continue;
+        // Heights grow with the angle's tangent: one roof at 45 degrees gives it.
+        if (!MakeRoof(kind, top, 45, edge, roof)) continue;
+        const double h45 = BoundsOf(roof).max.y - eave;
+        if (h45 <= 0) continue;
+        angle = std::atan(h / h45) * 180 / kPi;
+        if (!(angle > 0.5 && angle < 89.5)) continue;
+        angle = std::round(angle * 1e4) / 1e4;
+      }
+      if (!MakeRoof(kind, top, angle, edge, roof)) continue;
+      const std::vector<double> theirs = Triangles(roof);
+      if (theirs.empty()) continue;
+      const double dev = std::max(to_parts.FarthestOf(theirs), SurfaceDistance(theirs).FarthestOf(mine));
+      if (dev < best) {
+        best = dev;
+        ms.roof = kind;
+        ms.roof_angle = angle;
+        ms.roof_edge = edge;
+        ms.roof_deviation = dev;
+      }
+    }
+  }
+}
+
+// The label of the largest (by area) of some nodes.
+int LargestLabel(const Discovery& d, const Segmentation& seg, const std::vector<int>& nodes) {
+  int best = -1;
+  double area = -1;
+  for (int n : nodes) {
+    const Node& node = d.nodes[static_cast<size_t>(n)];
+    const double a = seg.components[static_cast<size_t>(node.component)].desc.area;
+    if (a > area) {
+      area = a;
+      best = node.label;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+const char* RoofName(RoofKind k) {
+  switch (k) {
+    case RoofKind::None:
+      return "none";
+    case RoofKind::Flat:
+      return "flat";
+    case RoofKind::Gable:
+      return "roofGable";
+    case RoofKind::Hip:
+      return "roofHip";
+    case RoofKind::Pyramid:
+      return "roofPyramid";
+    case RoofKind::Shed:
+      return "roofShed";
+  }
+  return "none";
+}
+
+std::vector<std::array<double, 2>> Massing::Footprint() const {
+  // Counter-clockwise seen from above with the first edge along lot x: the
+  // far side first, (0, D) to (W, D), then (W, 0) and (0, 0).
+  const double w = lot.size.x, dd = lot.size.z;
+  std::vector<std::array<double, 2>> out;
+  for (const Vec3& l : {Vec3{0, 0, dd}, Vec3{w, 0, dd}, Vec3{w, 0, 0}, Vec3{0, 0, 0}}) {
+    const Vec3 p = lot.ToWorld(l);
+    out.push_back({p.x, p.z});
+  }
+  return out;
+}
+
+Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params) {
+  (void)params;
+  Massing ms;
+  if (m.up != UpAxis::Y) {
+    ms.why = "the model is z-up";
+    return ms;
+  }
+  const double eps = std::max(2e-3 * m.diagonal, 8 * seg.noise);
+  Frame f;
+  f.SetYaw(WallHeading(m));
+  Plane planes[4];
+  if (!WallPlanes(m, f, eps, planes)) {
+    ms.why = "no wall faces each of four sides";
+    return ms;
+  }
+  const double x0 = planes[1].offset, x1 = planes[0].offset, z0 = planes[3].offset, z1 = planes[2].offset;
+  double ground = 1e300, eave = 1e300;
+  for (const Plane& p : planes) {
+    ground = std::min(ground, p.bottom);
+    eave = std::min(eave, p.top);
+  }
+  const double w = x1 - x0, depth = z1 - z0, height = eave - ground;
+  if (w <= eps || depth <= eps || height <= eps) {
+    ms.why = "the walls enclose no volume";
+    return ms;
+  }
+  const double side_length[4] = {depth, depth, w, w};
+  for (int s = 0; s < 4; ++s) {
+    if (planes[s].area < 0.3 * side_length[s] * height) {
+      ms.why = fmt::format("the wall facing {} covers {:.0f}% of its side", s < 2 ? (s ? "-x" : "+x") : (s == 2 ? "+z" : "-z"),
+                           100 * planes[s].area / (side_length[s] * height));
+      return ms;
+    }
+  }
+  ms.lot = f;
+  ms.lot.origin = f.ToWorld({x0, 0, z0});
+  ms.lot.origin.y = ground;
+  ms.lot.size = {w, height, depth};
+  // The faces: front +z (at z = D), right +x, back -z, left -x, each with
+  // x = up x normal and its origin at its lower corner.
+  const double yaw = f.yaw;
+  const struct {
+    Side side;
+    double yaw;
+    Vec3 corner;
+    double width;
+  } faces[4] = {{Side::Front, 0, {0, 0, depth}, w},
+                {Side::Right, 90, {w, 0, depth}, depth},
+                {Side::Back, 180, {w, 0, 0}, w},
+                {Side::Left, -90, {0, 0, 0}, depth}};
+  for (int i = 0; i < 4; ++i) {
+    MassingFace& face = ms.faces[i];
+    face.side = faces[i].side;
+    face.frame.SetYaw(WrapDegrees(yaw + faces[i].yaw));
+    face.frame.origin = ms.lot.ToWorld(faces[i].corner);
+    face.frame.size = {faces[i].width, height, 0};
+  }
+  // Classify the root's children; a wall's children are classified in turn.
+  const double band = 0.15 * std::min(w, depth);
+  std::vector<int> todo(d.nodes[0].children.rbegin(), d.nodes[0].children.rend());
+  while (!todo.empty()) {
+    const int n = todo.back();
+    todo.pop_back();
+    const Node& node = d.nodes[static_cast<size_t>(n)];
+    const Component& c = seg.components[static_cast<size_t>(node.component)];
+    int best = -1;
+    double best_depth = 1e300;
+    geo::Bounds best_box;
+    for (int i = 0; i < 4; ++i) {
+      const MassingFace& face = ms.faces[i];
+      const geo::Bounds b = LocalBounds(m, c, face.frame);
+      const bool inside = b.min.x >= -eps && b.max.x <= face.frame.size.x + eps && b.min.y >= -eps &&
+                          b.max.y <= height + eps && b.min.z >= -band && b.max.z <= band;
+      const double centre = std::fabs(0.5 * (b.min.z + b.max.z));
+      if (inside && centre < best_depth) {
+        best = i;
+        best_depth = centre;
+        best_box = b;
+      }
+    }
+    if (best >= 0) {
+      MassingFace& face = ms.faces[best];
+      if (best_box.max.z - best_box.min.z <= eps && std::fabs(best_box.min.z) <= eps) {
+        face.walls.push_back(n);
+        for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+      } else {
+        FacadeItem item;
+        item.node = n;
+        item.label = node.label;
+        item.lo[0] = std::max(0.0, best_box.min.x);
+        item.hi[0] = std::min(face.frame.size.x, best_box.max.x);
+        item.lo[1] = std::max(0.0, best_box.min.y);
+        item.hi[1] = std::min(height, best_box.max.y);
+        face.items.push_back(item);
+      }
+      continue;
+    }
+    const geo::Bounds lb = LocalBounds(m, c, ms.lot);
+    if (lb.min.y >= height - eps && lb.min.x >= -eps && lb.max.x <= w + eps && lb.min.z >= -eps && lb.max.z <= depth + eps) {
+      ms.roof_nodes.push_back(n);
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) ms.residual.push_back(*it);
+    } else if (lb.max.y - lb.min.y <= eps && std::fabs(lb.min.y) <= eps && lb.min.x >= -eps && lb.max.x <= w + eps &&
+               lb.min.z >= -eps && lb.max.z <= depth + eps) {
+      ms.bottom_nodes.push_back(n);
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+    } else {
+      ms.residual.push_back(n);
+    }
+  }
+  for (MassingFace& face : ms.faces) face.wall_label = LargestLabel(d, seg, face.walls);
+  ms.bottom_label = LargestLabel(d, seg, ms.bottom_nodes);
+  FitRoof(m, seg, d, ms, std::max(5e-3 * m.diagonal, 24 * seg.noise));
+  if (ms.roof == RoofKind::None) {
+    for (int n : ms.roof_nodes) ms.residual.push_back(n);
+    ms.roof_nodes.clear();
+  } else {
+    std::vector<int> vertical, sloped;
+    for (int n : ms.roof_nodes) {
+      const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
+      (c.box.max.y - c.box.min.y > eps && c.desc.normals[2] + c.desc.normals[3] < 0.05 ? vertical : sloped).push_back(n);
+    }
+    ms.roof_label = LargestLabel(d, seg, sloped);
+    ms.gable_label = LargestLabel(d, seg, vertical);
+  }
+  int walls = 0;
+  for (const MassingFace& face : ms.faces) walls += face.walls.empty() ? 0 : 1;
+  if (walls == 0) {
+    ms.why = "no part lies flat in a wall";
+    return ms;
+  }
+  ms.found = true;
+  return ms;
+}
+
+}  // namespace sg::extract

@@ -1,0 +1,74 @@
+// The massing of a building (issue #14, item 3): where the outer walls of
+// the model are a prism over a footprint, the grammar extrudes the footprint
+// and hangs facades off comp(f), and a roof that matches roofGable, roofHip,
+// roofPyramid or roofShed is written as that operation.
+//
+// Found from geometry alone: the walls' direction is the area-weighted mode
+// of the vertical triangles' headings (modulo a quarter turn), each side's
+// wall is the plane with the most area facing that way, the footprint is the
+// rectangle between the four planes, and the eave is the lowest top of the
+// four walls. Every instance-tree node under the root is then a wall of one
+// face (flat in its plane: the facade's background, derived as split cells),
+// a part of one face (within a depth band of its plane, inside it: cut into
+// the facade's splits), part of the roof (above the eave), or residual
+// (placed in the mass's scope as today). The roof candidates are made by the
+// runtime's own roof operations on the footprint at the eave and measured
+// against the roof parts both ways.
+//
+// This is a hypothesis: Extract derives the grammar written from it and keeps
+// it only when the derivation matches the model (else the placement form).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "extractor/discover.h"
+#include "extractor/facade.h"
+#include "extractor/model.h"
+#include "extractor/params.h"
+#include "extractor/segment.h"
+
+namespace sg::extract {
+
+// comp(f) selectors of the four sides in the lot's scope.
+enum class Side { Front, Right, Back, Left };
+constexpr const char* kSideName[4] = {"front", "right", "back", "left"};
+
+struct MassingFace {
+  Side side = Side::Front;
+  // As comp(f) makes it: x along the face, y up, z out of the mass; origin
+  // at the face's lower corner. size = (width, height, 0).
+  Frame frame;
+  std::vector<FacadeItem> items;  // node rectangles in the face's frame
+  std::vector<int> walls;         // nodes that are this face's wall
+  int wall_label = -1;            // the label of its largest wall node
+};
+
+enum class RoofKind { None, Flat, Gable, Hip, Pyramid, Shed };
+
+struct Massing {
+  bool found = false;
+  std::string why;  // what was missing, when not found
+  // The lot's frame: origin at the footprint's corner on the ground, x along
+  // the first lot edge; size = (width, eave - ground, depth).
+  Frame lot;
+  MassingFace faces[4];
+  RoofKind roof = RoofKind::None;
+  double roof_angle = 0;
+  int roof_edge = 0;            // roofShed's edge
+  std::vector<int> roof_nodes;  // what the roof operation derives
+  int roof_label = -1, gable_label = -1;
+  double roof_deviation = 0;    // the roof's distance to its parts, both ways
+  std::vector<int> bottom_nodes;
+  int bottom_label = -1;
+  std::vector<int> residual;    // nodes placed as they are, in the mass's scope
+  // The footprint's corners (world x, z) in lot order: the first edge along
+  // lot.x, counter-clockwise seen from above.
+  std::vector<std::array<double, 2>> Footprint() const;
+};
+
+Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params);
+
+const char* RoofName(RoofKind k);
+
+}  // namespace sg::extract
