@@ -34,6 +34,67 @@ std::vector<int> Closure(const Discovery& d, std::vector<int> labels) {
 
 std::string Base(const std::string& n) { return n.substr(0, n.find_last_not_of("0123456789") + 1); }
 
+void RenameIn(ast::Body& b, const std::map<std::string, std::string>& to);
+
+void RenameIn(ast::Element& e, const std::map<std::string, std::string>& to) {
+  if (e.kind == ast::ElementKind::Call && !e.leaf && !e.has_block) {
+    auto it = to.find(e.name);
+    if (it != to.end()) e.name = it->second;
+  }
+  for (ast::Element& c : e.children) RenameIn(c, to);
+  std::vector<ast::Part*> parts;
+  for (ast::Part& p : e.parts) parts.push_back(&p);
+  while (!parts.empty()) {
+    ast::Part* p = parts.back();
+    parts.pop_back();
+    if (p->body) RenameIn(*p->body, to);
+    for (ast::Part& g : p->group) parts.push_back(&g);
+  }
+}
+
+void RenameIn(ast::Body& b, const std::map<std::string, std::string>& to) {
+  for (ast::Element& e : b.elements) RenameIn(e, to);
+  for (ast::Branch& br : b.branches) {
+    if (br.body) RenameIn(*br.body, to);
+  }
+  if (b.otherwise) RenameIn(*b.otherwise, to);
+}
+
+// Rules whose bodies print alike are one (the first keeps its name): a floor
+// of one facade and of another that differ only in their span, and then
+// facades that differ only in those floors.
+void MergeEqualRules(std::vector<ast::Decl>& rules) {
+  for (bool changed = true; changed;) {
+    changed = false;
+    std::map<std::string, std::string> first, to;
+    for (ast::Decl& r : rules) {
+      if (r.kind != ast::DeclKind::Rule || !r.annotations.empty() || !r.params.empty()) continue;
+      ast::Decl copy;
+      copy.kind = ast::DeclKind::Rule;
+      copy.name = "_";
+      copy.body = std::make_unique<ast::Body>();
+      // Print the body through a file holding just it.
+      ast::File f;
+      f.decls.push_back(std::move(copy));
+      std::swap(f.decls[0].body, r.body);
+      SourceFile empty("_.sg", "");
+      const std::string text = ast::Print(f, empty);
+      std::swap(f.decls[0].body, r.body);
+      auto [it, fresh] = first.emplace(text, r.name);
+      if (!fresh) to[r.name] = it->second;
+    }
+    if (to.empty()) break;
+    changed = true;
+    std::vector<ast::Decl> kept;
+    for (ast::Decl& r : rules) {
+      if (r.kind == ast::DeclKind::Rule && to.count(r.name)) continue;
+      if (r.body) RenameIn(*r.body, to);
+      kept.push_back(std::move(r));
+    }
+    rules = std::move(kept);
+  }
+}
+
 }  // namespace
 
 std::string Builder::NewRuleName(const std::string& base) {
@@ -152,19 +213,79 @@ std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeC
     v.push_back(wall_terminal_.empty() ? Nil() : Successor(wall_terminal_, true));
     return v;
   };
-  if (Round(before) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(before), wall()));
+  // The walls float in the ratio they had (the first is 1): a tile shared by
+  // spans of other lengths stretches them alike.
+  const double unit = Round(before) > 0 ? before : after;
+  if (Round(before) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(1), wall()));
   e.parts.push_back(Sized(ast::SizeKind::Absolute, Num(w), std::move(body)));
-  if (Round(after) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(after), wall()));
+  if (Round(after) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(RoundRatio(after / unit)), wall()));
   std::vector<ast::Element> out;
   out.push_back(std::move(e));
   return out;
+}
+
+// A wall ratio in steps of a thousandth (tiles of spans that differ by a
+// rounding are one).
+double Builder::RoundRatio(double r) const { return std::round(r * 1000) / 1000; }
+
+// Tiles alike: one axis, one cell, the cell flush, centred or with its walls
+// in one ratio; their spans may differ (the walls float).
+std::string Builder::TileKey(const FacadeCell& split, const FacadeRun& run) const {
+  const FacadeCell& cell = split.parts[run.first];
+  const double w = cell.Size(split.axis), before = run.offset, after = run.step - w - run.offset;
+  std::string layout = Round(before) <= 0 && Round(after) <= 0 ? "flush"
+                       : Round(before) <= 0                    ? "start"
+                       : Round(after) <= 0                     ? "end"
+                                                               : fmt::format("{}", RoundRatio(after / before));
+  std::string key = fmt::format("T{}|{}|", split.axis, layout) + cell.signature;
+  auto split_by_step = tile_split_.find(key);
+  if (split_by_step != tile_split_.end()) key += fmt::format("|{}", Round(run.step));
+  return key;
+}
+
+// Each tile's step: one that lays every run of it as many times as it had at
+// its span (round(L / step) = n for each), the middle of that interval in
+// counts; tiles whose runs allow no common step are keyed by their step.
+void Builder::TileSteps(const FacadeCell* trees, size_t count) {
+  std::map<std::string, std::vector<std::pair<double, size_t>>> seen;
+  for (int pass = 0; pass < 2; ++pass) {
+    seen.clear();
+    for (size_t t = 0; t < count; ++t) {
+      std::vector<const FacadeCell*> todo{&trees[t]};
+      while (!todo.empty()) {
+        const FacadeCell* c = todo.back();
+        todo.pop_back();
+        for (const FacadeCell& p : c->parts) todo.push_back(&p);
+        if (c->axis < 0) continue;
+        for (const FacadeRun& run : FindRuns(*c, cut_eps_, 2)) seen[TileKey(*c, run)].push_back({run.end - run.start, run.count});
+      }
+    }
+    bool split = false;
+    for (const auto& [key, obs] : seen) {
+      double lo = 0, hi = 1e300;
+      for (const auto& [length, n] : obs) {
+        lo = std::max(lo, length / (static_cast<double>(n) + 0.5));
+        hi = std::min(hi, length / (static_cast<double>(n) - 0.5));
+      }
+      if (lo < hi) {
+        tile_step_[key] = obs.size() == 1 ? obs[0].first / static_cast<double>(obs[0].second) : 2 / (1 / lo + 1 / hi);
+      } else {
+        tile_split_.insert(key);
+        split = true;
+      }
+    }
+    if (!split) break;
+  }
 }
 
 // `{ ~step : Tile }*` for a run: the tile rule shared by equal runs.
 ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role) {
   const int k = split.axis;
   const bool floors = role == kFacade && k == 1;
-  const std::string step = AddAttr(floors ? "floor_height" : k == 0 ? "bay_width" : "row_height", run.step,
+  const std::string key = TileKey(split, run);
+  const auto nominal = tile_step_.find(key);
+  const std::string step = AddAttr(floors ? "floor_height" : k == 0 ? "bay_width" : "row_height",
+                                   nominal != tile_step_.end() ? nominal->second : run.step,
                                    floors ? "height of a storey (a repeat: a taller facade gets more)"
                                    : k == 0 ? "width of a bay (a repeat: a wider facade gets more)"
                                             : "height of a row (a repeat)");
@@ -174,7 +295,7 @@ ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, co
   const bool call = body.size() == 1 && body[0].kind == ast::ElementKind::Call && body[0].args.empty() &&
                     !body[0].has_block && !body[0].leaf;
   if (!call) {
-    const std::string sig = fmt::format("T{}|{}|", Round(run.step), Round(run.offset)) + split.parts[run.first].signature;
+    const std::string sig = key;
     auto it = cell_rule_.find(sig);
     std::string name;
     if (it != cell_rule_.end()) {
@@ -292,6 +413,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       for (const FacadeCell& p : c->parts) todo.push_back(&p);
     }
   }
+  TileSteps(trees, 4);
   // Facades: one rule per distinct face (its cuts and its wall).
   std::vector<ast::Element> mass;
   ast::Element comp = Op("comp", {});
@@ -372,8 +494,10 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   std::vector<ast::Decl> label_rules;
   for (int l : labels) label_rules.push_back(RuleDecl(d_.rules[static_cast<size_t>(l)]));
   // Order: the root rules, the facades and their cells, the roof, the labels' rules.
+  // Equal structure merges (the labels' rules keep their input names).
   std::vector<ast::Decl> all = std::move(root);
   for (ast::Decl& r : rules_) all.push_back(std::move(r));
+  MergeEqualRules(all);
   for (ast::Decl& r : label_rules) all.push_back(std::move(r));
   rules_ = std::move(all);
   return Finish(rules_.size());

@@ -155,8 +155,14 @@ Outcome RunFile(const std::string& path, const std::string& text, const Options&
       if (!LoadGeoJsonLots(p, *c.program, starts, error)) out.mesh.push_back("setup error: " + error);
     }
     if (starts.empty()) {
-      StartShape s = o.scope.empty() ? DefaultLot() : StartShape{};
-      if (!o.scope.empty()) ParseScope(o.scope, s.box, error);
+      // As `derive` does: --scope (a recorded lot stretched to it), else the
+      // grammar's own start shape, else the default lot.
+      StartShape s = RecordedStart(*c.program);
+      if (!o.scope.empty()) {
+        geo::Vec3 box;
+        ParseScope(o.scope, box, error);
+        s = ScopeStart(*c.program, box);
+      }
       starts.push_back(s);
     }
     for (StartShape& s : starts) {
