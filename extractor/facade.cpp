@@ -50,6 +50,7 @@ class Splitter {
         }
         cell.parts.push_back(Build(plo, phi, std::move(part), 1 - axis));
       }
+      GroupBetweenWalls(cell);
       cell.signature = Signature(cell);
       return cell;
     }
@@ -63,6 +64,39 @@ class Splitter {
   }
 
  private:
+  // Cells side by side with no wall between them, in a split that has walls,
+  // are one cell split again along the same axis: a window's frame, pane and
+  // frame are one window between the walls, so that windows can repeat.
+  void GroupBetweenWalls(FacadeCell& cell) const {
+    bool walls = false;
+    for (const FacadeCell& p : cell.parts) walls |= p.wall();
+    if (!walls) return;
+    std::vector<FacadeCell> out;
+    for (size_t i = 0; i < cell.parts.size();) {
+      size_t j = i;
+      while (j < cell.parts.size() && !cell.parts[j].wall()) ++j;
+      if (j - i >= 2) {
+        FacadeCell group;
+        for (int k = 0; k < 2; ++k) {
+          group.lo[k] = cell.lo[k];
+          group.hi[k] = cell.hi[k];
+        }
+        group.axis = cell.axis;
+        group.lo[cell.axis] = cell.parts[i].lo[cell.axis];
+        group.hi[cell.axis] = cell.parts[j - 1].hi[cell.axis];
+        for (size_t k = i; k < j; ++k) group.parts.push_back(std::move(cell.parts[k]));
+        group.signature = Signature(group);
+        out.push_back(std::move(group));
+        i = j;
+      } else if (j > i) {
+        out.push_back(std::move(cell.parts[i++]));
+      } else {
+        out.push_back(std::move(cell.parts[i++]));
+      }
+    }
+    cell.parts = std::move(out);
+  }
+
   // Lines across `axis` strictly inside (lo, hi) that no item crosses: the
   // items' edges, those within eps of each other merged.
   std::vector<double> Cuts(const std::vector<int>& inside, int axis, double lo, double hi) const {

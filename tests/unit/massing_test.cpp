@@ -1,0 +1,230 @@
+// The massing form (issue #14): a facade cut into floors and bays with runs
+// of equal cells, and grammars of examples/ extracted back into extrude,
+// comp(f), split repeats and a roof operation that generalize like their
+// sources: derived on wider, deeper, taller and other lots, the extracted
+// grammar gives the source's mesh.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "compiler/check/check.h"
+#include "driver/lots.h"
+#include "extractor/extract.h"
+#include "extractor/facade.h"
+#include "runtime/compare/compare.h"
+#include "runtime/export/export.h"
+#include "test_support.h"
+
+namespace sg {
+namespace {
+
+namespace fs = std::filesystem;
+using extract::FacadeCell;
+using extract::FacadeItem;
+using extract::FacadeRun;
+
+FacadeItem Item(double x0, double y0, double x1, double y1, int label) {
+  FacadeItem f;
+  f.lo[0] = x0;
+  f.lo[1] = y0;
+  f.hi[0] = x1;
+  f.hi[1] = y1;
+  f.label = label;
+  return f;
+}
+
+// Three storeys of 3 on a 10 wide face, each with four 1.2 x 1.4 windows
+// 2.5 apart (margins 0.65) whose sills are 1 above the floor.
+std::vector<FacadeItem> Grid() {
+  std::vector<FacadeItem> items;
+  for (int floor = 0; floor < 3; ++floor) {
+    for (int bay = 0; bay < 4; ++bay) {
+      const double x = 0.65 + 2.5 * bay, y = 3.0 * floor + 1.0;
+      items.push_back(Item(x, y, x + 1.2, y + 1.4, 7));
+    }
+  }
+  return items;
+}
+
+TEST(Facade, AGridIsCutIntoFloorsOfBays) {
+  const double eps = 1e-6;
+  FacadeCell face = extract::SplitFacade(Grid(), 10, 9, eps, 1);
+  ASSERT_EQ(face.axis, 1);
+  // wall 1 | row | wall 1.6 | row | wall 1.6 | row | wall 0.6
+  ASSERT_EQ(face.parts.size(), 7u);
+  EXPECT_TRUE(face.parts[0].wall());
+  EXPECT_NEAR(face.parts[2].Size(1), 1.6, 1e-9);
+  std::vector<FacadeRun> floors = extract::FindRuns(face, eps);
+  ASSERT_EQ(floors.size(), 1u);
+  EXPECT_EQ(floors[0].count, 3u);
+  EXPECT_NEAR(floors[0].step, 3.0, 1e-9);
+  // Storeys from the ground up: the tile takes the whole sill below the row.
+  EXPECT_NEAR(floors[0].offset, 1.0, 1e-9);
+  EXPECT_NEAR(floors[0].start, 0.0, 1e-9);
+  EXPECT_NEAR(floors[0].end, 9.0, 1e-9);
+  const FacadeCell& row = face.parts[1];
+  ASSERT_EQ(row.axis, 0);
+  ASSERT_EQ(row.parts.size(), 9u);
+  std::vector<FacadeRun> bays = extract::FindRuns(row, eps);
+  ASSERT_EQ(bays.size(), 1u);
+  EXPECT_EQ(bays[0].count, 4u);
+  EXPECT_EQ(bays[0].stride, 2u);
+  EXPECT_NEAR(bays[0].step, 2.5, 1e-9);
+  EXPECT_NEAR(bays[0].offset, 0.65, 1e-9);  // centred
+  EXPECT_NEAR(bays[0].end - bays[0].start, 10.0, 1e-9);
+  // Equal rows are equal cells.
+  EXPECT_EQ(face.parts[1].signature, face.parts[5].signature);
+}
+
+TEST(Facade, ADifferentCellSplitsARowIntoTwoRuns) {
+  std::vector<FacadeItem> items;
+  for (int bay = 0; bay < 5; ++bay) {
+    const double x = 0.5 + 2.0 * bay;
+    items.push_back(bay == 2 ? Item(x - 0.2, 0, x + 1.2, 2.2, 9) : Item(x, 1, x + 1, 2, 7));
+  }
+  FacadeCell row = extract::SplitFacade(items, 10, 3, 1e-6, 0);
+  ASSERT_EQ(row.axis, 0);
+  std::vector<FacadeRun> runs = extract::FindRuns(row, 1e-6);
+  ASSERT_EQ(runs.size(), 2u);
+  EXPECT_EQ(runs[0].count, 2u);
+  EXPECT_EQ(runs[1].count, 2u);
+  EXPECT_NEAR(runs[0].step, 2.0, 1e-9);
+  // The tiles of the two runs do not overlap the door between them.
+  const FacadeRun& left = runs[0].first < runs[1].first ? runs[0] : runs[1];
+  const FacadeRun& right = runs[0].first < runs[1].first ? runs[1] : runs[0];
+  EXPECT_LE(left.end, 4.3 + 1e-9);
+  EXPECT_GE(right.start, 5.7 - 1e-9);
+}
+
+TEST(Facade, PartsNoLineSeparatesStayOneCell) {
+  // A frame and the pane inside it: every line across one crosses the other.
+  std::vector<FacadeItem> items = {Item(1, 1, 3, 3, 1), Item(1.5, 1.5, 2.5, 2.5, 2)};
+  FacadeCell face = extract::SplitFacade(items, 4, 4, 1e-6, 1);
+  // wall | band | wall across y, then wall | cell | wall across x.
+  ASSERT_EQ(face.axis, 1);
+  ASSERT_EQ(face.parts.size(), 3u);
+  const FacadeCell& band = face.parts[1];
+  ASSERT_EQ(band.axis, 0);
+  ASSERT_EQ(band.parts.size(), 3u);
+  EXPECT_EQ(band.parts[1].axis, -1);
+  EXPECT_EQ(band.parts[1].items.size(), 2u);
+}
+
+fs::path TestDir() {
+  fs::path dir = fs::path(testing::TempDir()) / "massing" / testing::UnitTest::GetInstance()->current_test_info()->name();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::unique_ptr<ir::Program> Compile(const std::string& path) {
+  DiagnosticEngine diags;
+  Compilation c = CompileFile(path, diags);
+  EXPECT_FALSE(diags.has_errors()) << path;
+  return std::move(c.program);
+}
+
+Mesh DeriveOn(const ir::Program& p, StartShape s, const std::vector<std::pair<std::string, double>>& attrs = {}) {
+  for (const auto& [name, v] : attrs) s.attrs.push_back({name, ir::Value::Float(v)});
+  DeriveResult r = Derive(p, {s}, {});
+  EXPECT_TRUE(r.ok());
+  return std::move(r.mesh);
+}
+
+StartShape LotOf(double w, double d) {
+  StartShape s;
+  std::string error;
+  EXPECT_TRUE(ParseLot(fmt::format("0,0 {},0 {},{} 0,{}", w, w, d, d), {}, s.footprint, error)) << error;
+  return s;
+}
+
+// Chamfer and Hausdorff of b against a, in percent of a's diagonal.
+std::pair<double, double> Distance(const Mesh& a, const Mesh& b) {
+  CompareOptions o;
+  o.samples = 50'000;
+  Comparison c;
+  std::string error;
+  EXPECT_TRUE(CompareMeshes(a, b, o, c, error)) << error;
+  return {100 * c.chamfer / c.diagonal, 100 * c.hausdorff / c.diagonal};
+}
+
+size_t Lines(const std::string& path) {
+  std::ifstream in(path);
+  size_t n = 0;
+  for (std::string line; std::getline(in, line);) n += !line.empty();
+  return n;
+}
+
+class GableHouse : public testing::TestWithParam<bool> {};
+
+// house_gable.sg on its 12 x 8 lot, with one node per terminal or per
+// instance: the grammar extracted is the massing form, with the source's
+// wall height, storey height and roof pitch, and it derives the source's
+// mesh on other lots and heights.
+TEST_P(GableHouse, ComesBackAsMassingFloorsBaysAndARoofThatGeneralize) {
+  fs::path dir = TestDir();
+  const std::string source = std::string(SG_SOURCE_DIR) + "/examples/house_gable.sg";
+  std::unique_ptr<ir::Program> src = Compile(source);
+  ASSERT_TRUE(src);
+  Mesh input = DeriveOn(*src, LotOf(12, 8));
+  std::string glb = (dir / "house.glb").string(), error;
+  ExportOptions eo;
+  eo.instance_nodes = GetParam();
+  ASSERT_TRUE(WriteMesh(input, glb, MeshFormat::Glb, error, eo)) << error;
+  extract::Extraction e;
+  ASSERT_TRUE(extract::Extract(glb, (dir / "out").string(), {}, e, error)) << error;
+  ASSERT_TRUE(e.massing_kept) << e.stages.back().summary;
+  EXPECT_EQ(e.massing.roof, extract::RoofKind::Gable);
+  const std::string grammar = (dir / "out" / "house.sg").string();
+  std::ifstream in(grammar);
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* want : {"@StartLot(", "extrude(wall_height) Mass", "comp(f) {", "roofGable(roof_angle)",
+                           "{ ~floor_height : Floor }*", "{ ~bay_width : Bay }*"}) {
+    EXPECT_NE(text.str().find(want), std::string::npos) << want << "\n" << text.str();
+  }
+  // At most twice the source's lines (the target; it is about one).
+  EXPECT_LE(Lines(grammar), 2 * Lines(source));
+  std::unique_ptr<ir::Program> ex = Compile(grammar);
+  ASSERT_TRUE(ex);
+  auto attr = [&](const std::string& name) {
+    int i = ex->FindAttr(name);
+    EXPECT_GE(i, 0) << name;
+    if (i < 0) return -1.0;
+    const ir::Attr& a = ex->attrs[static_cast<size_t>(i)];
+    EXPECT_TRUE(a.init && a.init->op == ir::ExprOp::Const) << name;
+    return a.init && a.init->op == ir::ExprOp::Const ? a.init->constant.num : -1.0;
+  };
+  // The source's own values (house_gable.sg): wall_height 6, floor_height 3, roof_angle 35.
+  EXPECT_NEAR(attr("wall_height"), 6, 1e-6);
+  EXPECT_NEAR(attr("floor_height"), 3, 1e-6);
+  EXPECT_NEAR(attr("roof_angle"), 35, 1e-3);
+  // Unedited, the grammar derives the input.
+  auto [c0, h0] = Distance(input, DeriveOn(*ex, RecordedStart(*ex)));
+  EXPECT_LE(h0, 1e-4);
+  // Half as wide again, half as deep again, another footprint: the source
+  // on that lot against the extracted grammar on the scope (its lot
+  // stretched); two storeys taller through the wall height.
+  struct Case {
+    const char* name;
+    double w, d, wall;
+  } cases[] = {{"1.5x wider", 18, 8, 6}, {"1.5x deeper", 12, 12, 6}, {"another footprint", 9, 14, 6}, {"2 storeys taller", 12, 8, 12}};
+  for (const Case& k : cases) {
+    Mesh a = DeriveOn(*src, LotOf(k.w, k.d), {{"wall_height", k.wall}});
+    Mesh b = DeriveOn(*ex, ScopeStart(*ex, {k.w, 1, k.d}), {{"wall_height", k.wall}});
+    auto [chamfer, hausdorff] = Distance(a, b);
+    EXPECT_LE(chamfer, 0.5) << k.name;
+    EXPECT_LE(hausdorff, 2.0) << k.name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Nodes, GableHouse, testing::Bool(),
+                         [](const testing::TestParamInfo<bool>& i) { return i.param ? "PerInstance" : "PerTerminal"; });
+
+}  // namespace
+}  // namespace sg
