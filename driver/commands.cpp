@@ -747,7 +747,8 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   edit_cmd->add_option("grammar", ed.grammar, "Grammar file")->required();
   edit_cmd->add_option("-o,--output", ed.output, "Write the edited grammar here")->required();
   edit_cmd->add_option("--set", ed.set, "NAME=VALUE: an attr's value (push-pull through a size attr; repeatable)");
-  edit_cmd->add_option("--scope", ed.scope, "WxHxD: record this start scope (@StartScope)");
+  edit_cmd->add_option("--scope", ed.scope, "WxHxD: record this start scope (@StartScope), or stretch the recorded lot to W x D");
+  edit_cmd->add_option("--lot", ed.lot, "\"x,z x,z ...\": record this lot (@StartLot) for a grammar that starts from one");
   edit_cmd->add_option("--count", ed.count, "NAME=N: an integer attr, or the copies of every repeat() that places rule NAME");
   edit_cmd->add_option("--replace", ed.replace, "RULE=OTHER: RULE derives OTHER's content (copy-paste; repeatable)");
 

@@ -4,6 +4,7 @@
 // canonical printer, and it must check before it is written.
 #include "driver/edit.h"
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -14,6 +15,8 @@
 #include "compiler/ast/ast_print.h"
 #include "compiler/check/check.h"
 #include "compiler/parse/parse.h"
+#include "driver/lots.h"
+#include "runtime/interp/derive.h"
 #include "runtime/export/export.h"
 
 namespace sg {
@@ -143,6 +146,55 @@ ast::Decl* StartRule(ast::File& f) {
   return first;
 }
 
+ast::Annotation* FindAnnotation(ast::Decl& d, const std::string& name) {
+  for (ast::Annotation& a : d.annotations) {
+    if (a.name == name) return &a;
+  }
+  return nullptr;
+}
+
+// The points of a `@StartLot("x,z ...")` (empty when it is not one).
+std::vector<std::array<double, 2>> LotPoints(const ast::Annotation& a) {
+  std::vector<std::array<double, 2>> out;
+  if (a.args.size() != 1 || !a.args[0].value || a.args[0].value->kind != ast::ExprKind::String) return out;
+  std::vector<geo::Vec3> pts;
+  std::string error;
+  if (!ParseLot(a.args[0].value->text, {}, pts, error)) return out;
+  for (const geo::Vec3& p : pts) out.push_back({p.x, p.z});
+  return out;
+}
+
+void WriteLot(ast::Annotation& a, const std::vector<geo::Vec3>& pts) {
+  std::string text;
+  for (const geo::Vec3& p : pts) text += fmt::format("{}{},{}", text.empty() ? "" : " ", p.x, p.z);
+  auto e = std::make_unique<ast::Expr>();
+  e->kind = ast::ExprKind::String;
+  e->text = text;
+  a.args.clear();
+  a.args.push_back({"", std::move(e), {}});
+  a.has_parens = true;
+}
+
+// --lot: the start rule's recorded lot (a grammar that records a box starts
+// from the box; a lot would give it no height).
+bool SetLot(ast::File& f, const std::string& text, std::string& change, std::string& error) {
+  std::vector<geo::Vec3> pts;
+  if (!ParseLot(text, {}, pts, error)) {
+    error = "--lot: " + error;
+    return false;
+  }
+  ast::Decl* start = StartRule(f);
+  ast::Annotation* lot = start ? FindAnnotation(*start, "StartLot") : nullptr;
+  if (!lot) {
+    error = "--lot: the grammar records no lot (@StartLot); a grammar that starts from a box takes --scope";
+    return false;
+  }
+  std::string before = lot->args.empty() || !lot->args[0].value ? "none" : lot->args[0].value->text;
+  WriteLot(*lot, pts);
+  change = fmt::format("start lot of {}: \"{}\" -> \"{}\"", start->name, before, lot->args[0].value->text);
+  return true;
+}
+
 bool SetScope(ast::File& f, const std::string& text, std::string& change, std::string& error) {
   double v[3];
   bool ok = true;
@@ -160,6 +212,21 @@ bool SetScope(ast::File& f, const std::string& text, std::string& change, std::s
   if (!start) {
     error = "--scope: the grammar has no rule";
     return false;
+  }
+  // A grammar that records a lot gets that lot stretched to W x D, as
+  // `derive --scope` would stretch it.
+  if (ast::Annotation* lot = FindAnnotation(*start, "StartLot")) {
+    ir::Program p;
+    p.start_lot = LotPoints(*lot);
+    if (p.start_lot.size() < 3) {
+      error = "--scope: the grammar's @StartLot is not a lot";
+      return false;
+    }
+    const std::string before = lot->args[0].value->text;
+    WriteLot(*lot, ScopeStart(p, {v[0], v[1], v[2]}).footprint);
+    change = fmt::format("start lot of {}: \"{}\" -> \"{}\" ({} wide, {} deep)", start->name, before, lot->args[0].value->text,
+                         v[0], v[2]);
+    return true;
   }
   ast::Annotation* scope = nullptr;
   for (ast::Annotation& a : start->annotations) {
@@ -253,8 +320,8 @@ int RunEdit(const EditArgs& a, std::ostream& out, std::ostream& err) {
     return kExitUsage;
   };
   if (a.output.empty()) return usage("give -o OUT.sg");
-  if (a.set.empty() && a.scope.empty() && a.count.empty() && a.replace.empty()) {
-    return usage("nothing to change: give --set, --scope, --count or --replace");
+  if (a.set.empty() && a.scope.empty() && a.lot.empty() && a.count.empty() && a.replace.empty()) {
+    return usage("nothing to change: give --set, --scope, --lot, --count or --replace");
   }
   std::string text, error;
   if (!ReadFile(a.grammar, text, error, 64ull << 20)) return usage(fmt::format("cannot read `{}`: {}", a.grammar, error));
@@ -296,6 +363,11 @@ int RunEdit(const EditArgs& a, std::ostream& out, std::ostream& err) {
   if (!a.scope.empty()) {
     std::string change;
     if (!SetScope(f, a.scope, change, error)) return usage(error);
+    changes.push_back(change);
+  }
+  if (!a.lot.empty()) {
+    std::string change;
+    if (!SetLot(f, a.lot, change, error)) return usage(error);
     changes.push_back(change);
   }
   for (const std::string& c : a.count) {

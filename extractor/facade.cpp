@@ -13,7 +13,11 @@ class Splitter {
  public:
   Splitter(const std::vector<FacadeItem>& items, double eps) : items_(items), eps_(eps) {}
 
-  FacadeCell Build(const double lo[2], const double hi[2], std::vector<int> inside, int prefer) {
+  // Cuts nest at most this deep (a leaf holds what is left): the recursion
+  // stays bounded whatever the input.
+  static constexpr int kMaxDepth = 48;
+
+  FacadeCell Build(const double lo[2], const double hi[2], std::vector<int> inside, int prefer, int depth = 0) {
     FacadeCell cell;
     for (int k = 0; k < 2; ++k) {
       cell.lo[k] = lo[k];
@@ -23,7 +27,7 @@ class Splitter {
       cell.signature = Signature(cell);
       return cell;
     }
-    for (int attempt = 0; attempt < 2; ++attempt) {
+    for (int attempt = 0; attempt < 2 && depth < kMaxDepth; ++attempt) {
       const int axis = attempt == 0 ? prefer : 1 - prefer;
       std::vector<double> cuts = Cuts(inside, axis, lo[axis], hi[axis]);
       if (cuts.empty()) continue;
@@ -48,7 +52,7 @@ class Splitter {
           cell.parts.back().signature = Signature(cell.parts.back());
           continue;
         }
-        cell.parts.push_back(Build(plo, phi, std::move(part), 1 - axis));
+        cell.parts.push_back(Build(plo, phi, std::move(part), 1 - axis, depth + 1));
       }
       GroupBetweenWalls(cell);
       cell.signature = Signature(cell);

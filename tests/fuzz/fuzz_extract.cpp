@@ -12,6 +12,7 @@
 #include "compiler/check/check.h"
 #include "extractor/discover.h"
 #include "extractor/emit.h"
+#include "extractor/massing.h"
 #include "extractor/model.h"
 #include "extractor/segment.h"
 
@@ -45,13 +46,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   sg::extract::Segmentation seg = sg::extract::Segment(model, params);
   sg::extract::Discovery d = sg::extract::Discover(model, seg, params);
-  sg::extract::EmitResult e = sg::extract::Emit(model, seg, d, params, "fuzz");
-  sg::DiagnosticEngine diags;
-  sg::Compilation c = sg::CompileText("fuzz.sg", e.text, diags);
-  if (diags.has_errors()) {
-    std::fprintf(stderr, "the extracted grammar does not compile:\n%s\n", e.text.c_str());
-    for (const sg::Diagnostic& diag : diags.diagnostics()) std::fprintf(stderr, "%s\n", diag.message.c_str());
-    std::abort();
-  }
+  auto must_compile = [](const std::string& text) {
+    sg::DiagnosticEngine diags;
+    sg::Compilation c = sg::CompileText("fuzz.sg", text, diags);
+    if (diags.has_errors()) {
+      std::fprintf(stderr, "the extracted grammar does not compile:\n%s\n", text.c_str());
+      for (const sg::Diagnostic& diag : diags.diagnostics()) std::fprintf(stderr, "%s\n", diag.message.c_str());
+      std::abort();
+    }
+  };
+  must_compile(sg::extract::Emit(model, seg, d, params, "fuzz").text);
+  // The massing form too, whenever the soup has a massing.
+  sg::extract::Massing ms = sg::extract::FindMassing(model, seg, d, params);
+  if (ms.found) must_compile(sg::extract::EmitMassing(model, seg, d, params, "fuzz", ms).text);
   return 0;
 }

@@ -75,6 +75,35 @@ TEST(Edit, ScopeRecordsANewStartShape) {
   EXPECT_NE(s.find("bbox: 0 0 0 .. 16 1 1"), std::string::npos) << s;
 }
 
+const char* kMass = R"(// A block on a recorded lot.
+@StartRule
+@StartLot("0,4 6,4 6,0 0,0")
+Lot --> extrude(3) Mass.
+)";
+
+// A grammar that records a lot (the massing form): --lot records another,
+// and --scope stretches the recorded one to W x D (derive --scope does the
+// same); a grammar that starts from a box refuses --lot.
+TEST(Edit, LotRecordsANewFootprintAndScopeStretchesIt) {
+  fs::path dir = TestDir();
+  std::ofstream(dir / "mass.sg") << kMass;
+  Ran r = Splitgram("edit " + (dir / "mass.sg").string() + " -o " + (dir / "l.sg").string() +
+                        " --lot \"0,0 10,0 10,2 4,2 4,7 0,7\"",
+                    dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("start lot of Lot"), std::string::npos) << r.out;
+  EXPECT_NE(Summary(dir / "l.sg", dir).find("bbox: 0 0 0 .. 10 3 7"), std::string::npos);
+  EXPECT_EQ(Splitgram("fmt --check " + (dir / "l.sg").string(), dir).code, 0);
+  r = Splitgram("edit " + (dir / "mass.sg").string() + " -o " + (dir / "wide.sg").string() + " --scope 9x1x5", dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Summary(dir / "wide.sg", dir).find("bbox: 0 0 0 .. 9 3 5"), std::string::npos);
+  std::ofstream(dir / "row.sg") << kRow;
+  r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "no.sg").string() + " --lot \"0,0 1,0 1,1\"", dir);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("records no lot"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "no.sg"));
+}
+
 TEST(Edit, CountReplicatesAndJoinsARepeat) {
   fs::path dir = TestDir();
   std::ofstream(dir / "row.sg") << kRow;
