@@ -120,12 +120,15 @@ class Builder {
   ast::Decl Rule(const std::string& name, std::vector<ast::Element> body);
   std::vector<ast::Element> CellBody(const MassingFace& face, const FacadeCell& cell, int role);
   ast::Element SplitOf(const MassingFace& face, const FacadeCell& cell, int role);
+  bool Walled(const MassingFace& face, const FacadeCell& cell) const;
+  bool AllWalled(const MassingFace& face, const FacadeCell& cell) const;
   ast::Part RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   double RoundRatio(double r) const;
   std::string TileKey(const FacadeCell& split, const FacadeRun& run) const;
   void TileSteps(const FacadeCell* trees, size_t count);
   std::map<std::string, double> tile_step_;  // tile key -> the step its attr gets
   std::set<std::string> tile_split_;         // tile keys whose runs need steps of their own
+  bool floors_imposed_[4] = {false, false, false, false};  // faces cut along another face's storey lines
   std::vector<ast::Element> TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   std::vector<ast::Element> SharedCell(const MassingFace& face, const FacadeCell& cell, int role, const std::string& base);
   void PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope, const geo::Bounds& box);

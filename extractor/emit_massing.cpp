@@ -143,10 +143,29 @@ void Builder::PlaceIn(std::vector<ast::Element>& out, int node, const Frame& par
   Place(out, n.label, o, yaw, n.frame.size, std::move(t), span_of, span_length);
 }
 
+// Is a wall cell covered by the face's walls (five points spread over it,
+// off its diagonals, where a quad's two triangles meet)? Else it is an
+// opening: a curtain wall's cells between fins, a recessed entrance.
+bool Builder::Walled(const MassingFace& face, const FacadeCell& cell) const {
+  const double fx[5] = {0.47, 0.13, 0.83, 0.21, 0.71}, fy[5] = {0.61, 0.29, 0.19, 0.87, 0.93};
+  for (int i = 0; i < 5; ++i) {
+    if (!face.Covers(cell.lo[0] + fx[i] * cell.Size(0), cell.lo[1] + fy[i] * cell.Size(1))) return false;
+  }
+  return true;
+}
+
+bool Builder::AllWalled(const MassingFace& face, const FacadeCell& cell) const {
+  if (cell.wall()) return Walled(face, cell);
+  for (const FacadeCell& p : cell.parts) {
+    if (!AllWalled(face, p)) return false;
+  }
+  return true;
+}
+
 std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const FacadeCell& cell, int role) {
   std::vector<ast::Element> body;
   if (cell.wall()) {
-    body.push_back(wall_terminal_.empty() ? Nil() : Successor(wall_terminal_, true));
+    body.push_back(wall_terminal_.empty() || !Walled(face, cell) ? Nil() : Successor(wall_terminal_, true));
     return body;
   }
   if (cell.axis >= 0) {
@@ -317,7 +336,16 @@ ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, co
 
 ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, int role) {
   const int k = cell.axis;
-  std::vector<FacadeRun> runs = FindRuns(cell, cut_eps_, 2);
+  const bool imposed = role == kFacade && k == 1 && floors_imposed_[static_cast<int>(face.side)];
+  std::vector<FacadeRun> runs = FindRuns(cell, cut_eps_, imposed ? 1 : 2);
+  // Of a face cut along storey lines, the storeys above its first band.
+  if (imposed) {
+    std::vector<FacadeRun> upper;
+    for (const FacadeRun& r : runs) {
+      if (r.first > 0 && r.first + (r.count - 1) * r.stride + 1 == cell.parts.size()) upper.push_back(r);
+    }
+    runs = std::move(upper);
+  }
   std::sort(runs.begin(), runs.end(), [](const FacadeRun& a, const FacadeRun& b) { return a.first < b.first; });
   auto make_split = [&] {
     ast::Element e = Op("split", {});
@@ -402,10 +430,62 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   // The faces cut into splits; recurring cells counted first, so that the
   // second use of a cell finds the rule the first made.
   FacadeCell trees[4];
+  MassingFace faces_[4];
   for (int i = 0; i < 4; ++i) {
-    const MassingFace& f = ms.faces[i];
+    faces_[i] = ms.faces[i];
+    MassingFace& f = faces_[i];
     trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
-    std::vector<const FacadeCell*> todo{&trees[i]};
+    // A face whose walls leave openings in the cells between its parts (a
+    // curtain wall of panes and spandrels) has no background: its walls are
+    // parts like the others, cut into the splits.
+    if (!f.walls.empty() && f.shared_walls.empty() && !AllWalled(f, trees[i])) {
+      for (int n : f.walls) {
+        const geo::Bounds b = NodeBox(n, f.frame);
+        FacadeItem item;
+        item.node = n;
+        item.label = d_.nodes[static_cast<size_t>(n)].label;
+        item.lo[0] = std::max(0.0, b.min.x);
+        item.hi[0] = std::min(f.frame.size.x, b.max.x);
+        item.lo[1] = std::max(0.0, b.min.y);
+        item.hi[1] = std::min(f.frame.size.y, b.max.y);
+        f.items.push_back(item);
+      }
+      f.walls.clear();
+      f.wall_triangles.clear();
+      f.wall_label = -1;
+      trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
+    }
+  }
+  // Storey lines from the face with the longest run of storeys; a face with
+  // none (its ground floor differs and one storey is above it) is cut along
+  // them, and its storeys above the ground floor are a run even when one.
+  std::vector<double> floor_lines;
+  size_t most = 1;
+  for (const FacadeCell& t : trees) {
+    if (t.axis != 1) continue;
+    for (const FacadeRun& r : FindRuns(t, cut_eps_, 2)) {
+      if (r.count <= most) continue;
+      most = r.count;
+      floor_lines.clear();
+      for (size_t k = 0; k <= r.count; ++k) floor_lines.push_back(r.start + static_cast<double>(k) * r.step);
+    }
+  }
+  for (int i = 0; i < 4; ++i) {
+    floors_imposed_[i] = false;
+    if (floor_lines.empty()) continue;
+    bool has_run = false;
+    if (trees[i].axis == 1) has_run = !FindRuns(trees[i], cut_eps_, 2).empty();
+    if (has_run || trees[i].wall()) continue;
+    bool used = false;
+    const MassingFace& f = faces_[i];
+    FacadeCell again = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1, &floor_lines, &used);
+    if (used) {
+      trees[i] = std::move(again);
+      floors_imposed_[i] = true;
+    }
+  }
+  for (const FacadeCell& t : trees) {
+    std::vector<const FacadeCell*> todo{&t};
     while (!todo.empty()) {
       const FacadeCell* c = todo.back();
       todo.pop_back();
@@ -424,7 +504,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   std::map<std::string, std::string> facade_rule;
   const char* facade_base[4] = {"Facade", "SideFacade", "BackFacade", "SideFacade"};
   for (int i = 0; i < 4; ++i) {
-    const MassingFace& f = ms.faces[i];
+    const MassingFace& f = faces_[i];
     wall_terminal_ = f.wall_label >= 0 ? Base(d_.rules[static_cast<size_t>(f.wall_label)].name) : "";
     std::vector<ast::Element> body;
     if (!trees[i].wall() || !wall_terminal_.empty()) {

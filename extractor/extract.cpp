@@ -226,7 +226,7 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
   size_t items = 0, walls = 0;
   for (const MassingFace& f : ms.faces) {
     items += f.items.size();
-    walls += f.walls.size();
+    walls += f.walls.size() + f.shared_walls.size();
   }
   std::string found = fmt::format("footprint {:.4g} x {:.4g} turned {:.4g} degrees, eave {:.4g}; {} wall parts, {} facade "
                                   "parts, roof {}{}, {} parts placed as they are",

@@ -11,7 +11,11 @@ namespace {
 
 class Splitter {
  public:
-  Splitter(const std::vector<FacadeItem>& items, double eps) : items_(items), eps_(eps) {}
+  Splitter(const std::vector<FacadeItem>& items, double eps, const std::vector<double>* floor_lines = nullptr)
+      : items_(items), eps_(eps), floor_lines_(floor_lines) {}
+
+  // Whether the floor lines given were the top cuts (every one clear of the parts).
+  bool used_floor_lines = false;
 
   // Cuts nest at most this deep (a leaf holds what is left): the recursion
   // stays bounded whatever the input.
@@ -30,6 +34,26 @@ class Splitter {
     for (int attempt = 0; attempt < 2 && depth < kMaxDepth; ++attempt) {
       const int axis = attempt == 0 ? prefer : 1 - prefer;
       std::vector<double> cuts = Cuts(inside, axis, lo[axis], hi[axis]);
+      bool storeys = false;
+      // The face's top cut across y along the storey lines of another face,
+      // when none of its parts crosses one of them.
+      if (depth == 0 && axis == 1 && floor_lines_) {
+        std::vector<double> lines;
+        bool clear = true;
+        for (double c : *floor_lines_) {
+          if (c <= lo[1] + eps_ || c >= hi[1] - eps_) continue;
+          for (int it : inside) {
+            const FacadeItem& f = items_[static_cast<size_t>(it)];
+            clear = clear && !(f.lo[1] < c - eps_ && f.hi[1] > c + eps_);
+          }
+          lines.push_back(c);
+        }
+        if (clear && !lines.empty()) {
+          cuts = lines;
+          used_floor_lines = true;
+          storeys = true;
+        }
+      }
       if (cuts.empty()) continue;
       cell.axis = axis;
       std::vector<double> ends;
@@ -52,7 +76,10 @@ class Splitter {
           cell.parts.back().signature = Signature(cell.parts.back());
           continue;
         }
-        cell.parts.push_back(Build(plo, phi, std::move(part), 1 - axis, depth + 1));
+        // A storey above the ground floor cut along storey lines is cut
+        // across y first, as the storeys of the face the lines came from
+        // were (sill, row, head).
+        cell.parts.push_back(Build(plo, phi, std::move(part), storeys && i > 0 ? 1 : 1 - axis, depth + 1));
       }
       GroupBetweenWalls(cell);
       cell.signature = Signature(cell);
@@ -155,15 +182,20 @@ class Splitter {
 
   const std::vector<FacadeItem>& items_;
   double eps_;
+  const std::vector<double>* floor_lines_;
 };
 
 }  // namespace
 
-FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, double height, double eps, int first_axis) {
+FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, double height, double eps, int first_axis,
+                       const std::vector<double>* floor_lines, bool* used_floor_lines) {
   std::vector<int> all;
   for (size_t i = 0; i < items.size(); ++i) all.push_back(static_cast<int>(i));
   const double lo[2] = {0, 0}, hi[2] = {width, height};
-  return Splitter(items, eps).Build(lo, hi, std::move(all), first_axis);
+  Splitter splitter(items, eps, floor_lines);
+  FacadeCell cell = splitter.Build(lo, hi, std::move(all), first_axis);
+  if (used_floor_lines) *used_floor_lines = splitter.used_floor_lines;
+  return cell;
 }
 
 std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_count) {

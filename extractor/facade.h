@@ -33,8 +33,12 @@ struct FacadeCell {
 
 // The face [0, width] x [0, height] cut along the lines no item crosses;
 // lines closer than `eps` are one. `first_axis` is tried first at the top
-// (1: floors, then bays).
-FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, double height, double eps, int first_axis = 1);
+// (1: floors, then bays). With `floor_lines` (heights of another face's
+// storeys) the top cut across y is along them, when no item crosses one
+// (`used_floor_lines` says whether it was): a door side whose ground floor
+// differs keeps the storeys of the other sides.
+FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, double height, double eps, int first_axis = 1,
+                       const std::vector<double>* floor_lines = nullptr, bool* used_floor_lines = nullptr);
 
 // A run of equal cells along a split: parts[first], ..., each `stride` apart in
 // the part list (walls between them), `count` of them, centres `step` apart.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -14,6 +15,7 @@ using geo::Vec3;
 
 namespace {
 
+constexpr double kMaxResidualShare = 0.25;
 constexpr double kPi = 3.14159265358979323846;
 
 double TriangleArea(const Model& m, uint32_t t, Vec3* normal = nullptr) {
@@ -175,53 +177,143 @@ bool MakeRoof(RoofKind kind, const geo::Geometry& top, double angle, int edge, g
 }
 
 // The roof operation that derives the roof parts: each kind (and each edge of
-// a shed) at the angle that gives the parts' height, made on the top face and
-// measured against the parts both ways; the nearest, when within `tol`.
+// a shed), at the angle that gives the height of one of the largest roof
+// parts, made on the top face. A candidate holds the parts that lie on it
+// (within `tol`; a chimney does not, and is placed as it is), which must be
+// most of the roof's area, and it must lie on them (with the roof ends welded
+// to the walls) within `tol`. The nearest such is kept.
 void FitRoof(const Model& m, const Segmentation& seg, const Discovery& d, Massing& ms, double tol) {
   if (ms.roof_nodes.empty()) return;
-  std::vector<const Component*> parts;
-  double top_y = -1e300;
+  struct Part {
+    int node;
+    double area;
+    std::vector<double> triangles;
+    double top;
+  };
+  std::vector<Part> parts;
+  double total = 0;
   for (int n : ms.roof_nodes) {
     const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
-    parts.push_back(&c);
-    top_y = std::max(top_y, c.box.max.y);
+    parts.push_back({n, c.desc.area, Triangles(m, {&c}), c.box.max.y});
+    total += c.desc.area;
   }
-  const std::vector<double> mine = Triangles(m, parts);
-  SurfaceDistance to_parts(mine);
+  std::vector<double> heights;
+  {
+    std::vector<Part*> by_area;
+    for (Part& p : parts) by_area.push_back(&p);
+    std::sort(by_area.begin(), by_area.end(), [](const Part* a, const Part* b) { return a->area > b->area; });
+    for (size_t i = 0; i < by_area.size() && i < 4; ++i) heights.push_back(by_area[i]->top);
+    std::sort(heights.begin(), heights.end());
+    heights.erase(std::unique(heights.begin(), heights.end(), [&](double x, double y) { return std::fabs(x - y) <= tol; }),
+                  heights.end());
+  }
   const double eave = ms.lot.origin.y + ms.lot.size.y;
   std::vector<Vec3> corners;
   for (const auto& p : ms.Footprint()) corners.push_back({p[0], eave, p[1]});
   geo::Geometry top;
   top.AddFace(corners.data(), static_cast<uint32_t>(corners.size()));
-  const double h = top_y - eave;
   double best = tol;
+  std::vector<int> best_off;
   for (RoofKind kind : {RoofKind::Flat, RoofKind::Gable, RoofKind::Hip, RoofKind::Pyramid, RoofKind::Shed}) {
-    for (int edge = 0; edge < (kind == RoofKind::Shed ? 4 : 1); ++edge) {
-      double angle = 0;
-      geo::Geometry roof;
-      if (kind != RoofKind::Flat) {
-        if (h <= tol) continue;
-        // Heights grow with the angle's tangent: one roof at 45 degrees gives it.
-        if (!MakeRoof(kind, top, 45, edge, roof)) continue;
-        const double h45 = BoundsOf(roof).max.y - eave;
-        if (h45 <= 0) continue;
-        angle = std::atan(h / h45) * 180 / kPi;
-        if (!(angle > 0.5 && angle < 89.5)) continue;
-        angle = std::round(angle * 1e4) / 1e4;
-      }
-      if (!MakeRoof(kind, top, angle, edge, roof)) continue;
-      const std::vector<double> theirs = Triangles(roof);
-      if (theirs.empty()) continue;
-      const double dev = std::max(to_parts.FarthestOf(theirs), SurfaceDistance(theirs).FarthestOf(mine));
-      if (dev < best) {
-        best = dev;
-        ms.roof = kind;
-        ms.roof_angle = angle;
-        ms.roof_edge = edge;
-        ms.roof_deviation = dev;
+    for (size_t hi = 0; hi < (kind == RoofKind::Flat ? 1 : heights.size()); ++hi) {
+      for (int edge = 0; edge < (kind == RoofKind::Shed ? 4 : 1); ++edge) {
+        double angle = 0;
+        geo::Geometry roof;
+        if (kind != RoofKind::Flat) {
+          const double h = heights[hi] - eave;
+          if (h <= tol) continue;
+          // Heights grow with the angle's tangent: one roof at 45 degrees gives it.
+          if (!MakeRoof(kind, top, 45, edge, roof)) continue;
+          const double h45 = BoundsOf(roof).max.y - eave;
+          if (h45 <= 0) continue;
+          angle = std::atan(h / h45) * 180 / kPi;
+          if (!(angle > 0.5 && angle < 89.5)) continue;
+          angle = std::round(angle * 1e4) / 1e4;
+        }
+        if (!MakeRoof(kind, top, angle, edge, roof)) continue;
+        const std::vector<double> theirs = Triangles(roof);
+        if (theirs.empty()) continue;
+        SurfaceDistance to_roof(theirs);
+        std::vector<double> on = ms.roof_ends;
+        std::vector<int> off;
+        double on_area = 0, dev = 0;
+        for (const Part& p : parts) {
+          const double dist = to_roof.FarthestOf(p.triangles);
+          if (dist <= tol) {
+            on.insert(on.end(), p.triangles.begin(), p.triangles.end());
+            on_area += p.area;
+            dev = std::max(dev, dist);
+          } else {
+            off.push_back(p.node);
+          }
+        }
+        if (on.empty() || on_area < 0.5 * total) continue;
+        dev = std::max(dev, SurfaceDistance(on).FarthestOf(theirs));
+        if (dev < best) {
+          best = dev;
+          best_off = off;
+          ms.roof = kind;
+          ms.roof_angle = angle;
+          ms.roof_edge = edge;
+          ms.roof_deviation = dev;
+        }
       }
     }
   }
+  // What the roof does not derive is placed as it is.
+  for (int n : best_off) {
+    ms.roof_nodes.erase(std::find(ms.roof_nodes.begin(), ms.roof_nodes.end(), n));
+    ms.residual.push_back(n);
+  }
+}
+
+// A part that is wall on more than one face (walls welded at a corner), or
+// wall up to the eave with the roof's vertical end above it (a gable or a
+// shed's side welded to the wall below): each triangle lies flat in one
+// face's plane, inside it or above the eave over it. Its triangles join each
+// face's wall (and the roof's ends); false when one triangle fits none.
+bool SpreadWall(const Model& m, const Component& c, int node, double flat, double eps, Massing& ms) {
+  std::vector<std::pair<int, std::array<double, 6>>> walls;
+  std::vector<double> ends;
+  std::set<int> faces;
+  for (uint32_t t : c.triangles) {
+    int found = -1;
+    bool above = false;
+    std::array<double, 6> tri{};
+    for (int i = 0; i < 4 && found < 0; ++i) {
+      const MassingFace& face = ms.faces[i];
+      bool in_plane = true, inside = true, over = true;
+      for (int k = 0; k < 3; ++k) {
+        const Vec3 p = face.frame.ToLocal(m.positions[m.triangles[t][k]]);
+        in_plane = in_plane && std::fabs(p.z) <= flat;
+        const bool along = p.x >= -eps && p.x <= face.frame.size.x + eps;
+        inside = inside && along && p.y >= -eps && p.y <= face.frame.size.y + eps;
+        over = over && along && p.y >= face.frame.size.y - eps;
+        tri[static_cast<size_t>(2 * k)] = p.x;
+        tri[static_cast<size_t>(2 * k + 1)] = p.y;
+      }
+      if (in_plane && (inside || over)) {
+        found = i;
+        above = !inside;
+      }
+    }
+    if (found < 0) return false;
+    if (above) {
+      for (int k = 0; k < 3; ++k) {
+        const Vec3& p = m.positions[m.triangles[t][k]];
+        ends.insert(ends.end(), {p.x, p.y, p.z});
+      }
+    } else {
+      walls.push_back({found, tri});
+      faces.insert(found);
+    }
+  }
+  if (walls.empty()) return false;
+  for (const auto& [i, tri] : walls) ms.faces[i].wall_triangles.push_back(tri);
+  for (int i : faces) ms.faces[i].shared_walls.push_back(node);
+  ms.roof_ends.insert(ms.roof_ends.end(), ends.begin(), ends.end());
+  if (!ends.empty()) ms.roof_end_label_nodes.push_back(node);
+  return true;
 }
 
 // The label of the largest (by area) of some nodes.
@@ -240,6 +332,19 @@ int LargestLabel(const Discovery& d, const Segmentation& seg, const std::vector<
 }
 
 }  // namespace
+
+bool MassingFace::Covers(double x, double y) const {
+  for (const auto& t : wall_triangles) {
+    const double d1 = (x - t[2]) * (t[1] - t[3]) - (t[0] - t[2]) * (y - t[3]);
+    const double d2 = (x - t[4]) * (t[3] - t[5]) - (t[2] - t[4]) * (y - t[5]);
+    const double d3 = (x - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (y - t[1]);
+    // On an edge (within round-off of twice the area) counts as inside.
+    const double e = 1e-9 * std::fabs((t[2] - t[0]) * (t[5] - t[1]) - (t[4] - t[0]) * (t[3] - t[1]));
+    const bool neg = d1 < -e || d2 < -e || d3 < -e, pos = d1 > e || d2 > e || d3 > e;
+    if (!(neg && pos)) return true;
+  }
+  return false;
+}
 
 const char* RoofName(RoofKind k) {
   switch (k) {
@@ -278,11 +383,15 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     ms.why = "the model is z-up";
     return ms;
   }
+  // `eps`: how far a part may cross a face's edges or the eave; `flat`: how
+  // far a wall may leave its plane (a sash 5 cm proud of a 30 m block is not
+  // wall, nor is a plane 5 cm behind it the same plane).
   const double eps = std::max(2e-3 * m.diagonal, 8 * seg.noise);
+  const double flat = std::max(2e-5 * m.diagonal, 8 * seg.noise);
   Frame f;
   f.SetYaw(WallHeading(m));
   Plane planes[4];
-  if (!WallPlanes(m, f, eps, planes)) {
+  if (!WallPlanes(m, f, flat, planes)) {
     ms.why = "no wall faces each of four sides";
     return ms;
   }
@@ -353,8 +462,17 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     }
     if (best >= 0) {
       MassingFace& face = ms.faces[best];
-      if (best_box.max.z - best_box.min.z <= eps && std::fabs(best_box.min.z) <= eps) {
+      if (best_box.max.z - best_box.min.z <= flat && std::fabs(best_box.min.z) <= flat) {
         face.walls.push_back(n);
+        for (uint32_t t : c.triangles) {
+          std::array<double, 6> tri;
+          for (int k = 0; k < 3; ++k) {
+            const Vec3 p = face.frame.ToLocal(m.positions[m.triangles[t][k]]);
+            tri[static_cast<size_t>(2 * k)] = p.x;
+            tri[static_cast<size_t>(2 * k + 1)] = p.y;
+          }
+          face.wall_triangles.push_back(tri);
+        }
         for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
       } else {
         FacadeItem item;
@@ -368,10 +486,15 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
       }
       continue;
     }
+    if (SpreadWall(m, c, n, flat, eps, ms)) {
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+      continue;
+    }
     const geo::Bounds lb = LocalBounds(m, c, ms.lot);
     if (lb.min.y >= height - eps && lb.min.x >= -eps && lb.max.x <= w + eps && lb.min.z >= -eps && lb.max.z <= depth + eps) {
+      // Its children (the roof's other faces, a chimney) are classified in turn.
       ms.roof_nodes.push_back(n);
-      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) ms.residual.push_back(*it);
+      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
     } else if (lb.max.y - lb.min.y <= eps && std::fabs(lb.min.y) <= eps && lb.min.x >= -eps && lb.max.x <= w + eps &&
                lb.min.z >= -eps && lb.max.z <= depth + eps) {
       ms.bottom_nodes.push_back(n);
@@ -380,7 +503,11 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
       ms.residual.push_back(n);
     }
   }
-  for (MassingFace& face : ms.faces) face.wall_label = LargestLabel(d, seg, face.walls);
+  for (MassingFace& face : ms.faces) {
+    std::vector<int> all = face.walls;
+    all.insert(all.end(), face.shared_walls.begin(), face.shared_walls.end());
+    face.wall_label = LargestLabel(d, seg, all);
+  }
   ms.bottom_label = LargestLabel(d, seg, ms.bottom_nodes);
   FitRoof(m, seg, d, ms, std::max(5e-3 * m.diagonal, 24 * seg.noise));
   if (ms.roof == RoofKind::None) {
@@ -394,11 +521,40 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     }
     ms.roof_label = LargestLabel(d, seg, sloped);
     ms.gable_label = LargestLabel(d, seg, vertical);
+    // Ends welded to the walls below them are named after those walls.
+    if (ms.gable_label < 0) ms.gable_label = LargestLabel(d, seg, ms.roof_end_label_nodes);
+  }
+  // Roof ends with no roof over them are not derived.
+  if (ms.roof == RoofKind::None && !ms.roof_ends.empty()) {
+    ms.why = "walls reach above the eave under no roof the operations make";
+    return ms;
   }
   int walls = 0;
-  for (const MassingFace& face : ms.faces) walls += face.walls.empty() ? 0 : 1;
+  for (const MassingFace& face : ms.faces) walls += face.walls.empty() && face.shared_walls.empty() ? 0 : 1;
   if (walls == 0) {
     ms.why = "no part lies flat in a wall";
+    return ms;
+  }
+  // The prism must be the building, not one wing of it: nothing reaches
+  // beyond the footprint by more than the depth band, and the parts placed
+  // as they are (which a new lot does not move) hold at most a quarter of
+  // the surface.
+  geo::Bounds all;
+  for (const Vec3& p : m.positions) all.Add(ms.lot.ToLocal(p));
+  if (all.min.x < -band || all.max.x > w + band || all.min.z < -band || all.max.z > depth + band) {
+    ms.why = fmt::format("the model reaches beyond the {:.4g} x {:.4g} footprint: it is not a prism over a rectangle", w, depth);
+    return ms;
+  }
+  double residual = 0;
+  std::vector<int> stack = ms.residual;
+  while (!stack.empty()) {
+    const Node& node = d.nodes[static_cast<size_t>(stack.back())];
+    stack.pop_back();
+    residual += seg.components[static_cast<size_t>(node.component)].desc.area;
+    for (int c : node.children) stack.push_back(c);
+  }
+  if (residual > kMaxResidualShare * m.area) {
+    ms.why = fmt::format("{:.0f}% of the surface lies in no face nor the roof", 100 * residual / m.area);
     return ms;
   }
   ms.found = true;

@@ -41,7 +41,12 @@ struct MassingFace {
   Frame frame;
   std::vector<FacadeItem> items;  // node rectangles in the face's frame
   std::vector<int> walls;         // nodes that are this face's wall
+  std::vector<int> shared_walls;  // nodes that are wall on this face and others (welded corners)
   int wall_label = -1;            // the label of its largest wall node
+  // The walls' triangles in the face's frame (x, y of each corner): a cell
+  // is wall only where they cover it (a curtain wall's openings are not).
+  std::vector<std::array<double, 6>> wall_triangles;
+  bool Covers(double x, double y) const;
 };
 
 enum class RoofKind { None, Flat, Gable, Hip, Pyramid, Shed };
@@ -59,6 +64,10 @@ struct Massing {
   std::vector<int> roof_nodes;  // what the roof operation derives
   int roof_label = -1, gable_label = -1;
   double roof_deviation = 0;    // the roof's distance to its parts, both ways
+  // Roof ends welded to a wall (world triangles, nine numbers each), made by
+  // the roof operation with the rest of the roof, and the nodes they are in.
+  std::vector<double> roof_ends;
+  std::vector<int> roof_end_label_nodes;
   std::vector<int> bottom_nodes;
   int bottom_label = -1;
   std::vector<int> residual;    // nodes placed as they are, in the mass's scope
