@@ -545,8 +545,14 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     ms.why = fmt::format("the model reaches beyond the {:.4g} x {:.4g} footprint: it is not a prism over a rectangle", w, depth);
     return ms;
   }
+  // Parts on the roof (above the eave: plant, parapets) ride on the roof
+  // as they are and are not counted; parts beside the walls are.
   double residual = 0;
-  std::vector<int> stack = ms.residual;
+  std::vector<int> stack;
+  for (int n : ms.residual) {
+    const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
+    if (LocalBounds(m, c, ms.lot).min.y < height - eps) stack.push_back(n);
+  }
   while (!stack.empty()) {
     const Node& node = d.nodes[static_cast<size_t>(stack.back())];
     stack.pop_back();
@@ -554,7 +560,7 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     for (int c : node.children) stack.push_back(c);
   }
   if (residual > kMaxResidualShare * m.area) {
-    ms.why = fmt::format("{:.0f}% of the surface lies in no face nor the roof", 100 * residual / m.area);
+    ms.why = fmt::format("{:.0f}% of the surface lies beside the walls in no face", 100 * residual / m.area);
     return ms;
   }
   ms.found = true;
