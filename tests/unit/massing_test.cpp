@@ -177,7 +177,8 @@ TEST_P(GableHouse, ComesBackAsMassingFloorsBaysAndARoofThatGeneralize) {
   eo.instance_nodes = GetParam();
   ASSERT_TRUE(WriteMesh(input, glb, MeshFormat::Glb, error, eo)) << error;
   extract::Extraction e;
-  ASSERT_TRUE(extract::Extract(glb, (dir / "out").string(), {}, e, error)) << error;
+  const extract::ExtractOptions defaults;
+  ASSERT_TRUE(extract::Extract(glb, (dir / "out").string(), defaults, e, error)) << error;
   ASSERT_TRUE(e.massing_kept) << e.stages.back().summary;
   EXPECT_EQ(e.massing.roof, extract::RoofKind::Gable);
   const std::string grammar = (dir / "out" / "house.sg").string();
@@ -222,6 +223,69 @@ TEST_P(GableHouse, ComesBackAsMassingFloorsBaysAndARoofThatGeneralize) {
     EXPECT_LE(hausdorff, 2.0) << k.name;
   }
 }
+
+// More CGA-style sources (bench/grammars/, examples/): each comes back in the
+// massing form with its roof operation, and derives like its source on a
+// wider, a deeper and another lot and two storeys taller (Chamfer <= 0.5 %,
+// Hausdorff <= 2 % of the diagonal: the targets of issue #14).
+struct SourceCase {
+  const char* path;
+  double w, d;
+  const char* roof;         // the operation the extracted grammar must use, or ""
+  const char* taller_attr;  // the source's, and its value two storeys taller
+  double taller_value, taller_eave;
+  bool instance_nodes;
+};
+
+class Recovered : public testing::TestWithParam<SourceCase> {};
+
+TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
+  const SourceCase& k = GetParam();
+  fs::path dir = TestDir();
+  std::unique_ptr<ir::Program> src = Compile(std::string(SG_SOURCE_DIR) + "/" + k.path);
+  ASSERT_TRUE(src);
+  Mesh input = DeriveOn(*src, LotOf(k.w, k.d));
+  std::string glb = (dir / "model.glb").string(), error;
+  ExportOptions eo;
+  eo.instance_nodes = k.instance_nodes;
+  ASSERT_TRUE(WriteMesh(input, glb, MeshFormat::Glb, error, eo)) << error;
+  extract::Extraction e;
+  const extract::ExtractOptions defaults;
+  ASSERT_TRUE(extract::Extract(glb, (dir / "out").string(), defaults, e, error)) << error;
+  ASSERT_TRUE(e.massing_kept) << e.stages.back().summary;
+  std::unique_ptr<ir::Program> ex = Compile((dir / "out" / "model.sg").string());
+  ASSERT_TRUE(ex);
+  if (*k.roof) EXPECT_STREQ(extract::RoofName(e.massing.roof), k.roof);
+  struct Shape {
+    double sx, sz;
+    bool taller;
+  } shapes[] = {{1.5, 1, false}, {1, 1.5, false}, {0.8, 1.3, false}, {1, 1, true}};
+  for (const Shape& sh : shapes) {
+    std::vector<std::pair<std::string, double>> sa, ea;
+    if (sh.taller) {
+      sa.push_back({k.taller_attr, k.taller_value});
+      ea.push_back({"wall_height", k.taller_eave});
+    }
+    Mesh a = DeriveOn(*src, LotOf(k.w * sh.sx, k.d * sh.sz), sa);
+    Mesh b = DeriveOn(*ex, ScopeStart(*ex, {k.w * sh.sx, 1, k.d * sh.sz}), ea);
+    auto [chamfer, hausdorff] = Distance(a, b);
+    EXPECT_LE(chamfer, 0.5) << sh.sx << " x " << sh.sz << (sh.taller ? " taller" : "");
+    EXPECT_LE(hausdorff, 2.0) << sh.sx << " x " << sh.sz << (sh.taller ? " taller" : "");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Sources, Recovered,
+    testing::Values(SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, false},
+                    SourceCase{"bench/grammars/shed_house.sg", 10, 7, "roofShed", "wall_height", 10.5, 10.5, false},
+                    SourceCase{"bench/grammars/row_block.sg", 30, 9, "roofGable", "floors", 5, 14.5, false},
+                    SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, true},
+                    SourceCase{"examples/cga_style.sg", 10, 10, "", "Nbr_of_floors", 6, 19.2, false}),
+    [](const testing::TestParamInfo<SourceCase>& i) {
+      std::string n = fs::path(i.param.path).stem().string();
+      for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+      return n + (i.param.instance_nodes ? "_instances" : "");
+    });
 
 INSTANTIATE_TEST_SUITE_P(Nodes, GableHouse, testing::Bool(),
                          [](const testing::TestParamInfo<bool>& i) { return i.param ? "PerInstance" : "PerTerminal"; });
