@@ -255,7 +255,9 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
   ASSERT_TRUE(e.massing_kept) << e.stages.back().summary;
   std::unique_ptr<ir::Program> ex = Compile((dir / "out" / "model.sg").string());
   ASSERT_TRUE(ex);
-  if (*k.roof) EXPECT_STREQ(extract::RoofName(e.massing.roof), k.roof);
+  if (*k.roof) {
+    EXPECT_STREQ(extract::RoofName(e.massing.roof), k.roof);
+  }
   struct Shape {
     double sx, sz;
     bool taller;
