@@ -2,8 +2,9 @@
 //
 //  1. The real models of ../shared/data/meshes, above all the ~19 k triangle
 //     scan easy3d_building.off (target: under 5 s): median over runs of each
-//     stage and of the whole extraction (read, S, D, write, and E, which
-//     derives the written grammar).
+//     stage and of the whole extraction (read, S, D, write, E, which
+//     derives the written grammar, and the massing step, which derives,
+//     compares and extracts again the massing form when one is found).
 //  2. Scaling: the office tower of examples/ derived at growing sizes (more
 //     floors, longer facades) from about 2 k to 500 k triangles, each size
 //     extracted; prints seconds, microseconds per triangle and the ratio of
@@ -83,8 +84,8 @@ int main(int argc, char** argv) {
   fs::path tmp = fs::temp_directory_path() / fmt::format("extract_bench_{}", ::getpid());
   fs::create_directories(tmp);
   fmt::print("extraction, median of {} runs (seconds)\n", runs);
-  fmt::print("{:<22} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "model", "triangles", "components", "read",
-             "segment", "discover", "write", "evaluate", "total");
+  fmt::print("{:<22} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}\n", "model", "triangles", "components", "read",
+             "segment", "discover", "write", "evaluate", "massing", "total");
   fs::path data = fs::path(SG_SOURCE_DIR) / ".." / "shared" / "data" / "meshes";
   if (!fs::exists(data)) fmt::print("(../shared/data/meshes not found: real models skipped)\n");
   for (const char* name : {"easy3d_building.off", "easy3d_house.obj", "fzk_haus.glb"}) {
@@ -107,9 +108,9 @@ int main(int argc, char** argv) {
   };
   const Size sizes[] = {{4, 15, 9}, {8, 24, 15}, {14, 30, 20}, {24, 60, 39}, {40, 90, 60}, {60, 150, 96}, {80, 240, 150}};
   fmt::print("\nscaling: examples/office_tower.sg derived at growing sizes, then extracted (median of {} runs)\n", runs);
-  fmt::print("{:>6} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "floors", "lot",
-             "triangles", "components", "read", "segment", "discover", "write", "evaluate", "total", "us/tri", "slope",
-             "S+D slope");
+  fmt::print("{:>6} {:>8} {:>9} {:>10} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9} {:>8} {:>8} {:>9}\n", "floors", "lot",
+             "triangles", "components", "read", "segment", "discover", "write", "evaluate", "massing", "total", "us/tri",
+             "slope", "S+D slope");
   double prev_n = 0, prev_t = 0, prev_sd = 0;
   std::vector<double> slopes;
   for (const Size& s : sizes) {
