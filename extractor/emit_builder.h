@@ -121,6 +121,7 @@ class Builder {
   std::vector<ast::Element> CellBody(const MassingFace& face, const FacadeCell& cell, int role);
   ast::Element SplitOf(const MassingFace& face, const FacadeCell& cell, int role);
   bool Walled(const MassingFace& face, const FacadeCell& cell) const;
+  std::string RoleName(const FacadeCell& cell) const;
   bool AllWalled(const MassingFace& face, const FacadeCell& cell) const;
   ast::Part RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   double RoundRatio(double r) const;

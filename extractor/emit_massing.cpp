@@ -194,6 +194,16 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
   return body;
 }
 
+// A cell's rule named by its role: parts with wall between them along x are
+// a row (of bays or windows), along y a column (sill, window, head); parts
+// with no wall between them (frame, pane, frame) are a window.
+std::string Builder::RoleName(const FacadeCell& cell) const {
+  bool walls = false;
+  for (const FacadeCell& p : cell.parts) walls |= p.wall();
+  if (!walls) return "Window";
+  return cell.axis == 0 ? "Row" : "Column";
+}
+
 // A content cell that recurs (same signature elsewhere) is a rule of its own.
 std::vector<ast::Element> Builder::SharedCell(const MassingFace& face, const FacadeCell& cell, int role,
                                               const std::string& base) {
@@ -203,7 +213,7 @@ std::vector<ast::Element> Builder::SharedCell(const MassingFace& face, const Fac
   if (it != cell_rule_.end()) {
     name = it->second;
   } else {
-    name = NewRuleName(base.empty() ? "Panel" : base);
+    name = NewRuleName(base.empty() ? RoleName(cell) : base);
     cell_rule_[cell.signature] = name;
     std::vector<ast::Element> body = CellBody(face, cell, role);
     rules_.push_back(Rule(name, std::move(body)));
