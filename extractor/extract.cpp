@@ -242,9 +242,9 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
   // The massing is a hypothesis: kept only when its derivation is the model.
   bool keep = EvaluateFile(grammar, values, why, &derived);
   Comparison cmp;
-  if (keep) {
+  if (keep && options.massing_measure) {
     CompareOptions co;
-    co.samples = 50'000;
+    co.samples = 20'000;
     keep = CompareMeshes(ModelMesh(m), derived.mesh, co, cmp, why);
   }
   const double chamfer = 100 * cmp.chamfer / std::max(cmp.diagonal, 1e-300),
@@ -268,7 +268,12 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
     const std::string mesh = (again / "derived.glb").string();
     Extraction second;
     ExtractOptions inner = options;
+    // The inner extraction only says whether the massing comes back and with
+    // which values: it keeps whatever massing it finds (its geometry is the
+    // derivation's, which was just compared).
     inner.massing_again = false;
+    inner.massing_force = true;
+    inner.massing_measure = false;
     inner.stem = stem;
     inner.load.up = "y";
     std::string inner_error;
@@ -294,10 +299,11 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
   e.values = values;
   e.massing_kept = true;
   e.stages.push_back({"massing", Since(t0),
-                      fmt::format("{}; kept (derivation within {:.3g}% Chamfer, {:.3g}% Hausdorff): {} bytes, {} attrs, {} "
-                                  "assets; {}",
-                                  found, chamfer, hausdorff, e.emitted.text.size(), e.emitted.attrs, e.emitted.assets.size(),
-                                  FormatValues(e.values))});
+                      fmt::format("{}; kept ({}): {} bytes, {} attrs, {} assets; {}", found,
+                                  options.massing_measure
+                                      ? fmt::format("derivation within {:.3g}% Chamfer, {:.3g}% Hausdorff", chamfer, hausdorff)
+                                      : std::string("derivation not compared"),
+                                  e.emitted.text.size(), e.emitted.attrs, e.emitted.assets.size(), FormatValues(e.values))});
   return true;
 }
 

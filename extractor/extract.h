@@ -59,6 +59,9 @@ struct ExtractOptions {
   bool massing_again = true;
   // Keep the massing form whenever one is found (the deviation is reported).
   bool massing_force = false;
+  // Compare the massing form's derivation with the model (off only for the
+  // inner extraction of the fixed-point check, whose geometry was compared).
+  bool massing_measure = true;
 };
 
 // The massing step of ExtractModel: finds the massing, writes its form over
