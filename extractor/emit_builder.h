@@ -115,6 +115,20 @@ class Builder {
     return out;
   }
 
+  // `@Extracted(source=..., name=value, ...)`: the model and Θ the grammar came from.
+  ast::Annotation ExtractedAnnotation() const {
+    ast::Annotation ex;
+    ex.name = "Extracted";
+    ex.has_parens = true;
+    ex.args.push_back({"source", Str(fs::path(m_.path).filename().string()), {}});
+    for (int i = 0; i < kParamCount; ++i) {
+      auto n = ast::MakeNumber(params_.values[static_cast<size_t>(i)]);
+      n->text = fmt::format("{}", params_.values[static_cast<size_t>(i)]);
+      ex.args.push_back({InfoOf(static_cast<ParamId>(i)).name, std::move(n), {}});
+    }
+    return ex;
+  }
+
   // emit_massing.cpp
   std::string NewRuleName(const std::string& base);
   ast::Decl Rule(const std::string& name, std::vector<ast::Element> body);
@@ -635,16 +649,7 @@ class Builder {
       const Vec3& size = d_.nodes[0].frame.size;
       for (int k = 0; k < 3; ++k) scope.args.push_back({kAxisName[k], Num(size[k]), {}});
       d.annotations.push_back(std::move(scope));
-      ast::Annotation ex;
-      ex.name = "Extracted";
-      ex.has_parens = true;
-      ex.args.push_back({"source", Str(fs::path(m_.path).filename().string()), {}});
-      for (int i = 0; i < kParamCount; ++i) {
-        auto n = ast::MakeNumber(params_.values[static_cast<size_t>(i)]);
-        n->text = fmt::format("{}", params_.values[static_cast<size_t>(i)]);
-        ex.args.push_back({InfoOf(static_cast<ParamId>(i)).name, std::move(n), {}});
-      }
-      d.annotations.push_back(std::move(ex));
+      d.annotations.push_back(ExtractedAnnotation());
       // The start scope is a box at the origin; a z-up file is turned back.
       if (m_.up == UpAxis::Z) body.push_back(Op("r", Nums(90, 0, 0)));
       const Vec3& o = d_.nodes[0].frame.origin;

@@ -175,11 +175,8 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
   Frame f = face.frame;
   f.origin = face.frame.ToWorld({cell.lo[0], cell.lo[1], 0});
   const Vec3 scope{cell.Size(0), cell.Size(1), 0};
-  for (const FacadeItem& item : face.items) {
-    if (std::find_if(cell.items.begin(), cell.items.end(), [&](int i) { return face.items[static_cast<size_t>(i)].node == item.node; }) ==
-        cell.items.end()) {
-      continue;
-    }
+  for (int index : cell.items) {
+    const FacadeItem& item = face.items[static_cast<size_t>(index)];
     geo::Bounds box = NodeBox(item.node, f);
     // Cut to the cell (the face's rectangle clamps what crosses its edge).
     for (int k = 0; k < 2; ++k) {
@@ -440,10 +437,10 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   // The faces cut into splits; recurring cells counted first, so that the
   // second use of a cell finds the rule the first made.
   FacadeCell trees[4];
-  MassingFace faces_[4];
+  MassingFace face_of[4];
   for (int i = 0; i < 4; ++i) {
-    faces_[i] = ms.faces[i];
-    MassingFace& f = faces_[i];
+    face_of[i] = ms.faces[i];
+    MassingFace& f = face_of[i];
     trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
     // A face whose walls leave openings in the cells between its parts (a
     // curtain wall of panes and spandrels) has no background: its walls are
@@ -487,7 +484,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     if (trees[i].axis == 1) has_run = !FindRuns(trees[i], cut_eps_, 2).empty();
     if (has_run || trees[i].wall()) continue;
     bool used = false;
-    const MassingFace& f = faces_[i];
+    const MassingFace& f = face_of[i];
     FacadeCell again = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1, &floor_lines, &used);
     if (used) {
       trees[i] = std::move(again);
@@ -514,7 +511,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   std::map<std::string, std::string> facade_rule;
   const char* facade_base[4] = {"Facade", "SideFacade", "BackFacade", "SideFacade"};
   for (int i = 0; i < 4; ++i) {
-    const MassingFace& f = faces_[i];
+    const MassingFace& f = face_of[i];
     wall_terminal_ = f.wall_label >= 0 ? Base(d_.rules[static_cast<size_t>(f.wall_label)].name) : "";
     std::vector<ast::Element> body;
     if (!trees[i].wall() || !wall_terminal_.empty()) {
@@ -613,16 +610,7 @@ std::vector<ast::Decl> Builder::MassingRoot(const Massing& ms, std::vector<ast::
   }
   where.args.push_back({"", Str(pts), {}});
   lot.annotations.push_back(std::move(where));
-  ast::Annotation ex;
-  ex.name = "Extracted";
-  ex.has_parens = true;
-  ex.args.push_back({"source", Str(fs::path(m_.path).filename().string()), {}});
-  for (int i = 0; i < kParamCount; ++i) {
-    auto n = ast::MakeNumber(params_.values[static_cast<size_t>(i)]);
-    n->text = fmt::format("{}", params_.values[static_cast<size_t>(i)]);
-    ex.args.push_back({InfoOf(static_cast<ParamId>(i)).name, std::move(n), {}});
-  }
-  lot.annotations.push_back(std::move(ex));
+  lot.annotations.push_back(ExtractedAnnotation());
   std::vector<ast::Element> body;
   if (std::fabs(Round(ms.lot.origin.y)) > 0) body.push_back(Op("t", Nums(0, ms.lot.origin.y, 0)));
   std::vector<ast::ExprPtr> h;

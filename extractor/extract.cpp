@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <map>
@@ -261,7 +262,9 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
     // derived parts are kept apart (one node per terminal instance), as the
     // model's were.
     std::error_code ec;
-    const fs::path again = fs::temp_directory_path() / fmt::format("splitgram-massing-{}-{}", ::getpid(), stem);
+    static std::atomic<unsigned> checks{0};
+    const fs::path again =
+        fs::temp_directory_path() / fmt::format("splitgram-massing-{}-{}-{}", ::getpid(), checks++, stem);
     fs::create_directories(again, ec);
     ExportOptions instances;
     instances.instance_nodes = true;
