@@ -425,15 +425,6 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
 
 EmitResult Builder::RunMassing(const Massing& ms) {
   cut_eps_ = std::max(1e-4 * m_.diagonal, 4 * seg_.noise);
-  std::vector<int> used;
-  for (const MassingFace& f : ms.faces) {
-    for (const FacadeItem& it : f.items) used.push_back(d_.nodes[static_cast<size_t>(it.node)].label);
-  }
-  for (int n : ms.residual) used.push_back(d_.nodes[static_cast<size_t>(n)].label);
-  std::vector<int> labels = Closure(d_, used);
-  MakeAssets(labels);
-  for (int l : labels) rule_names_.insert(d_.rules[static_cast<size_t>(l)].name);
-  for (const char* n : {"Lot", "Mass", "Roof"}) rule_names_.insert(n);
   // The faces cut into splits; recurring cells counted first, so that the
   // second use of a cell finds the rule the first made.
   FacadeCell trees[4];
@@ -463,6 +454,17 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
     }
   }
+  // The labels placed (the faces' parts as cut, and the residual) and those
+  // their rules place in turn, with their assets.
+  std::vector<int> used;
+  for (const MassingFace& f : face_of) {
+    for (const FacadeItem& it : f.items) used.push_back(d_.nodes[static_cast<size_t>(it.node)].label);
+  }
+  for (int n : ms.residual) used.push_back(d_.nodes[static_cast<size_t>(n)].label);
+  std::vector<int> labels = Closure(d_, used);
+  MakeAssets(labels);
+  for (int l : labels) rule_names_.insert(d_.rules[static_cast<size_t>(l)].name);
+  for (const char* n : {"Lot", "Mass", "Roof"}) rule_names_.insert(n);
   // Storey lines from the face with the longest run of storeys; a face with
   // none (its ground floor differs and one storey is above it) is cut along
   // them, and its storeys above the ground floor are a run even when one.

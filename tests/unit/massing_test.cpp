@@ -122,10 +122,15 @@ fs::path TestDir() {
   return dir;
 }
 
-std::unique_ptr<ir::Program> Compile(const std::string& path) {
+// Compiles a grammar; an extracted one (`clean`) must give no warning either
+// (a part whose rule was not written would be a bare leaf: W0202).
+std::unique_ptr<ir::Program> Compile(const std::string& path, bool clean = false) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(path, diags);
   EXPECT_FALSE(diags.has_errors()) << path;
+  if (clean) {
+    for (const Diagnostic& d : diags.diagnostics()) ADD_FAILURE() << path << ": " << d.message;
+  }
   return std::move(c.program);
 }
 
@@ -191,7 +196,7 @@ TEST_P(GableHouse, ComesBackAsMassingFloorsBaysAndARoofThatGeneralize) {
   }
   // At most twice the source's lines (the target; it is about one).
   EXPECT_LE(Lines(grammar), 2 * Lines(source));
-  std::unique_ptr<ir::Program> ex = Compile(grammar);
+  std::unique_ptr<ir::Program> ex = Compile(grammar, true);
   ASSERT_TRUE(ex);
   auto attr = [&](const std::string& name) {
     int i = ex->FindAttr(name);
@@ -253,7 +258,7 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
   const extract::ExtractOptions defaults;
   ASSERT_TRUE(extract::Extract(glb, (dir / "out").string(), defaults, e, error)) << error;
   ASSERT_TRUE(e.massing_kept) << e.stages.back().summary;
-  std::unique_ptr<ir::Program> ex = Compile((dir / "out" / "model.sg").string());
+  std::unique_ptr<ir::Program> ex = Compile((dir / "out" / "model.sg").string(), true);
   ASSERT_TRUE(ex);
   if (*k.roof) {
     EXPECT_STREQ(extract::RoofName(e.massing.roof), k.roof);
@@ -282,7 +287,8 @@ INSTANTIATE_TEST_SUITE_P(
                     SourceCase{"bench/grammars/shed_house.sg", 10, 7, "roofShed", "wall_height", 10.5, 10.5, false},
                     SourceCase{"bench/grammars/row_block.sg", 30, 9, "roofGable", "floors", 5, 14.5, false},
                     SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, true},
-                    SourceCase{"examples/cga_style.sg", 10, 10, "", "Nbr_of_floors", 6, 19.2, false}),
+                    SourceCase{"examples/cga_style.sg", 10, 10, "", "Nbr_of_floors", 6, 19.2, false},
+                    SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, true}),
     [](const testing::TestParamInfo<SourceCase>& i) {
       std::string n = fs::path(i.param.path).stem().string();
       for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
