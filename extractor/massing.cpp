@@ -474,6 +474,10 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
           face.wall_triangles.push_back(tri);
         }
         for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+      } else if (SpreadWall(m, c, n, flat, eps, ms)) {
+        // Flat in two faces' planes (a strip of wall round a corner): wall of
+        // both, not a part of one that would leave the other a hole.
+        for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
       } else {
         FacadeItem item;
         item.node = n;

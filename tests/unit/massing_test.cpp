@@ -287,6 +287,7 @@ INSTANTIATE_TEST_SUITE_P(
                     SourceCase{"bench/grammars/shed_house.sg", 10, 7, "roofShed", "wall_height", 10.5, 10.5, false},
                     SourceCase{"bench/grammars/row_block.sg", 30, 9, "roofGable", "floors", 5, 14.5, false},
                     SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, true},
+                    SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, false},
                     SourceCase{"examples/cga_style.sg", 10, 10, "", "Nbr_of_floors", 6, 19.2, false},
                     SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, true}),
     [](const testing::TestParamInfo<SourceCase>& i) {
