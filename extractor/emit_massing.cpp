@@ -485,10 +485,10 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     bool has_run = false;
     if (trees[i].axis == 1) has_run = !FindRuns(trees[i], cut_eps_, 2).empty();
     if (has_run || trees[i].wall()) continue;
-    bool used = false;
+    bool along_lines = false;
     const MassingFace& f = face_of[i];
-    FacadeCell again = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1, &floor_lines, &used);
-    if (used) {
+    FacadeCell again = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1, &floor_lines, &along_lines);
+    if (along_lines) {
       trees[i] = std::move(again);
       floors_imposed_[i] = true;
     }
