@@ -136,6 +136,7 @@ class Builder {
   ast::Element SplitOf(const MassingFace& face, const FacadeCell& cell, int role);
   bool Walled(const MassingFace& face, const FacadeCell& cell) const;
   std::string RoleName(const FacadeCell& cell) const;
+  std::vector<ast::Element> WallBody() const;
   bool AllWalled(const MassingFace& face, const FacadeCell& cell) const;
   ast::Part RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   double RoundRatio(double r) const;
@@ -163,14 +164,20 @@ class Builder {
     return r == 0 ? 0.0 : r;  // no -0
   }
 
-  ast::ExprPtr Num(double v) const {
-    v = Round(v);
-    std::string text = fmt::format("{:.{}f}", v, decimals_);
+  // A number as the grammar writes it: rounded to the quantum, no trailing
+  // zeros, no -0.
+  std::string NumText(double v) const {
+    std::string text = fmt::format("{:.{}f}", Round(v), decimals_);
     if (text.find('.') != std::string::npos) {
       while (text.back() == '0') text.pop_back();
       if (text.back() == '.') text.pop_back();
     }
-    if (text == "-0") text = "0";
+    return text == "-0" ? "0" : text;
+  }
+
+  ast::ExprPtr Num(double v) const {
+    v = Round(v);
+    const std::string text = NumText(v);
     if (text[0] == '-') {
       auto e = std::make_unique<ast::Expr>();
       e->kind = ast::ExprKind::Unary;
@@ -211,6 +218,15 @@ class Builder {
       arg.value = std::move(a);
       el.args.push_back(std::move(arg));
     }
+    return el;
+  }
+  // An operation whose arguments are names and whose parts are to come:
+  // `split(x) { }`, `split(x, noAdjust) { }`, `comp(f) { }`.
+  static ast::Element Block(const std::string& name, std::initializer_list<const char*> names) {
+    std::vector<ast::ExprPtr> args;
+    for (const char* n : names) args.push_back(Name(n));
+    ast::Element el = Op(name, std::move(args));
+    el.has_block = true;
     return el;
   }
   static ast::Element Successor(const std::string& name, bool leaf = false) {
@@ -500,14 +516,7 @@ class Builder {
                  std::vector<ast::Element> inner, ast::Element& out) {
     double rest = length - start - count * step;
     if (start < 0 || !TilesFit(length, count, step, params_[ParamId::Ins], Tiny())) return false;
-    ast::Element split = Op("split", {});
-    ast::Arg axis;
-    axis.value = Name(kAxisName[k]);
-    split.args.push_back(std::move(axis));
-    ast::Arg keep;
-    keep.value = Name("noAdjust");
-    split.args.push_back(std::move(keep));
-    split.has_block = true;
+    ast::Element split = Block("split", {kAxisName[k], "noAdjust"});
     ast::Part tile = Sized(ast::SizeKind::Floating, Name(step_attr), std::move(inner));
     if (Round(start) <= 0 && Round(rest) <= 0) {
       split.parts.push_back(std::move(tile));

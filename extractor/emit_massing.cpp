@@ -13,7 +13,9 @@ namespace sg::extract::detail {
 
 namespace {
 
-enum Role { kFacade = 0, kFloor = 1, kOther = 2 };
+// Where a cell is cut: the face itself (its cut across y is storeys), or a
+// cell inside it.
+enum Role { kFacade = 0, kInner = 1 };
 
 std::vector<int> Closure(const Discovery& d, std::vector<int> labels) {
   std::sort(labels.begin(), labels.end());
@@ -114,12 +116,7 @@ ast::Decl Builder::Rule(const std::string& name, std::vector<ast::Element> body)
 }
 
 geo::Bounds Builder::NodeBox(int node, const Frame& f) const {
-  const Component& c = seg_.components[static_cast<size_t>(d_.nodes[static_cast<size_t>(node)].component)];
-  geo::Bounds b;
-  for (uint32_t t : c.triangles) {
-    for (int k = 0; k < 3; ++k) b.Add(f.ToLocal(m_.positions[m_.triangles[t][k]]));
-  }
-  return b;
+  return PartBounds(m_, seg_.components[static_cast<size_t>(d_.nodes[static_cast<size_t>(node)].component)], f);
 }
 
 // A node placed in a scope of size `scope` whose frame is `parent`: attached
@@ -165,7 +162,8 @@ bool Builder::AllWalled(const MassingFace& face, const FacadeCell& cell) const {
 std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const FacadeCell& cell, int role) {
   std::vector<ast::Element> body;
   if (cell.wall()) {
-    body.push_back(wall_terminal_.empty() || !Walled(face, cell) ? Nil() : Successor(wall_terminal_, true));
+    if (!wall_terminal_.empty() && Walled(face, cell)) return WallBody();
+    body.push_back(Nil());
     return body;
   }
   if (cell.axis >= 0) {
@@ -188,6 +186,13 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
     if (cell.items.size() == 1) return one;
     body.push_back(Push(std::move(one)));
   }
+  return body;
+}
+
+// A wall cell's body: the face's wall terminal, or NIL for a face with none.
+std::vector<ast::Element> Builder::WallBody() const {
+  std::vector<ast::Element> body;
+  body.push_back(wall_terminal_.empty() ? Nil() : Successor(wall_terminal_, true));
   return body;
 }
 
@@ -227,24 +232,15 @@ std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeC
   const int k = split.axis;
   const double w = cell.Size(k), before = run.offset, after = run.step - w - run.offset;
   const std::string inner = role == kFacade ? "Floor" : k == 0 ? "Window" : "";
-  std::vector<ast::Element> body = SharedCell(face, cell, role == kFacade ? kFloor : kOther, Round(before) > 0 || Round(after) > 0 ? "" : inner);
+  std::vector<ast::Element> body = SharedCell(face, cell, kInner, Round(before) > 0 || Round(after) > 0 ? "" : inner);
   if (Round(before) <= 0 && Round(after) <= 0) return body;
-  ast::Element e = Op("split", {});
-  ast::Arg axis;
-  axis.value = Name(kAxisName[k]);
-  e.args.push_back(std::move(axis));
-  e.has_block = true;
-  auto wall = [&] {
-    std::vector<ast::Element> v;
-    v.push_back(wall_terminal_.empty() ? Nil() : Successor(wall_terminal_, true));
-    return v;
-  };
+  ast::Element e = Block("split", {kAxisName[k]});
   // The walls float in the ratio they had (the first is 1): a tile shared by
   // spans of other lengths stretches them alike.
   const double unit = Round(before) > 0 ? before : after;
-  if (Round(before) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(1), wall()));
+  if (Round(before) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(1), WallBody()));
   e.parts.push_back(Sized(ast::SizeKind::Absolute, Num(w), std::move(body)));
-  if (Round(after) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(RoundRatio(after / unit)), wall()));
+  if (Round(after) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(RoundRatio(after / unit)), WallBody()));
   std::vector<ast::Element> out;
   out.push_back(std::move(e));
   return out;
@@ -273,19 +269,18 @@ std::string Builder::TileKey(const FacadeCell& split, const FacadeRun& run) cons
 // its span (round(L / step) = n for each), the middle of that interval in
 // counts; tiles whose runs allow no common step are keyed by their step.
 void Builder::TileSteps(const FacadeCell* trees, size_t count) {
+  // Every split's runs, found once; the second pass keys them again.
+  std::vector<std::pair<const FacadeCell*, FacadeRun>> runs;
+  for (size_t t = 0; t < count; ++t) {
+    ForEachCell(trees[t], [&](const FacadeCell& c) {
+      if (c.axis < 0) return;
+      for (const FacadeRun& run : FindRuns(c, cut_eps_, 2)) runs.push_back({&c, run});
+    });
+  }
   std::map<std::string, std::vector<std::pair<double, size_t>>> seen;
   for (int pass = 0; pass < 2; ++pass) {
     seen.clear();
-    for (size_t t = 0; t < count; ++t) {
-      std::vector<const FacadeCell*> todo{&trees[t]};
-      while (!todo.empty()) {
-        const FacadeCell* c = todo.back();
-        todo.pop_back();
-        for (const FacadeCell& p : c->parts) todo.push_back(&p);
-        if (c->axis < 0) continue;
-        for (const FacadeRun& run : FindRuns(*c, cut_eps_, 2)) seen[TileKey(*c, run)].push_back({run.end - run.start, run.count});
-      }
-    }
+    for (const auto& [cell, run] : runs) seen[TileKey(*cell, run)].push_back({run.end - run.start, run.count});
     bool split = false;
     for (const auto& [key, obs] : seen) {
       double lo = 0, hi = 1e300;
@@ -354,15 +349,7 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
     runs = std::move(upper);
   }
   std::sort(runs.begin(), runs.end(), [](const FacadeRun& a, const FacadeRun& b) { return a.first < b.first; });
-  auto make_split = [&] {
-    ast::Element e = Op("split", {});
-    ast::Arg axis;
-    axis.value = Name(kAxisName[k]);
-    e.args.push_back(std::move(axis));
-    e.has_block = true;
-    return e;
-  };
-  ast::Element e = make_split();
+  ast::Element e = Block("split", {kAxisName[k]});
   bool any_wall = false;
   size_t largest = 0;
   for (size_t i = 0; i < cell.parts.size(); ++i) {
@@ -388,7 +375,7 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
         } else {
           name = NewRuleName(k == 0 ? "Bays" : "Rows");
           cell_rule_[sig] = name;
-          ast::Element inner = make_split();
+          ast::Element inner = Block("split", {kAxisName[k]});
           inner.parts.push_back(RunGroup(face, cell, run, role));
           std::vector<ast::Element> body;
           body.push_back(std::move(inner));
@@ -418,7 +405,7 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
     std::string base;
     if (!p.wall() && role == kFacade && k == 1) base = i == 0 ? "GroundFloor" : "Band";
     e.parts.push_back(Sized(floats ? ast::SizeKind::Floating : ast::SizeKind::Absolute, std::move(size),
-                            p.wall() ? CellBody(face, p, role) : SharedCell(face, p, role == kFacade ? kFloor : kOther, base)));
+                            p.wall() ? CellBody(face, p, role) : SharedCell(face, p, kInner, base)));
   }
   return e;
 }
@@ -494,22 +481,14 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     }
   }
   for (const FacadeCell& t : trees) {
-    std::vector<const FacadeCell*> todo{&t};
-    while (!todo.empty()) {
-      const FacadeCell* c = todo.back();
-      todo.pop_back();
-      if (!c->wall()) ++cell_uses_[c->signature];
-      for (const FacadeCell& p : c->parts) todo.push_back(&p);
-    }
+    ForEachCell(t, [&](const FacadeCell& c) {
+      if (!c.wall()) ++cell_uses_[c.signature];
+    });
   }
   TileSteps(trees, 4);
   // Facades: one rule per distinct face (its cuts and its wall).
   std::vector<ast::Element> mass;
-  ast::Element comp = Op("comp", {});
-  ast::Arg faces;
-  faces.value = Name("f");
-  comp.args.push_back(std::move(faces));
-  comp.has_block = true;
+  ast::Element comp = Block("comp", {"f"});
   std::map<std::string, std::string> facade_rule;
   const char* facade_base[4] = {"Facade", "SideFacade", "BackFacade", "SideFacade"};
   for (int i = 0; i < 4; ++i) {
@@ -546,11 +525,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
         roof.push_back(Op(RoofName(ms.roof), std::move(args)));
       }
       if (ms.gable_label >= 0) {
-        ast::Element split = Op("comp", {});
-        ast::Arg fa;
-        fa.value = Name("f");
-        split.args.push_back(std::move(fa));
-        split.has_block = true;
+        ast::Element split = Block("comp", {"f"});
         std::vector<ast::Element> gable, all;
         gable.push_back(Successor(Base(d_.rules[static_cast<size_t>(ms.gable_label)].name), true));
         all.push_back(Successor(surface, true));
@@ -593,9 +568,13 @@ EmitResult Builder::RunMassing(const Massing& ms) {
 }
 
 std::vector<ast::Decl> Builder::MassingRoot(const Massing& ms, std::vector<ast::Element> mass) {
-  ast::Decl lot;
-  lot.kind = ast::DeclKind::Rule;
-  lot.name = "Lot";
+  std::vector<ast::Element> body;
+  if (std::fabs(Round(ms.lot.origin.y)) > 0) body.push_back(Op("t", Nums(0, ms.lot.origin.y, 0)));
+  std::vector<ast::ExprPtr> h;
+  h.push_back(Name(AddAttr("wall_height", ms.lot.size.y, "height of the walls up to the eaves")));
+  body.push_back(Op("extrude", std::move(h)));
+  body.push_back(Successor("Mass"));
+  ast::Decl lot = Rule("Lot", std::move(body));
   ast::Annotation start;
   start.name = "StartRule";
   lot.annotations.push_back(std::move(start));
@@ -603,23 +582,10 @@ std::vector<ast::Decl> Builder::MassingRoot(const Massing& ms, std::vector<ast::
   where.name = "StartLot";
   where.has_parens = true;
   std::string pts;
-  for (const auto& p : ms.Footprint()) {
-    auto text = [&](double v) {
-      ast::ExprPtr e = Num(v);
-      return e->kind == ast::ExprKind::Unary ? "-" + e->args[0]->text : e->text;
-    };
-    pts += (pts.empty() ? "" : " ") + text(p[0]) + "," + text(p[1]);
-  }
+  for (const auto& p : ms.Footprint()) pts += (pts.empty() ? "" : " ") + NumText(p[0]) + "," + NumText(p[1]);
   where.args.push_back({"", Str(pts), {}});
   lot.annotations.push_back(std::move(where));
   lot.annotations.push_back(ExtractedAnnotation());
-  std::vector<ast::Element> body;
-  if (std::fabs(Round(ms.lot.origin.y)) > 0) body.push_back(Op("t", Nums(0, ms.lot.origin.y, 0)));
-  std::vector<ast::ExprPtr> h;
-  h.push_back(Name(AddAttr("wall_height", ms.lot.size.y, "height of the walls up to the eaves")));
-  body.push_back(Op("extrude", std::move(h)));
-  body.push_back(Successor("Mass"));
-  lot.body = Seq(std::move(body));
   std::vector<ast::Decl> out;
   out.push_back(std::move(lot));
   out.push_back(Rule("Mass", std::move(mass)));

@@ -119,10 +119,8 @@ class Splitter {
         group.signature = Signature(group);
         out.push_back(std::move(group));
         i = j;
-      } else if (j > i) {
-        out.push_back(std::move(cell.parts[i++]));
       } else {
-        out.push_back(std::move(cell.parts[i++]));
+        out.push_back(std::move(cell.parts[i++]));  // a wall, or a cell alone between walls
       }
     }
     cell.parts = std::move(out);
@@ -196,6 +194,16 @@ FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, doubl
   FacadeCell cell = splitter.Build(lo, hi, std::move(all), first_axis);
   if (used_floor_lines) *used_floor_lines = splitter.used_floor_lines;
   return cell;
+}
+
+void ForEachCell(const FacadeCell& root, const std::function<void(const FacadeCell&)>& fn) {
+  std::vector<const FacadeCell*> todo{&root};
+  while (!todo.empty()) {
+    const FacadeCell* c = todo.back();
+    todo.pop_back();
+    fn(*c);
+    for (auto it = c->parts.rbegin(); it != c->parts.rend(); ++it) todo.push_back(&*it);
+  }
 }
 
 std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_count) {

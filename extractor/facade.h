@@ -8,6 +8,7 @@
 // face gets more bays at the same spacing, not stretched ones.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,9 @@ struct FacadeCell {
 // differs keeps the storeys of the other sides.
 FacadeCell SplitFacade(const std::vector<FacadeItem>& items, double width, double height, double eps, int first_axis = 1,
                        const std::vector<double>* floor_lines = nullptr, bool* used_floor_lines = nullptr);
+
+// Calls `fn` on every cell of a tree, depth first.
+void ForEachCell(const FacadeCell& root, const std::function<void(const FacadeCell&)>& fn);
 
 // A run of equal cells along a split: parts[first], ..., each `stride` apart in
 // the part list (walls between them), `count` of them, centres `step` apart.

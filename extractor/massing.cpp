@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "extractor/verify.h"
 #include "runtime/compare/compare.h"
 #include "runtime/geometry/footprint_ops.h"
 
@@ -122,28 +123,6 @@ bool WallPlanes(const Model& m, const Frame& f, double eps, Plane out[4]) {
   return true;
 }
 
-// The vertices of a node's component in a frame's coordinates.
-geo::Bounds LocalBounds(const Model& m, const Component& c, const Frame& f) {
-  geo::Bounds b;
-  for (uint32_t t : c.triangles) {
-    for (int k = 0; k < 3; ++k) b.Add(f.ToLocal(m.positions[m.triangles[t][k]]));
-  }
-  return b;
-}
-
-std::vector<double> Triangles(const Model& m, const std::vector<const Component*>& parts) {
-  std::vector<double> out;
-  for (const Component* c : parts) {
-    for (uint32_t t : c->triangles) {
-      for (int k = 0; k < 3; ++k) {
-        const Vec3& p = m.positions[m.triangles[t][k]];
-        out.insert(out.end(), {p.x, p.y, p.z});
-      }
-    }
-  }
-  return out;
-}
-
 std::vector<double> Triangles(const geo::Geometry& g) {
   std::vector<double> out;
   for (const geo::Face& f : g.faces) {
@@ -194,7 +173,7 @@ void FitRoof(const Model& m, const Segmentation& seg, const Discovery& d, Massin
   double total = 0;
   for (int n : ms.roof_nodes) {
     const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
-    parts.push_back({n, c.desc.area, Triangles(m, {&c}), c.box.max.y});
+    parts.push_back({n, c.desc.area, TrianglesOf(m, c), c.box.max.y});
     total += c.desc.area;
   }
   std::vector<double> heights;
@@ -346,6 +325,14 @@ bool MassingFace::Covers(double x, double y) const {
   return false;
 }
 
+geo::Bounds PartBounds(const Model& m, const Component& c, const Frame& f) {
+  geo::Bounds b;
+  for (uint32_t t : c.triangles) {
+    for (int k = 0; k < 3; ++k) b.Add(f.ToLocal(m.positions[m.triangles[t][k]]));
+  }
+  return b;
+}
+
 const char* RoofName(RoofKind k) {
   switch (k) {
     case RoofKind::None:
@@ -450,7 +437,7 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     geo::Bounds best_box;
     for (int i = 0; i < 4; ++i) {
       const MassingFace& face = ms.faces[i];
-      const geo::Bounds b = LocalBounds(m, c, face.frame);
+      const geo::Bounds b = PartBounds(m, c, face.frame);
       const bool inside = b.min.x >= -eps && b.max.x <= face.frame.size.x + eps && b.min.y >= -eps &&
                           b.max.y <= height + eps && b.min.z >= -band && b.max.z <= band;
       const double centre = std::fabs(0.5 * (b.min.z + b.max.z));
@@ -494,7 +481,7 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
       for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
       continue;
     }
-    const geo::Bounds lb = LocalBounds(m, c, ms.lot);
+    const geo::Bounds lb = PartBounds(m, c, ms.lot);
     if (lb.min.y >= height - eps && lb.min.x >= -eps && lb.max.x <= w + eps && lb.min.z >= -eps && lb.max.z <= depth + eps) {
       // Its children (the roof's other faces, a chimney) are classified in turn.
       ms.roof_nodes.push_back(n);
@@ -555,7 +542,7 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
   std::vector<int> stack;
   for (int n : ms.residual) {
     const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
-    if (LocalBounds(m, c, ms.lot).min.y < height - eps) stack.push_back(n);
+    if (PartBounds(m, c, ms.lot).min.y < height - eps) stack.push_back(n);
   }
   while (!stack.empty()) {
     const Node& node = d.nodes[static_cast<size_t>(stack.back())];

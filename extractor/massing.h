@@ -80,4 +80,7 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
 
 const char* RoofName(RoofKind k);
 
+// The box of a component's vertices in a frame's coordinates.
+geo::Bounds PartBounds(const Model& m, const Component& c, const Frame& f);
+
 }  // namespace sg::extract
