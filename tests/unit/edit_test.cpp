@@ -30,6 +30,11 @@ std::string Summary(const fs::path& grammar, const fs::path& dir) {
   return r.out + r.err;
 }
 
+// `splitgram edit DIR/IN -o DIR/OUT FLAGS`.
+Ran Edit(const fs::path& dir, const std::string& in, const std::string& out, const std::string& flags) {
+  return Splitgram("edit " + (dir / in).string() + " -o " + (dir / out).string() + " " + flags, dir);
+}
+
 const char* kRow = R"(// A row of tiles.
 @Range(min=0.5, max=4)
 attr tile_height = 1
@@ -45,7 +50,7 @@ Other --> Stone.
 TEST(Edit, SetChangesAnAttrAndKeepsComments) {
   fs::path dir = TestDir();
   std::ofstream(dir / "row.sg") << kRow;
-  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "tall.sg").string() + " --set tile_height=3", dir);
+  Ran r = Edit(dir, "row.sg", "tall.sg", "--set tile_height=3");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("attr tile_height: 1 -> 3"), std::string::npos) << r.out;
   std::ifstream in(dir / "tall.sg");
@@ -58,7 +63,7 @@ TEST(Edit, SetChangesAnAttrAndKeepsComments) {
   EXPECT_EQ(Splitgram("check " + (dir / "tall.sg").string(), dir).code, 0);
   // Outside its @Range: the checker refuses such a default (E0105), so
   // nothing is written and the error says why.
-  Ran out = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "huge.sg").string() + " --set tile_height=9", dir);
+  Ran out = Edit(dir, "row.sg", "huge.sg", "--set tile_height=9");
   EXPECT_EQ(out.code, 1);
   EXPECT_NE(out.err.find("outside its @Range [0.5, 4]"), std::string::npos) << out.err;
   EXPECT_NE(out.err.find("E0105"), std::string::npos) << out.err;
@@ -68,7 +73,7 @@ TEST(Edit, SetChangesAnAttrAndKeepsComments) {
 TEST(Edit, ScopeRecordsANewStartShape) {
   fs::path dir = TestDir();
   std::ofstream(dir / "row.sg") << kRow;
-  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "wide.sg").string() + " --scope 16x0x1", dir);
+  Ran r = Edit(dir, "row.sg", "wide.sg", "--scope 16x0x1");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("start scope of Lot: 8x0x1 -> 16x0x1"), std::string::npos) << r.out;
   std::string s = Summary(dir / "wide.sg", dir);
@@ -87,18 +92,16 @@ Lot --> extrude(3) Mass.
 TEST(Edit, LotRecordsANewFootprintAndScopeStretchesIt) {
   fs::path dir = TestDir();
   std::ofstream(dir / "mass.sg") << kMass;
-  Ran r = Splitgram("edit " + (dir / "mass.sg").string() + " -o " + (dir / "l.sg").string() +
-                        " --lot \"0,0 10,0 10,2 4,2 4,7 0,7\"",
-                    dir);
+  Ran r = Edit(dir, "mass.sg", "l.sg", "--lot \"0,0 10,0 10,2 4,2 4,7 0,7\"");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("start lot of Lot"), std::string::npos) << r.out;
   EXPECT_NE(Summary(dir / "l.sg", dir).find("bbox: 0 0 0 .. 10 3 7"), std::string::npos);
   EXPECT_EQ(Splitgram("fmt --check " + (dir / "l.sg").string(), dir).code, 0);
-  r = Splitgram("edit " + (dir / "mass.sg").string() + " -o " + (dir / "wide.sg").string() + " --scope 9x1x5", dir);
+  r = Edit(dir, "mass.sg", "wide.sg", "--scope 9x1x5");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(Summary(dir / "wide.sg", dir).find("bbox: 0 0 0 .. 9 3 5"), std::string::npos);
   std::ofstream(dir / "row.sg") << kRow;
-  r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "no.sg").string() + " --lot \"0,0 1,0 1,1\"", dir);
+  r = Edit(dir, "row.sg", "no.sg", "--lot \"0,0 1,0 1,1\"");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("records no lot"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(dir / "no.sg"));
@@ -108,11 +111,11 @@ TEST(Edit, CountReplicatesAndJoinsARepeat) {
   fs::path dir = TestDir();
   std::ofstream(dir / "row.sg") << kRow;
   EXPECT_NE(Summary(dir / "row.sg", dir).find("terminal Brick: 4"), std::string::npos);
-  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "two.sg").string() + " --count Tile=2", dir);
+  Ran r = Edit(dir, "row.sg", "two.sg", "--count Tile=2");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("the repeat of Tile in Mass: 4 -> 2"), std::string::npos) << r.out;
   EXPECT_NE(Summary(dir / "two.sg", dir).find("terminal Brick: 2"), std::string::npos);
-  r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "six.sg").string() + " --count Tile=6", dir);
+  r = Edit(dir, "row.sg", "six.sg", "--count Tile=6");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(Summary(dir / "six.sg", dir).find("terminal Brick: 6"), std::string::npos);
 }
@@ -120,7 +123,7 @@ TEST(Edit, CountReplicatesAndJoinsARepeat) {
 TEST(Edit, ReplaceCopiesOneRulesContentIntoAnother) {
   fs::path dir = TestDir();
   std::ofstream(dir / "row.sg") << kRow;
-  Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + (dir / "stone.sg").string() + " --replace Tile=Other", dir);
+  Ran r = Edit(dir, "row.sg", "stone.sg", "--replace Tile=Other");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("rule Tile: its body replaced by Other's"), std::string::npos) << r.out;
   std::string s = Summary(dir / "stone.sg", dir);
@@ -134,7 +137,7 @@ TEST(Edit, BadRequestsAreErrorsAndWriteNothing) {
   auto bad = [&](const std::string& flags, int code, const std::string& says) {
     fs::path out = dir / "out.sg";
     fs::remove(out);
-    Ran r = Splitgram("edit " + (dir / "row.sg").string() + " -o " + out.string() + " " + flags, dir);
+    Ran r = Edit(dir, "row.sg", "out.sg", flags);
     EXPECT_EQ(r.code, code) << flags;
     EXPECT_NE(r.err.find(says), std::string::npos) << flags << ": " << r.err;
     EXPECT_FALSE(fs::exists(out)) << flags;
@@ -147,7 +150,7 @@ TEST(Edit, BadRequestsAreErrorsAndWriteNothing) {
   bad("--count Tile=2.5", 2, "not a whole number");
   bad("--replace Tile=Nothing", 2, "no rule `Nothing`");
   bad("", 2, "nothing to change");
-  Ran missing = Splitgram("edit " + (dir / "none.sg").string() + " -o " + (dir / "t.sg").string() + " --set h=1", dir);
+  Ran missing = Edit(dir, "none.sg", "t.sg", "--set h=1");
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("none.sg"), std::string::npos) << missing.err;
 }
