@@ -26,7 +26,7 @@ target_include_directories(sg_parse PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_options(sg_parse PRIVATE -Wno-unused-parameter -Wno-attributes)
 target_link_libraries(sg_parse PUBLIC sg_base antlr4_static)
 
-add_library(sg_base STATIC base/source.cpp base/diagnostics.cpp ast/ast.cpp ast/ast_dump.cpp ast/ast_print.cpp)
+add_library(sg_base STATIC base/source.cpp base/project.cpp base/diagnostics.cpp ast/ast.cpp ast/ast_dump.cpp ast/ast_print.cpp)
 target_include_directories(sg_base PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sg_base PUBLIC fmt::fmt nlohmann_json::nlohmann_json)
 
@@ -42,5 +42,5 @@ add_custom_command(
   COMMENT "Embedding the splitgram stdlib"
   VERBATIM)
 
-add_library(sg_compiler STATIC check/check.cpp ir/ir.cpp ir/eval.cpp ${SG_STDLIB_CPP})
+add_library(sg_compiler STATIC check/check.cpp ir/ir.cpp ir/eval.cpp ir/eval_strings.cpp ${SG_STDLIB_CPP})
 target_link_libraries(sg_compiler PUBLIC sg_parse sg_base)

@@ -64,12 +64,18 @@ struct GrammarOptions {
   std::string scope;
   std::string diagnostics = "text";
   uint64_t max_file_bytes = 64ull << 20;
+  ProjectOptions project;
 };
 
 void AddGrammarOptions(CLI::App* cmd, GrammarOptions& o) {
   cmd->add_option("--start", o.start, "Start rule (default: the rule marked @StartRule, else the first rule)");
   cmd->add_option("--diagnostics", o.diagnostics, "Diagnostics format")->check(CLI::IsMember({"text", "json"}));
   cmd->add_option("--max-file-bytes", o.max_file_bytes, "Largest grammar file read")->capture_default_str();
+  cmd->add_option("--project", o.project.dir,
+                  "Project folder imports and assets resolve in (default: the nearest folder above the grammar with "
+                  "a .project file or the grammar in its rules/, else the grammar's folder)");
+  cmd->add_flag("--allow-outside-project", o.project.allow_outside,
+                "Let imports and assets name files outside the project (absolute paths, `..` past its root)");
 }
 
 CheckOptions MakeCheckOptions(const GrammarOptions& o) {
@@ -77,6 +83,7 @@ CheckOptions MakeCheckOptions(const GrammarOptions& o) {
   c.start_rule = o.start;
   c.max_file_bytes = o.max_file_bytes;
   c.start_scope = KnownScope(o.scope);
+  c.project = o.project;
   return c;
 }
 

@@ -48,8 +48,9 @@ constDecl
     : annotation* CONST ID '=' valueExpr
     ;
 
+// `f(a, b) = ...`, and CGA's function without parameters, `f = ...`.
 functionDecl
-    : annotation* ID '(' params? ')' withClause? '=' valueExpr
+    : annotation* ID ('(' params? ')')? withClause? '=' valueExpr
     ;
 
 // CGA values may choose by cases or by chance, nested (`case a > 500 : 20% : 200
@@ -158,8 +159,9 @@ parts
     : part ('|' part)*
     ;
 
+// A group without `*` is its parts written once (CGA allows the braces).
 part
-    : '{' parts '}' STAR                   # repeatGroupPart
+    : '{' parts '}' STAR?                  # repeatGroupPart
     | TILDE expr ':' body                  # floatingPart
     | REL expr ':' body                    # relativePart
     | expr ':' body                        # plainPart
@@ -170,8 +172,10 @@ arguments
     : argument (',' argument)*
     ;
 
+// `~x` is CGA's approximate value (`tileUV(0, ~14, 0)`).
 argument
     : REL expr                             # relativeArgument
+    | TILDE expr                           # floatingArgument
     | valueExpr                            # plainArgument
     ;
 

@@ -81,6 +81,8 @@ using ExprPtr = std::unique_ptr<Expr>;
 // An operation argument; `relative` is CGA's `'` prefix (`s('1, 4, '0.5)`).
 struct Arg {
   bool relative = false;
+  // CGA's `~x`: a value the operation may round (tileUV, setupProjection).
+  bool floating = false;
   ExprPtr value;
   Span span;
 };

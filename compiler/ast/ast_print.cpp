@@ -471,7 +471,8 @@ class Printer {
     std::string s = "(";
     for (size_t i = 0; i < el.args.size(); ++i) {
       s += i ? ", " : "";
-      s += el.args[i].relative ? Prefixed("'", *el.args[i].value) : PrintValue(*el.args[i].value);
+      const Arg& a = el.args[i];
+      s += a.relative ? Prefixed("'", *a.value) : a.floating ? Prefixed("~", *a.value) : PrintValue(*a.value);
     }
     return s + ")";
   }

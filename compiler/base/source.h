@@ -59,4 +59,29 @@ class SourceManager {
   std::vector<std::unique_ptr<SourceFile>> files_;
 };
 
+// Length of the well-formed UTF-8 sequence starting at s[i] (RFC 3629: no
+// overlong forms, no surrogates, nothing above U+10FFFF), or 0.
+size_t Utf8SequenceLength(std::string_view s, size_t i);
+// Offset of the first byte that is not well-formed UTF-8, or npos.
+size_t FirstInvalidUtf8(std::string_view s);
+
+// What DecodeSourceText found.
+enum class SourceEncoding {
+  Utf8,         // left as it was
+  Windows1252,  // recoded: each byte outside a UTF-8 sequence read as Windows-1252
+  NotText,      // left as it was: a byte no text encoding here gives (a C0 control, or 0x81, 0x8d, 0x8f, 0x90, 0x9d)
+};
+struct DecodedSource {
+  SourceEncoding encoding = SourceEncoding::Utf8;
+  // Offset of the first byte that was not UTF-8 (the same offset before and
+  // after recoding: every byte before it is kept).
+  size_t first_bad = 0;
+  unsigned char bad_byte = 0;
+};
+// CityEngine files are often saved in Latin-1 or Windows-1252 (umlauts in
+// comments and strings). A grammar that is not UTF-8 is recoded to UTF-8:
+// well-formed UTF-8 sequences stay, every other byte is read as its
+// Windows-1252 character, so no byte is misread or dropped.
+DecodedSource DecodeSourceText(std::string& text);
+
 }  // namespace sg

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "compiler/base/project.h"
 #include "compiler/ir/eval.h"
 #include "compiler/stdlib/stdlib.h"
 
@@ -112,12 +113,17 @@ using KnownSize = std::array<std::optional<double>, 3>;
 class Checker {
  public:
   Checker(Compilation& c, DiagnosticEngine& diags, const CheckOptions& options)
-      : c_(c), diags_(diags), options_(options) {}
+      : c_(c),
+        diags_(diags),
+        options_(options),
+        project_(Project::Of(c.sources.file(c.files[0].file_id).path(), options.project)) {}
 
   void Run() {
     c_.program = std::make_unique<ir::Program>();
     p_ = c_.program.get();
     p_->main_file = c_.sources.file(c_.files[0].file_id).path();
+    p_->project_root = project_.root();
+    p_->allow_outside_project = project_.allow_outside();
     LoadImports(0, "", {});
     for (const ast::File& f : c_.files) {
       p_->file_dirs.push_back(fs::path(c_.sources.file(f.file_id).path()).parent_path().string());
@@ -139,8 +145,9 @@ class Checker {
                    int import_decl = -1) {
     int self_module = static_cast<int>(modules_.size());
     modules_.push_back({prefix, file_index, parent, import_decl});
-    const ast::File& file = c_.files[file_index];
-    const std::string& own = c_.sources.file(file.file_id).path();
+    // By value: loading an import grows c_.files.
+    const uint32_t importing_id = c_.files[file_index].file_id;
+    const std::string own = c_.sources.file(importing_id).path();
     std::string self = own.rfind("std:", 0) == 0 ? own : Canonical(own);
     chain.push_back(self);
     for (size_t i = 0; i < c_.files[file_index].decls.size(); ++i) {
@@ -149,9 +156,19 @@ class Checker {
         continue;
       }
       // `std:name` names an embedded stdlib module; anything else is a path
-      // relative to the importing file.
+      // the project resolves (compiler/base/project.h).
       bool stdlib = d.text.rfind("std:", 0) == 0;
-      std::string path = ImportPath(own, d.text);
+      Project::Resolved where;
+      if (!stdlib) {
+        where = project_.Resolve(fs::path(own).parent_path().string(), d.text, Project::Kind::Import);
+        if (!where.ok()) {
+          Diagnostic& diag = diags_.Emit(DiagKind::ImportFailed, d.text_span, d.text, where.error);
+          diag.hint = where.looked;
+          FailImport(prefix, d, self_module);
+          continue;
+        }
+      }
+      std::string path = stdlib ? d.text : where.path;
       std::string canonical = stdlib ? d.text : Canonical(path);
       if (std::find(chain.begin(), chain.end(), canonical) != chain.end()) {
         std::string text;
@@ -159,7 +176,7 @@ class Checker {
           text += fs::path(p).filename().string() + " -> ";
         }
         diags_.Emit(DiagKind::ImportCycle, d.text_span, text + fs::path(canonical).filename().string());
-        failed_imports_.insert(prefix + d.name + ".");
+        FailImport(prefix, d, self_module);
         continue;
       }
       std::string content, error;
@@ -167,10 +184,13 @@ class Checker {
                            : ReadFile(path, content, error, options_.max_file_bytes);
       if (!loaded) {
         diags_.Emit(DiagKind::ImportFailed, d.text_span, d.text, error);
-        failed_imports_.insert(prefix + d.name + ".");
+        FailImport(prefix, d, self_module);
         continue;
       }
+      DecodedSource decoded = DecodeSourceText(content);
       uint32_t id = c_.sources.Add(path, std::move(content));
+      ReportEncoding(id, decoded, diags_);
+      c_.import_files[{importing_id, d.text}] = id;
       c_.files.push_back(Parse(c_.sources, id, diags_, options_.parse_limits));
       uint32_t index = static_cast<uint32_t>(c_.files.size() - 1);
       std::string sub = d.name.empty() ? prefix : prefix + d.name + ".";
@@ -179,6 +199,26 @@ class Checker {
       }
       LoadImports(index, sub, chain, self_module, static_cast<int>(i));
     }
+  }
+
+  // A failed import is reported once, at the import: names through its
+  // prefix, or (an import without one) any undefined name in the importing
+  // file, are not reported again.
+  void FailImport(const std::string& prefix, const ast::Decl& d, int module) {
+    if (d.name.empty()) {
+      failed_merges_.insert(module);
+    } else {
+      failed_imports_.insert(prefix + d.name + ".");
+    }
+  }
+
+  // True when an undefined name may come from an import that failed.
+  bool MayComeFromFailedImport(const std::string& name, const Module& mod) const {
+    if (failed_merges_.count(static_cast<int>(&mod - modules_.data()))) return true;
+    size_t dot = name.rfind('.');
+    if (dot == std::string::npos) return false;
+    std::string alias = name.substr(0, dot + 1);
+    return failed_imports_.count(mod.prefix + alias) > 0 || failed_imports_.count(alias) > 0;
   }
 
   static bool StdlibText(const std::string& name, std::string& text, std::string& error) {
@@ -261,10 +301,21 @@ class Checker {
     }
   }
 
+  // CGA overloads rules and functions by parameter count (`Shape` and
+  // `Shape(h)`): a second arity is keyed `name/N` (see LookupArity).
   template <typename Make>
   void DeclareOne(std::unordered_map<std::string, DeclRef>& table, const std::string& full, const ast::Decl& d,
                   DiagKind dup, Make make) {
     auto it = table.find(full);
+    if (it != table.end() && d.kind != ast::DeclKind::Attr && d.kind != ast::DeclKind::Const) {
+      const ast::Decl* first = DeclOf(table, it->second.index, d.kind);
+      std::string key = fmt::format("{}/{}", full, d.params.size());
+      if (first != nullptr && first->params.size() != d.params.size() && !table.count(key)) {
+        table[key] = {make(), d.name_span};
+        return;
+      }
+      if (table.count(key)) it = table.find(key);
+    }
     if (it != table.end()) {
       Diagnostic& diag = diags_.Emit(dup, d.name_span, full);
       diag.labels.push_back({it->second.span, "first defined here"});
@@ -343,9 +394,30 @@ class Checker {
     return -1;
   }
 
+  // The overload of a rule or function that takes argc arguments, else the
+  // first one declared (whose arity the caller then reports).
+  int LookupArity(const std::unordered_map<std::string, DeclRef>& table, const std::string& name, size_t argc,
+                  const Module& mod, bool rules) const {
+    int first = Lookup(table, name, mod);
+    if (first < 0) return first;
+    size_t n = rules ? p_->rules[first].params.size() : p_->functions[first].params.size();
+    if (n == argc) return first;
+    int other = Lookup(table, fmt::format("{}/{}", name, argc), mod);
+    return other >= 0 ? other : first;
+  }
+
+  const ast::Decl* DeclOf(const std::unordered_map<std::string, DeclRef>& table, int index,
+                          ast::DeclKind kind) const {
+    (void)table;
+    const auto& decls = kind == ast::DeclKind::Rule ? rule_decls_ : function_decls_;
+    return index >= 0 && static_cast<size_t>(index) < decls.size() ? decls[index].first : nullptr;
+  }
+
   std::vector<std::string> NamesOf(const std::unordered_map<std::string, DeclRef>& table) const {
     std::vector<std::string> names;
-    for (auto& [k, v] : table) names.push_back(k);
+    for (auto& [k, v] : table) {
+      if (k.find('/') == std::string::npos) names.push_back(k);
+    }
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -357,7 +429,6 @@ class Checker {
     const std::vector<ast::Param>* params = nullptr;
     // Index of the attr being lowered (for dependency tracking), or -1.
     int attr = -1;
-    bool in_const = false;
   };
 
   ir::ExprPtr Poison(Span span) {
@@ -410,12 +481,9 @@ class Checker {
   }
 
   // `30% : a 20% : b else : c`: percentages are numbers that sum to at most 100;
-  // the value draws from the shape's random stream, so a const cannot have one.
+  // the value draws from the shape's random stream (an attr's or const's from
+  // the start shape's, once: CGA evaluates both before any rule).
   ir::ExprPtr LowerChance(const ast::Expr& e, ExprCtx& ctx) {
-    if (ctx.in_const) {
-      diags_.Emit(DiagKind::ConstNotConstant, e.span, p_->attrs[ctx.attr].name);
-      return Poison(e.span);
-    }
     auto x = std::make_unique<ir::Expr>();
     x->op = ir::ExprOp::Chance;
     x->span = e.span;
@@ -570,6 +638,19 @@ class Checker {
       diags_.Emit(DiagKind::UnknownShapeAttr, e.span, e.text);
       return Poison(e.span);
     }
+    // CGA calls a function without parameters by its bare name
+    // (`texture(getRandomMap)`, `~rand`).
+    auto builtin = ir::FindBuiltin(e.text);
+    int f = LookupArity(function_names_, e.text, 0, *ctx.mod, false);
+    if ((f >= 0 && p_->functions[f].params.empty()) || (builtin && ir::InfoOf(*builtin).min_args == 0)) {
+      ast::Expr call;
+      call.kind = ast::ExprKind::Call;
+      call.span = e.span;
+      call.name_span = e.span;
+      call.text = e.text;
+      return LowerCall(call, ctx);
+    }
+    if (MayComeFromFailedImport(e.text, *ctx.mod)) return Poison(e.span);
     std::vector<std::string> candidates = NamesOf(attr_names_);
     if (ctx.params != nullptr) {
       for (const ast::Param& p : *ctx.params) candidates.push_back(p.name);
@@ -578,14 +659,13 @@ class Checker {
     return Poison(e.span);
   }
 
+  // In an attr or const, a shape attribute reads the start shape (CGA
+  // evaluates both once, before any rule is applied).
   ir::ExprPtr ShapeAttr(ir::ShapeAttrKind kind, Span span, ExprCtx& ctx) {
-    if (ctx.in_const) {
-      diags_.Emit(DiagKind::ConstNotConstant, span, p_->attrs[ctx.attr].name);
-      return Poison(span);
-    }
+    (void)ctx;
     auto x = std::make_unique<ir::Expr>();
     x->op = ir::ExprOp::ShapeAttr;
-    x->type = Type::Float;
+    x->type = kind == ir::ShapeAttrKind::CompSel ? Type::String : Type::Float;
     x->index = static_cast<uint32_t>(kind);
     x->span = span;
     return x;
@@ -599,7 +679,7 @@ class Checker {
       poisoned |= IsPoison(*args.back());
     }
     int argc = static_cast<int>(args.size());
-    int f = Lookup(function_names_, e.text, *ctx.mod);
+    int f = LookupArity(function_names_, e.text, args.size(), *ctx.mod, false);
     if (f >= 0) {
       used_functions_.insert(f);
       const ir::Function& fn = p_->functions[f];
@@ -637,10 +717,6 @@ class Checker {
           return Poison(e.span);
         }
       }
-      if (!ir::IsPure(*b) && ctx.in_const) {
-        diags_.Emit(DiagKind::ConstNotConstant, e.span, p_->attrs[ctx.attr].name);
-        return Poison(e.span);
-      }
       bool all_const = ir::IsPure(*b) && std::all_of(args.begin(), args.end(), [](auto& a) { return IsConst(*a); });
       if (all_const) {
         std::vector<ir::Value> vals;
@@ -662,6 +738,7 @@ class Checker {
     if (auto sa = ir::FindShapeAttr(e.text); sa && argc == 0) {
       return ShapeAttr(*sa, e.span, ctx);
     }
+    if (MayComeFromFailedImport(e.text, *ctx.mod)) return Poison(e.span);
     std::vector<std::string> candidates = NamesOf(function_names_);
     for (int i = 0; i < ir::kBuiltinCount; ++i) {
       candidates.push_back(ir::InfoOf(static_cast<ir::BuiltinKind>(i)).name);
@@ -827,7 +904,6 @@ class Checker {
         ExprCtx ctx;
         ctx.mod = &modules_[attr_decls_[i].second];
         ctx.attr = static_cast<int>(i);
-        ctx.in_const = is_const;
         ir::Attr& a = p_->attrs[i];
         a.init = LowerExpr(*d.value, ctx);
         if (!is_const) OverrideFromImporter(static_cast<int>(i), d, attr_decls_[i].second);
@@ -894,7 +970,14 @@ class Checker {
     ExprCtx ctx;
     ctx.mod = &modules_[0];
     for (const ast::Annotation& an : d.annotations) {
-      if (an.name == "Range") {
+      if (an.name == "Range" && IsEnumerationRange(an)) {
+        // CityEngine's old enumeration form, `@Range("a", "b", ...)`: the
+        // values offered, as `@Enum` gives them today.
+        for (const ast::AnnotationArg& arg : an.args) {
+          ir::ExprPtr v = LowerExpr(*arg.value, ctx);
+          if (IsConst(*v)) a.enum_values.push_back(v->constant);
+        }
+      } else if (an.name == "Range") {
         for (size_t k = 0; k < an.args.size(); ++k) {
           const ast::AnnotationArg& arg = an.args[k];
           ir::ExprPtr v = LowerExpr(*arg.value, ctx);
@@ -914,8 +997,7 @@ class Checker {
         }
         if (a.init && IsConst(*a.init) && a.init->type == Type::Float &&
             ((a.range_min && a.init->constant.num < *a.range_min) || (a.range_max && a.init->constant.num > *a.range_max))) {
-          diags_.Emit(DiagKind::BadAnnotation, d.value->span,
-                      fmt::format("default value {} of `{}` is outside its `@Range`", a.init->constant.ToString(), a.name));
+          diags_.Emit(DiagKind::DefaultOutsideRange, d.value->span, a.init->constant.ToString(), a.name);
         }
       } else if (an.name == "Enum") {
         for (const ast::AnnotationArg& arg : an.args) {
@@ -932,6 +1014,17 @@ class Checker {
         diags_.Emit(DiagKind::UnknownAnnotation, an.span, an.name);
       }
     }
+  }
+
+  // `@Range` listing values rather than bounds: any string, or more than two
+  // unnamed values.
+  static bool IsEnumerationRange(const ast::Annotation& an) {
+    size_t unnamed = 0;
+    for (const ast::AnnotationArg& arg : an.args) {
+      if (arg.value->kind == ast::ExprKind::String) return true;
+      if (arg.key.empty()) ++unnamed;
+    }
+    return unnamed > 2;
   }
 
   void ReportAttrCycles() {
@@ -1109,7 +1202,7 @@ class Checker {
       AddLeaf(el, body, rc);
       return;
     }
-    int rule = Lookup(rule_names_, el.name, *rc.mod);
+    int rule = LookupArity(rule_names_, el.name, el.args.size(), *rc.mod, true);
     if (rule >= 0) {
       LowerRuleCall(el, rule, body, rc);
       return;
@@ -1135,6 +1228,10 @@ class Checker {
         AddLeaf(el, body, rc);
         return;
       }
+    }
+    if (MayComeFromFailedImport(el.name, *rc.mod)) {
+      AddLeaf(el, body, rc);
+      return;
     }
     std::vector<std::string> candidates = NamesOf(rule_names_);
     if (el.has_parens || qualified) {
@@ -1201,6 +1298,10 @@ class Checker {
         return {"x", "y", "z"};
       case ir::OpKind::Rotate:
         return {"scopeOrigin", "scopeCenter"};
+      case ir::OpKind::Extrude:
+        // Index order matters to the runtime: even = along the face, odd = world up; >= 4 flat top.
+        return {"face.normal", "world.y", "vertex.normal", "world.up",
+                "face.normal.flatTop", "world.y.flatTop", "vertex.normal.flatTop", "world.up.flatTop"};
       default:
         return {};
     }
@@ -1224,7 +1325,10 @@ class Checker {
       return;
     }
     // CGA's r(scopeCenter, x, y, z): a leading pivot keyword.
-    const char* kinds = op == ir::OpKind::Rotate && argc == 4 ? "knnn" : info.arg_kinds;
+    // CGA's extrude(world.y, h): a leading direction keyword.
+    const char* kinds = op == ir::OpKind::Rotate && argc == 4    ? "knnn"
+                        : op == ir::OpKind::Extrude && argc == 2 ? "kn"
+                                                                 : info.arg_kinds;
     for (int i = 0; i < argc; ++i) {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
       ok &= LowerArg(op, kind, i, el.args[i], in, ctx);
@@ -1261,7 +1365,8 @@ class Checker {
         break;
       case ir::BlockKind::Comp:
       case ir::BlockKind::Setback:
-        in.cases = LowerSelectorCases(op, el.parts, rc, known);
+        in.cases = LowerSelectorCases(op, el.parts, rc, known,
+                                      op == ir::OpKind::Comp && in.args[0].keyword == 1);
         if (op == ir::OpKind::Comp && in.args[0].keyword != 0) {
           // Edges and vertices have no faces to merge into one shape.
           for (const ir::SelectorCase& c : in.cases) {
@@ -1476,12 +1581,18 @@ class Checker {
   }
 
   std::vector<ir::SelectorCase> LowerSelectorCases(ir::OpKind op, const std::vector<ast::Part>& parts, RuleCtx& rc,
-                                                   const KnownSize& known) {
+                                                   const KnownSize& known, bool edges) {
     using S = ir::Selector;
     static const std::vector<std::pair<std::string, S>> kComp = {
         {"front", S::Front}, {"back", S::Back},         {"left", S::Left},         {"right", S::Right},
         {"top", S::Top},     {"bottom", S::Bottom},     {"side", S::Side},         {"vertical", S::Vertical},
-        {"horizontal", S::Horizontal}, {"inside", S::Inside}, {"border", S::Border}, {"all", S::All}};
+        {"horizontal", S::Horizontal}, {"inside", S::Inside}, {"border", S::Border}, {"all", S::All},
+        {"aslant", S::Aslant}, {"nutant", S::Nutant}, {"eave", S::Eave}, {"ridge", S::Ridge},
+        {"hip", S::Hip}, {"valley", S::Valley}};
+    // CGA's world directions (x east, y up, z south).
+    static const std::vector<std::pair<std::string, S>> kWorld = {
+        {"up", S::Top},     {"down", S::Bottom}, {"north", S::Back}, {"south", S::Front},
+        {"east", S::Right}, {"west", S::Left}};
     static const std::vector<std::pair<std::string, S>> kSetback = {
         {"front", S::Front}, {"back", S::Back}, {"left", S::Left},  {"right", S::Right},
         {"side", S::Side},   {"all", S::All},   {"remainder", S::Remainder}};
@@ -1496,16 +1607,28 @@ class Checker {
       bool ok = p.kind == ast::Part::Kind::Sized && p.size_kind == ast::SizeKind::Absolute;
       if (ok && p.key->kind == ast::ExprKind::Name) {
         std::string word = p.key->text;
+        sc.name = word;
         if (op == ir::OpKind::Comp && word.rfind("world.", 0) == 0) {
           sc.world = true;
           word = word.substr(6);
+          auto w = std::find_if(kWorld.begin(), kWorld.end(), [&](auto& e) { return e.first == word; });
+          if (w != kWorld.end()) word = NameOf(w->second);
+        } else if (op == ir::OpKind::Comp && (word.rfind("object.", 0) == 0 || word.rfind("street.", 0) == 0)) {
+          // Relative to the initial shape (object) or its street edge: taken
+          // relative to the current scope (docs/cga-coverage.md).
+          word = word.substr(7);
         }
         auto it = std::find_if(table.begin(), table.end(), [&](auto& e) { return e.first == word; });
-        ok = it != table.end() && !(sc.world && (it->second == S::Inside || it->second == S::Border || it->second == S::All));
+        ok = it != table.end() &&
+             !(sc.world && (it->second == S::Inside || it->second == S::Border || it->second == S::All));
+        bool edge_only = it != table.end() && (it->second == S::Eave || it->second == S::Ridge ||
+                                               it->second == S::Hip || it->second == S::Valley);
+        if (ok && edge_only && !edges) ok = false;
         if (ok) sc.selector = it->second;
       } else if (ok && p.key->kind == ast::ExprKind::Number && op == ir::OpKind::Comp) {
         sc.selector = S::Index;
         sc.index = static_cast<int>(p.key->number);
+        sc.name = fmt::format("{}", sc.index);
       } else {
         ok = false;
       }
@@ -1515,7 +1638,9 @@ class Checker {
         diags_.Emit(DiagKind::BadSelector, p.key ? p.key->span : p.span,
                     p.key && p.key->kind == ast::ExprKind::Name ? p.key->text : "this", ir::InfoOf(op).name,
                     fmt::format("one of `{}`{}", fmt::join(names, "`, `"),
-                                op == ir::OpKind::Comp ? ", a face index, or `world.` before a direction" : ""));
+                                op == ir::OpKind::Comp ? " (eave, ridge, hip and valley in comp(e) only), a face index, or "
+                                                         "`world.`, `object.` or `street.` before a direction"
+                                                       : ""));
         continue;
       }
       KnownSize child{};
@@ -1781,6 +1906,8 @@ class Checker {
   std::vector<Module> modules_;
   // Module prefixes ("lib.") of imports that loaded, and of those that failed.
   std::set<std::string> import_aliases_, failed_imports_;
+  std::set<int> failed_merges_;
+  Project project_;
   std::unordered_map<std::string, DeclRef> attr_names_, function_names_, rule_names_;
   // Parameters followed by local variables, for declarations that have locals.
   std::map<const ast::Decl*, std::vector<ast::Param>> frame_names_;
@@ -1804,10 +1931,6 @@ Compilation CompileLoaded(Compilation c, DiagnosticEngine& diags, const CheckOpt
 
 }  // namespace
 
-std::string ImportPath(const std::string& importing_file, const std::string& import_text) {
-  if (import_text.rfind("std:", 0) == 0) return import_text;
-  return (fs::path(importing_file).parent_path() / import_text).lexically_normal().string();
-}
 
 bool ReadFile(const std::string& path, std::string& out, std::string& error, uint64_t max_bytes) {
   std::error_code ec;
@@ -1859,8 +1982,16 @@ Compilation CompileFile(const std::string& path, DiagnosticEngine& diags, const 
 Compilation CompileText(const std::string& path, std::string text, DiagnosticEngine& diags,
                         const CheckOptions& options) {
   Compilation c;
-  c.sources.Add(path, std::move(text));
+  DecodedSource decoded = DecodeSourceText(text);
+  uint32_t id = c.sources.Add(path, std::move(text));
+  ReportEncoding(id, decoded, diags);
   return CompileLoaded(std::move(c), diags, options);
+}
+
+void ReportEncoding(uint32_t file_id, const DecodedSource& decoded, DiagnosticEngine& diags) {
+  if (decoded.encoding != SourceEncoding::Windows1252) return;
+  auto at = static_cast<uint32_t>(decoded.first_bad);
+  diags.Emit(DiagKind::Latin1Fallback, Span{file_id, at, at + 1}, fmt::format("0x{:02x}", decoded.bad_byte), at);
 }
 
 }  // namespace sg

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "compiler/ast/ast.h"
 #include "compiler/base/diagnostics.h"
+#include "compiler/base/project.h"
 #include "compiler/base/source.h"
 #include "compiler/ir/ir.h"
 #include "compiler/parse/parse.h"
@@ -27,6 +29,8 @@ struct CheckOptions {
   ParseLimits parse_limits;
   // Largest grammar file read (bytes).
   uint64_t max_file_bytes = 64ull << 20;
+  // The project imports and assets resolve in (compiler/base/project.h).
+  ProjectOptions project;
 };
 
 struct Compilation {
@@ -36,6 +40,9 @@ struct Compilation {
   // Null only when the main file could not be read; otherwise complete, with
   // poison where errors were reported.
   std::unique_ptr<ir::Program> program;
+  // The file each import loaded: (importing file id, import path as written)
+  // -> file id in `sources`.
+  std::map<std::pair<uint32_t, std::string>, uint32_t> import_files;
 };
 
 // Reads, parses and checks a grammar file and its imports. I/O failures of the
@@ -46,9 +53,8 @@ Compilation CompileFile(const std::string& path, DiagnosticEngine& diags, const 
 Compilation CompileText(const std::string& path, std::string text, DiagnosticEngine& diags,
                         const CheckOptions& options = {});
 
-// The path an import loads: `std:name` as it is, anything else relative to
-// the importing file (the key of the loaded file in Compilation::sources).
-std::string ImportPath(const std::string& importing_file, const std::string& import_text);
+// W0009 when DecodeSourceText had to read a file as Windows-1252.
+void ReportEncoding(uint32_t file_id, const DecodedSource& decoded, DiagnosticEngine& diags);
 
 // Reads a whole file; false with a reason on failure or when it exceeds max_bytes.
 bool ReadFile(const std::string& path, std::string& out, std::string& error, uint64_t max_bytes);

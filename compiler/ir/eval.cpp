@@ -235,7 +235,9 @@ EvalResult ApplyOperator(ExprOp op, const Value* a, size_t n) {
   }
 }
 
-bool IsPure(BuiltinKind b) { return b != BuiltinKind::Rand && b != BuiltinKind::Prob; }
+bool IsPure(BuiltinKind b) {
+  return b != BuiltinKind::Rand && b != BuiltinKind::Prob && b != BuiltinKind::ListRandom;
+}
 
 EvalResult ApplyBuiltin(BuiltinKind b, const Value* a, size_t n) {
   const BuiltinInfo& info = InfoOf(b);
@@ -251,8 +253,18 @@ EvalResult ApplyBuiltin(BuiltinKind b, const Value* a, size_t n) {
   if ((b == BuiltinKind::ToFloat || b == BuiltinKind::ToBool || b == BuiltinKind::Len) && a[0].arr) {
     return Fail(fmt::format("`{}` needs a single value, not {}; index the array first", info.name, TypeName(a[0].type)));
   }
+  if (IsStringBuiltin(b)) return ApplyStringBuiltin(b, a, n);
   auto x = [&](size_t i) { return i < n ? a[i].num : 0.0; };
   switch (b) {
+    case BuiltinKind::IsNan:
+      return Ok(Value::Bool(std::isnan(x(0))));
+    case BuiltinKind::IsInf:
+      return Ok(Value::Bool(std::isinf(x(0))));
+    case BuiltinKind::Sum: {
+      double total = 0;
+      for (const Value& v : a[0].arr->items) total += v.num;
+      return Ok(Value::Float(total));
+    }
     case BuiltinKind::Min:
       return Ok(Value::Float(std::min(x(0), x(1))));
     case BuiltinKind::Max:
@@ -363,7 +375,10 @@ EvalResult ApplyBuiltin(BuiltinKind b, const Value* a, size_t n) {
     }
     case BuiltinKind::Rand:
     case BuiltinKind::Prob:
+    case BuiltinKind::ListRandom:
       return Fail("random built-ins need a shape");
+    default:
+      break;
   }
   return Fail("unknown built-in");
 }

@@ -29,6 +29,11 @@ EvalResult MakeArrayValue(const Value* items, size_t count, uint32_t rows);
 EvalResult IndexValue(const Value& array, const Value* indices, size_t count);
 // Built-ins other than rand and p (which need a random stream).
 EvalResult ApplyBuiltin(BuiltinKind b, const Value* args, size_t count);
+// The string, string-list and colour built-ins (eval_strings.cpp).
+bool IsStringBuiltin(BuiltinKind b);
+EvalResult ApplyStringBuiltin(BuiltinKind b, const Value* args, size_t count);
+// The item of a string list ("a;b;c;") that u in [0, 1) picks (listRandom).
+std::string ListPick(const std::string& list, double u);
 // Pure built-ins can be folded when their arguments are constant.
 bool IsPure(BuiltinKind b);
 // Parses "#rgb" or "#rrggbb" into 0..1 components; false if it is not a colour.

@@ -28,7 +28,8 @@ const char* const kShapeAttrs[] = {
 };
 
 const char* const kSelectors[] = {"front",      "back",   "left",   "right", "top",       "bottom", "side",
-                                  "vertical",   "horizontal", "inside", "border", "all", "remainder", "index"};
+                                  "vertical",   "horizontal", "inside", "border", "all", "remainder", "index",
+                                  "aslant",     "nutant", "eave", "ridge", "hip", "valley"};
 
 }  // namespace
 

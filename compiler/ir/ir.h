@@ -198,6 +198,15 @@ enum class Selector : uint8_t {
   All,
   Remainder,
   Index,
+  // Faces neither vertical nor horizontal, facing up (aslant) or down (nutant).
+  Aslant,
+  Nutant,
+  // Roof edges (comp(e)): horizontal at the bottom (eave) or top (ridge) of
+  // the shape, and sloped (hip and valley alike: see docs/cga-coverage.md).
+  Eave,
+  Ridge,
+  Hip,
+  Valley,
 };
 const char* NameOf(Selector s);
 
@@ -209,6 +218,8 @@ struct SelectorCase {
   bool world = false;
   // `side = Facade`: all the faces this selector takes become one shape.
   bool merged = false;
+  // The selector as written (`front`, `world.up`, `3`): comp.sel of the shapes it makes.
+  std::string name;
   BodyPtr body;
   Span span;
 };
@@ -312,6 +323,10 @@ struct Program {
   // Directory of each source file, for assets named relative to the grammar.
   std::vector<std::string> file_dirs;
   std::string main_file;
+  // The project assets resolve in (compiler/base/project.h), and whether they
+  // may come from outside it.
+  std::string project_root;
+  bool allow_outside_project = false;
   // `@StartScope(x=, y=, z=)` on the start rule: the start shape's size when
   // no lot or scope is given.
   std::optional<std::array<double, 3>> start_scope;

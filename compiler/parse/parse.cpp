@@ -80,47 +80,6 @@ class DiagListener : public antlr4::BaseErrorListener {
   uint32_t last_line_ = 0;
 };
 
-// Offset of the first byte that is not well-formed UTF-8 (RFC 3629: no
-// overlong forms, no surrogates, nothing above U+10FFFF), or npos.
-size_t FirstInvalidUtf8(const std::string& s) {
-  auto byte = [&](size_t i) { return static_cast<unsigned char>(s[i]); };
-  size_t i = 0;
-  while (i < s.size()) {
-    unsigned char c = byte(i);
-    if (c < 0x80) {
-      ++i;
-      continue;
-    }
-    size_t extra = 0;
-    unsigned char lo = 0x80, hi = 0xbf;
-    if (c >= 0xc2 && c <= 0xdf) {
-      extra = 1;
-    } else if (c >= 0xe0 && c <= 0xef) {
-      extra = 2;
-      if (c == 0xe0) lo = 0xa0;
-      if (c == 0xed) hi = 0x9f;
-    } else if (c >= 0xf0 && c <= 0xf4) {
-      extra = 3;
-      if (c == 0xf0) lo = 0x90;
-      if (c == 0xf4) hi = 0x8f;
-    } else {
-      return i;
-    }
-    if (i + extra >= s.size()) {
-      return i;
-    }
-    for (size_t k = 1; k <= extra; ++k) {
-      unsigned char b = byte(i + k);
-      unsigned char min = k == 1 ? lo : 0x80, max = k == 1 ? hi : 0xbf;
-      if (b < min || b > max) {
-        return i;
-      }
-    }
-    i += extra + 1;
-  }
-  return std::string::npos;
-}
-
 // Deepest nesting of (), [] and {} outside strings and comments.
 std::pair<int, size_t> MaxNesting(const std::string& s) {
   int depth = 0;
@@ -279,7 +238,7 @@ class Builder {
       d.annotations = BuildAnnotations(f->annotation());
       d.name = TextOf(f->ID());
       d.name_span = SpanOf(f->ID());
-      d.has_params = true;
+      d.has_params = !f->getTokens(P::LPAREN).empty();
       d.params = BuildParams(f->params());
       d.locals = BuildLocals(f->withClause());
       d.value = BuildValue(f->valueExpr());
@@ -427,10 +386,14 @@ class Builder {
       ast::Part part;
       part.span = SpanOf(p);
       if (auto* g = dynamic_cast<P::RepeatGroupPartContext*>(p)) {
-        part.kind = ast::Part::Kind::Group;
-        if (g->parts() != nullptr) {
-          part.group = BuildParts(g->parts());
+        std::vector<ast::Part> group;
+        if (g->parts() != nullptr) group = BuildParts(g->parts());
+        if (g->STAR() == nullptr) {
+          for (ast::Part& q : group) parts.push_back(std::move(q));
+          continue;
         }
+        part.kind = ast::Part::Kind::Group;
+        part.group = std::move(group);
       } else if (auto* f = dynamic_cast<P::FloatingPartContext*>(p)) {
         part.size_kind = ast::SizeKind::Floating;
         part.key = BuildExpr(f->expr());
@@ -470,6 +433,9 @@ class Builder {
       if (auto* r = dynamic_cast<P::RelativeArgumentContext*>(a)) {
         arg.relative = true;
         arg.value = BuildExpr(r->expr());
+      } else if (auto* f = dynamic_cast<P::FloatingArgumentContext*>(a)) {
+        arg.floating = true;
+        arg.value = BuildExpr(f->expr());
       } else if (auto* p = dynamic_cast<P::PlainArgumentContext*>(a)) {
         arg.value = BuildValue(p->valueExpr());
       }

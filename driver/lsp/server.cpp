@@ -221,7 +221,8 @@ class Server {
 
   // The file a document's import declaration loaded, in its compilation.
   static const ast::File* ImportedFile(const Compilation& c, const ast::File& from, const ast::Decl& imp) {
-    uint32_t id = c.sources.Find(ImportPath(c.sources.file(from.file_id).path(), imp.text));
+    auto it = c.import_files.find({from.file_id, imp.text});
+    uint32_t id = it == c.import_files.end() ? Span::kNoFile : it->second;
     for (const ast::File& f : c.files) {
       if (f.file_id == id && id != Span::kNoFile) return &f;
     }

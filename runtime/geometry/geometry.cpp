@@ -1,6 +1,7 @@
 #include "runtime/geometry/geometry.h"
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <cmath>
 #include <map>
@@ -230,27 +231,25 @@ void ClipHalfSpace(const std::vector<Vec3>& in, const Vec3& nrm, double d, std::
   }
 }
 
-Geometry Extrude(const Geometry& g, double h) {
+Geometry Extrude(const Geometry& g, double h, const Vec3* dir, bool flat_top) {
   Geometry out;
-  std::vector<Vec3> tmp;
+  std::vector<Vec3> tmp, top;
   for (const Face& f : g.faces) {
     const Vec3* p = g.FaceVerts(f);
-    Vec3 n = PolygonNormal(p, f.count);
-    Vec3 up = n * h;
+    Vec3 d = dir != nullptr ? *dir : PolygonNormal(p, f.count);
+    double highest = -std::numeric_limits<double>::infinity();
+    for (uint32_t i = 0; i < f.count; ++i) highest = std::max(highest, Dot(p[i], d));
+    top.resize(f.count);
+    for (uint32_t i = 0; i < f.count; ++i) top[i] = p[i] + d * (flat_top ? highest + h - Dot(p[i], d) : h);
     tmp.assign(p, p + f.count);
     std::reverse(tmp.begin(), tmp.end());
     out.AddFace(tmp.data(), f.count);
     for (uint32_t i = 0; i < f.count; ++i) {
-      const Vec3& a = p[i];
-      const Vec3& b = p[(i + 1) % f.count];
-      Vec3 quad[4] = {a, b, b + up, a + up};
+      uint32_t j = (i + 1) % f.count;
+      Vec3 quad[4] = {p[i], p[j], top[j], top[i]};
       out.AddFace(quad, 4);
     }
-    tmp.assign(p, p + f.count);
-    for (Vec3& v : tmp) {
-      v += up;
-    }
-    out.AddFace(tmp.data(), f.count);
+    out.AddFace(top.data(), f.count);
   }
   return out;
 }

@@ -54,7 +54,10 @@ void ClipHalfSpace(const std::vector<Vec3>& in, const Vec3& n, double d, std::ve
 
 // Extrudes every face along its normal by h: bottom (reversed), sides in edge
 // order, then top.
-Geometry Extrude(const Geometry& g, double h);
+// Extrudes each face by h along its normal, or along `dir` (a unit vector in
+// the geometry's coordinates) when given; with flat_top the top is level
+// across `dir`, at h above the face's highest point (CGA's `.flatTop`).
+Geometry Extrude(const Geometry& g, double h, const Vec3* dir = nullptr, bool flat_top = false);
 Geometry Box(const Vec3& size);
 Geometry Rectangle(const Vec3& size);
 

@@ -44,6 +44,8 @@ struct ShapeState {
   std::array<float, 3> color{0.8f, 0.8f, 0.8f};
   std::shared_ptr<const std::string> material;
   int32_t split_index = 0, split_total = 1, comp_index = 0, comp_total = 1;
+  // The selector of the last comp (comp.sel); it points into the program.
+  const std::string* comp_sel = nullptr;
   uint64_t seed = 0;
   uint32_t depth = 0;
   uint32_t lot = 0;
@@ -59,6 +61,7 @@ ShapeState Successor(const ShapeState& cur) {
   child.material = cur.material;
   child.lot = cur.lot;
   child.set_attrs = cur.set_attrs;
+  child.comp_sel = cur.comp_sel;
   return child;
 }
 
@@ -316,6 +319,10 @@ Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s) {
       return Value::Float(s.comp_index);
     case A::CompTotal:
       return Value::Float(s.comp_total);
+    case A::CompSel:
+      return Value::String(s.comp_sel ? *s.comp_sel : std::string());
+    case A::ScopeElevation:
+      return Value::Float(sc.origin.y);
     case A::GeometryArea:
       return Value::Float(geo::Area(s.geom));
     case A::LotIndex:
@@ -350,6 +357,10 @@ Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
       if (b == ir::BuiltinKind::Rand) {
         double lo = n == 2 ? args[0].num : 0, hi = n == 2 ? args[1].num : n == 1 ? args[0].num : 1;
         return Value::Float(lo + (hi - lo) * Rand01(ctx));
+      }
+      if (b == ir::BuiltinKind::ListRandom) {
+        return Value::String(ir::ListPick(args[0].type == ir::Type::String ? args[0].text() : args[0].ToString(),
+                                          Rand01(ctx)));
       }
       if (b == ir::BuiltinKind::Prob) {
         return Value::Bool(Rand01(ctx) < args[0].num);
@@ -807,10 +818,48 @@ bool Matches(ir::Selector sel, int index, int face, const Vec3& n, geo::FaceTag 
       return true;
     case S::Index:
       return face == index;
+    case S::Aslant:
+      return n.y >= 0.1 && n.y < 0.995;
+    case S::Nutant:
+      return n.y <= -0.1 && n.y > -0.995;
     case S::Remainder:
+    case S::Eave:
+    case S::Ridge:
+    case S::Hip:
+    case S::Valley:
+      // Edges only (CompEdgesOrVertices); no face is one.
       return false;
   }
   return false;
+}
+
+bool IsEdgeSelector(ir::Selector s) {
+  using S = ir::Selector;
+  return s == S::Vertical || s == S::Horizontal || s == S::Eave || s == S::Ridge || s == S::Hip || s == S::Valley;
+}
+
+// An edge by its direction (world y of `dir`) and height: vertical, horizontal,
+// eave (horizontal at the shape's bottom), ridge (horizontal at its top), hip
+// and valley (sloped; splitgram does not tell the two apart).
+bool EdgeMatches(ir::Selector sel, const Vec3& dir, double y, double low, double high) {
+  using S = ir::Selector;
+  double tol = 1e-6 * std::max(1.0, high - low);
+  bool level = std::fabs(dir.y) < 0.1;
+  switch (sel) {
+    case S::Vertical:
+      return std::fabs(dir.y) > 0.995;
+    case S::Horizontal:
+      return level;
+    case S::Eave:
+      return level && y <= low + tol;
+    case S::Ridge:
+      return level && y >= high - tol && high - low > tol;
+    case S::Hip:
+    case S::Valley:
+      return !level && std::fabs(dir.y) <= 0.995;
+    default:
+      return false;
+  }
 }
 
 // A face's own scope: x along its first edge, z along its normal, y = z x x,
@@ -905,6 +954,7 @@ void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<
     geo::FitScope(child.scope, child.geom);
     child.split_index = cur.split_index;
     child.split_total = cur.split_total;
+    child.comp_sel = &in.cases[c].name;
     kids.push_back(MakeChild(child, in.cases[c].body.get(), task, ordinal));
   }
   std::vector<int> seen(in.cases.size(), 0);
@@ -918,6 +968,7 @@ void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<
     child.split_total = cur.split_total;
     child.comp_index = seen[owner[f]]++;
     child.comp_total = per_case[owner[f]];
+    child.comp_sel = &in.cases[owner[f]].name;
     kids.push_back(MakeChild(child, in.cases[owner[f]].body.get(), task, ordinal));
   }
 }
@@ -927,6 +978,13 @@ void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& tas
   std::vector<geo::Element> elements = edges ? geo::Edges(cur.geom) : geo::Vertices(cur.geom);
   std::vector<int> owner(elements.size(), -1);
   std::vector<int> per_case(in.cases.size(), 0);
+  // The shape's lowest and highest world y, for eave and ridge edges.
+  double low = std::numeric_limits<double>::infinity(), high = -low;
+  for (const Vec3& v : cur.geom.verts) {
+    double y = cur.scope.ToWorld(v).y;
+    low = std::min(low, y);
+    high = std::max(high, y);
+  }
   for (size_t i = 0; i < elements.size(); ++i) {
     const geo::Element& el = elements[i];
     Vec3 world = cur.scope.DirToWorld(el.normal);
@@ -935,9 +993,9 @@ void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& tas
       const ir::SelectorCase& sc = in.cases[c];
       // An edge is vertical or horizontal by its direction, the rest by its normal.
       Vec3 dir = sc.world ? cur.scope.DirToWorld(el.x) : el.x;
-      bool m = !edges || (sc.selector != ir::Selector::Vertical && sc.selector != ir::Selector::Horizontal)
-                   ? Matches(sc.selector, sc.index, static_cast<int>(i), sc.world ? world : el.normal, tag)
-                   : sc.selector == ir::Selector::Vertical ? std::fabs(dir.y) > 0.995 : std::fabs(dir.y) < 0.1;
+      bool m = edges && IsEdgeSelector(sc.selector)
+                   ? EdgeMatches(sc.selector, dir, cur.scope.ToWorld(el.origin).y, low, high)
+                   : Matches(sc.selector, sc.index, static_cast<int>(i), sc.world ? world : el.normal, tag);
       if (m) {
         owner[i] = static_cast<int>(c);
         ++per_case[c];
@@ -960,6 +1018,7 @@ void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& tas
     child.split_total = cur.split_total;
     child.comp_index = seen[owner[i]]++;
     child.comp_total = per_case[owner[i]];
+    child.comp_sel = &in.cases[owner[i]].name;
     kids.push_back(MakeChild(child, in.cases[owner[i]].body.get(), task, ordinal));
   }
 }
@@ -1029,13 +1088,13 @@ void Worker::SetbackOp(const ir::Instr& in, ShapeState& cur, Task& task, std::ve
 bool Worker::Insert(const ir::Instr& in, ShapeState& cur, EvalCtx& ctx) {
   Value v = Eval(*in.args[0].value, ctx);
   if (!Check(ctx)) return false;
-  std::filesystem::path path(v.text());
-  if (path.is_relative()) {
-    uint32_t file = in.span.file < p_.file_dirs.size() ? in.span.file : 0;
-    path = std::filesystem::path(p_.file_dirs.empty() ? "" : p_.file_dirs[file]) / path;
+  Project::Resolved where = ResolveAsset(p_, in.span.file, v.text());
+  if (!where.ok()) {
+    s_.Fail(DiagKind::AssetError, in.span, fmt::format("cannot insert `{}`: {}", v.text(), where.error));
+    return false;
   }
   std::string error;
-  std::shared_ptr<const Asset> asset = s_.assets.Get(path.lexically_normal().string(), error);
+  std::shared_ptr<const Asset> asset = s_.assets.Get(where.path, error);
   if (!asset) {
     s_.Fail(DiagKind::AssetError, in.span, fmt::format("cannot insert `{}`: {}", v.text(), error));
     return false;
@@ -1073,9 +1132,14 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
   };
   switch (in.op) {
     case ir::OpKind::Extrude: {
-      double h = arg(0);
+      // extrude([direction,] h): KeywordsOf(Extrude) in the checker orders
+      // the directions so that odd ones are world up and 4.. level the top.
+      bool directed = in.args.size() == 2;
+      int keyword = directed ? in.args[0].keyword : 0;
+      double h = arg(directed ? 1 : 0);
       if (!Check(ctx)) return false;
-      cur.geom = geo::Extrude(cur.geom, h);
+      Vec3 up = cur.scope.DirToLocal({0, 1, 0});
+      cur.geom = geo::Extrude(cur.geom, h, keyword % 2 == 1 ? &up : nullptr, keyword >= 4);
       geo::FitScope(cur.scope, cur.geom);
       return true;
     }
@@ -1656,6 +1720,12 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
   return result;
 }
 
+Project::Resolved ResolveAsset(const ir::Program& program, uint32_t file, const std::string& text) {
+  std::string dir = program.file_dirs.empty() ? std::string() : program.file_dirs[file < program.file_dirs.size() ? file : 0];
+  std::string root = program.project_root.empty() ? dir : program.project_root;
+  return Project::At(root, program.allow_outside_project).Resolve(dir, text, Project::Kind::Asset);
+}
+
 std::vector<std::string> ConstantAssetPaths(const ir::Program& program) {
   std::vector<std::string> paths;
   for (const ir::Rule& r : program.rules) {
@@ -1664,12 +1734,8 @@ std::vector<std::string> ConstantAssetPaths(const ir::Program& program) {
           in.args[0].value->op != ir::ExprOp::Const || in.args[0].value->constant.type != ir::Type::String) {
         return;
       }
-      std::filesystem::path path(in.args[0].value->constant.text());
-      if (path.is_relative()) {
-        uint32_t file = in.span.file < program.file_dirs.size() ? in.span.file : 0;
-        path = std::filesystem::path(program.file_dirs.empty() ? "" : program.file_dirs[file]) / path;
-      }
-      paths.push_back(path.lexically_normal().string());
+      Project::Resolved where = ResolveAsset(program, in.span.file, in.args[0].value->constant.text());
+      if (where.ok()) paths.push_back(where.path);
     });
   }
   std::sort(paths.begin(), paths.end());

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "compiler/base/diagnostics.h"
+#include "compiler/base/project.h"
 #include "compiler/ir/ir.h"
 #include "runtime/geometry/vec.h"
 #include "runtime/interp/assets.h"
@@ -92,6 +93,9 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
 // The files i() inserts with constant paths, resolved against the grammar
 // files' folders, sorted, without repeats.
 std::vector<std::string> ConstantAssetPaths(const ir::Program& program);
+// Where an asset path written in source file `file` resolves (the project's
+// lookup order and fence, compiler/base/project.h).
+Project::Resolved ResolveAsset(const ir::Program& program, uint32_t file, const std::string& text);
 
 // Parses an attribute value given as text (`--attr name=value`) for an attr of
 // the given type; false with a reason when it does not fit.

@@ -61,13 +61,15 @@ TEST(Edit, SetChangesAnAttrAndKeepsComments) {
   EXPECT_NE(Summary(dir / "tall.sg", dir).find("bbox: 0 0 0 .. 8 3 1"), std::string::npos);
   EXPECT_EQ(Splitgram("fmt --check " + (dir / "tall.sg").string(), dir).code, 0);
   EXPECT_EQ(Splitgram("check " + (dir / "tall.sg").string(), dir).code, 0);
-  // Outside its @Range: the checker refuses such a default (E0105), so
-  // nothing is written and the error says why.
+  // Outside its @Range: CityEngine keeps such a default with a warning, and
+  // so do edit and the checker (W0113); the value is written.
   Ran out = Edit(dir, "row.sg", "huge.sg", "--set tile_height=9");
-  EXPECT_EQ(out.code, 1);
+  EXPECT_EQ(out.code, 0) << out.err;
   EXPECT_NE(out.err.find("outside its @Range [0.5, 4]"), std::string::npos) << out.err;
-  EXPECT_NE(out.err.find("E0105"), std::string::npos) << out.err;
-  EXPECT_FALSE(fs::exists(dir / "huge.sg"));
+  EXPECT_NE(test::ReadText(dir / "huge.sg").find("attr tile_height = 9"), std::string::npos);
+  Ran checked = Splitgram("check " + (dir / "huge.sg").string(), dir);
+  EXPECT_EQ(checked.code, 0);
+  EXPECT_NE(checked.err.find("W0113"), std::string::npos) << checked.err;
 }
 
 TEST(Edit, ScopeRecordsANewStartShape) {

@@ -138,7 +138,7 @@ TEST(Lsp, HoverShowsAttrsWithRangeAndOperations) {
   EXPECT_NE(attr.find("Height of the walls"), std::string::npos) << attr;
   EXPECT_NE(attr.find("range: min = 3, max = 12"), std::string::npos) << attr;
   std::string op = s.Reply(3)["result"]["contents"]["value"];
-  EXPECT_NE(op.find("extrude(h)"), std::string::npos) << op;
+  EXPECT_NE(op.find("extrude([direction,] h)"), std::string::npos) << op;
   std::string rule = s.Reply(4)["result"]["contents"]["value"];
   EXPECT_NE(rule.find("Facade -->"), std::string::npos) << rule;
   EXPECT_NE(rule.find("line 9"), std::string::npos) << rule;

@@ -23,17 +23,46 @@ TEST(Parse, DeepNestingIsRefusedNotOverflowed) {
   EXPECT_TRUE(Has(Codes(deep), "E0007"));
 }
 
-TEST(Parse, InvalidUtf8IsReported) {
-  EXPECT_TRUE(Has(Codes("Lot --> X.\nattr s = \"\xff\xfe\"\n"), "E0006"));
+TEST(Parse, TextNoEncodingGivesIsReported) {
+  // 0x81 is undefined in Windows-1252 and 0x02 is a control: not text.
+  EXPECT_TRUE(Has(Codes("Lot --> X.\nattr s = \"\xff\x81\"\n"), "E0006"));
+  EXPECT_TRUE(Has(Codes("Lot --> X.\nattr s = \"\xff\x02\"\n"), "E0006"));
 }
 
-TEST(Parse, MalformedUtf8IsRejectedBeforeAntlrSeesIt) {
-  // Found by fuzz_grammar: an overlong form made ANTLR's converter throw.
+TEST(Parse, MalformedUtf8IsRecodedOrRejectedBeforeAntlrSeesIt) {
+  // Found by fuzz_grammar: an overlong form made ANTLR's converter throw. Each
+  // is now read as Windows-1252 (W0009) or refused as not text (E0006).
   for (const char* bad : {"\xc0\x93", "\xc1\xbf", "\xe0\x80\x80", "\xed\xa0\x80", "\xf4\x90\x80\x80",
                           "\xf5\x80\x80\x80", "\xe2\x82", "\x80"}) {
-    EXPECT_TRUE(Has(Codes(std::string("Lot --> X.\n// ") + bad + "\n"), "E0006")) << ::testing::PrintToString(bad);
+    std::vector<std::string> codes = Codes(std::string("Lot --> X.\n// ") + bad + "\n");
+    EXPECT_TRUE(Has(codes, "W0009") || Has(codes, "E0006")) << ::testing::PrintToString(bad);
+    std::string text = bad;
+    DecodedSource d = DecodeSourceText(text);
+    if (d.encoding == SourceEncoding::Windows1252) EXPECT_EQ(FirstInvalidUtf8(text), std::string::npos);
   }
   EXPECT_TRUE(Codes("Lot --> X.\n// caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x8f\xa0\n").empty()) << "valid UTF-8 passes";
+}
+
+TEST(Parse, Latin1IsReadAsWindows1252AndKeepsEveryCharacter) {
+  // "Gr\xfc\xdfe \x80" in Windows-1252 is "Grüße €"; a UTF-8 "é" before it stays.
+  std::string text = "caf\xc3\xa9 Gr\xfc\xdf" "e \x80";
+  DecodedSource d = DecodeSourceText(text);
+  EXPECT_EQ(d.encoding, SourceEncoding::Windows1252);
+  EXPECT_EQ(d.first_bad, 8u);
+  EXPECT_EQ(text, "caf\xc3\xa9 Gr\xc3\xbc\xc3\x9f" "e \xe2\x82\xac");
+  std::vector<std::string> codes = Codes("attr s = \"Gr\xfc\xdf" "e\"\nLot --> extrude(len(s)) X.\n");
+  EXPECT_TRUE(Has(codes, "W0009"));
+  EXPECT_FALSE(Has(codes, "E0006"));
+}
+
+TEST(Parse, BracesAroundSplitPartsWithoutAStarAreThePartsOnce) {
+  DiagnosticEngine diags;
+  Compilation c = CompileText("t.sg", "Lot --> split(x) { { ~1 : A. } | 2 : B. | { ~1 : C. | 1 : D. } }\n", diags);
+  ASSERT_FALSE(diags.has_errors());
+  ASSERT_EQ(c.files.size(), 1u);
+  const ast::Element& split = c.files[0].decls[0].body->elements[0];
+  ASSERT_EQ(split.parts.size(), 4u);
+  for (const ast::Part& p : split.parts) EXPECT_EQ(p.kind, ast::Part::Kind::Sized);
 }
 
 TEST(Parse, HugeNumbersAreNotFinite) {
