@@ -1,6 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# docs/cga-coverage.md is generated from the checker's tables: stale is a failure.
+add_executable(sg_cga_coverage cga_coverage_tool.cpp)
+target_link_libraries(sg_cga_coverage PRIVATE sg_compiler)
+add_test(NAME docs/cga-coverage.md COMMAND sg_cga_coverage --check ${PROJECT_SOURCE_DIR}/docs/cga-coverage.md)
+set_tests_properties(docs/cga-coverage.md PROPERTIES LABELS golden)
+
 # Golden .sg tests: one ctest test per file, expectations inline (see golden_runner.cpp).
 add_executable(sg_golden golden_runner.cpp)
 target_link_libraries(sg_golden PRIVATE sg_driver)

@@ -12,6 +12,7 @@
 #include <unordered_map>
 
 #include "compiler/base/project.h"
+#include "compiler/check/cga_names.h"
 #include "compiler/ir/eval.h"
 #include "compiler/stdlib/stdlib.h"
 
@@ -21,32 +22,6 @@ namespace fs = std::filesystem;
 using ir::Type;
 
 namespace {
-
-// CGA operations splitgram accepts and ignores with a warning (texturing,
-// reporting, occlusion queries and geometry clean-up).
-const std::set<std::string>& IgnoredCgaOperations() {
-  static const std::set<std::string> names = {
-      "setupProjection", "projectUV",   "texture",      "tileUV",        "scaleUV",       "translateUV",
-      "rotateUV",        "normalizeUV", "deleteUV",     "copyUV",        "report",        "label",
-      "setPivot",        "softenNormals", "setNormals", "cleanupGeometry", "reduceGeometry", "convexify",
-      "envelope",        "inline",      "tag",          "deleteTags",    "setTagsFromEdgeAttrs", "trim",
-      "mirror",          "mirrorScope", "rectify",      "modify",        "resetMaterial", "splitArea",
-      "innerRectangle",  "scatter",     "shapeL",       "shapeU",        "shapeO",        "taper",
-      "roofRidge",       "union",       "subtract",     "intersect",     "deleteHoles",   "reverseNormals",
-      "alignScopeToGeometry", "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "setbackPerEdge",
-      "setbackToArea",   "splitAndSetbackPerimeter", "resetGeometry", "rotate", "translate",
-      "primitiveCylinder", "primitiveSphere", "primitiveCone", "primitiveDisk", "setMaterial"};
-  return names;
-}
-
-// Annotations CityEngine files use that have no meaning for derivation.
-const std::set<std::string>& QuietAnnotations() {
-  static const std::set<std::string> names = {
-      "Hidden", "Group", "Order", "Handle", "Color", "File", "Directory", "Angle", "Percent", "Distance",
-      "Location", "Macro", "InPorts", "OutPorts", "Static", "Dynamic", "Description", "Enum", "Range",
-      "StartRule", "Grammar", "Rename", "Tooltip", "Location", "CompressedName", "Internal", "StartScope", "StartLot", "Extracted"};
-  return names;
-}
 
 // weakly_canonical without exceptions: an odd path (too long, invalid) is
 // compared as written rather than aborting the checker (found by fuzz_derive).

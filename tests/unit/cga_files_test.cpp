@@ -3,10 +3,13 @@
 // out by hand from CityEngine's CGA reference, not printed by the code.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 
 #include "compiler/base/project.h"
+#include "compiler/check/cga_coverage.h"
 #include "compiler/check/check.h"
 #include "compiler/ir/eval.h"
 #include "tests/unit/test_support.h"
@@ -138,6 +141,38 @@ TEST(Builtins, ColoursConvertBetweenHexRgbAndHsv) {
   EXPECT_NEAR(Call("colorHexToS", {S("#ff8080")}).num, 1 - 128.0 / 255, 1e-6);
   EXPECT_NEAR(Call("colorHexToV", {S("#808080")}).num, 128.0 / 255, 1e-6);
   EXPECT_TRUE(Call("isnan", {F(std::nan(""))}).truthy());
+}
+
+}  // namespace
+}  // namespace sg
+
+namespace sg {
+namespace {
+
+// docs/cga-coverage.md promises a golden test for every supported entry.
+TEST(CgaCoverage, EverySupportedEntryHasAGoldenTest) {
+  std::string all;
+  for (const char* dir : {"/tests/golden", "/examples"}) {
+    for (auto& e : fs::recursive_directory_iterator(std::string(SG_SOURCE_DIR) + dir)) {
+      if (e.path().extension() == ".sg") all += test::ReadText(e.path()) + "\n";
+    }
+  }
+  int checked = 0;
+  for (const CgaEntry& e : CgaCoverage()) {
+    if (e.kind == CgaKind::Keyword) continue;
+    if (e.state != CgaState::Supported && e.state != CgaState::SupportedWithDifference) continue;
+    std::string name = e.name, pattern;
+    for (char c : name) pattern += std::string(std::isalnum(static_cast<unsigned char>(c)) ? "" : "\\") + c;
+    if (e.kind == CgaKind::Operation || (e.kind == CgaKind::Function && name.find('.') == std::string::npos)) {
+      pattern = "(^|[^\\w.])" + pattern + "\\s*\\(";
+    } else {
+      pattern = "(^|[^\\w.])" + pattern + "($|[^\\w])";
+    }
+    EXPECT_TRUE(std::regex_search(all, std::regex(pattern))) << e.name << " (" << NameOf(e.kind) << ") is "
+                                                             << NameOf(e.state) << " but no golden test uses it";
+    ++checked;
+  }
+  EXPECT_GT(checked, 50);
 }
 
 }  // namespace
