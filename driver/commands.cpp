@@ -92,9 +92,11 @@ bool IsIoFailure(const Compilation& c) { return c.program == nullptr; }
 
 int RunCheck(const std::vector<std::string>& files, const GrammarOptions& go, Console& con) {
   int worst = kExitOk;
+  CheckOptions options = MakeCheckOptions(go);
+  options.library_ok = true;
   for (const std::string& f : files) {
     DiagnosticEngine diags;
-    Compilation c = CompileFile(f, diags, MakeCheckOptions(go));
+    Compilation c = CompileFile(f, diags, options);
     bool errors = Report(diags, c.sources, con);
     if (IsIoFailure(c)) {
       worst = kExitUsage;

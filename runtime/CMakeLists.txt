@@ -8,6 +8,7 @@ target_link_libraries(sg_geometry PRIVATE CGAL::CGAL)
 
 add_library(sg_runtime STATIC
   interp/derive.cpp
+  interp/shape_builtins.cpp
   interp/start.cpp
   interp/assets.cpp
   interp/work_pool.cpp

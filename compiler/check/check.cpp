@@ -110,7 +110,8 @@ class Checker {
     LowerRules();
     ChooseStartRule();
     AnalyseRuleGraph();
-    ReportUnusedValues();
+    // In a library (no rules) every value is there to be imported.
+    if (!p_->rules.empty()) ReportUnusedValues();
   }
 
  private:
@@ -649,8 +650,14 @@ class Checker {
   ir::ExprPtr LowerCall(const ast::Expr& e, ExprCtx& ctx) {
     std::vector<ir::ExprPtr> args;
     bool poisoned = false;
-    for (const auto& a : e.args) {
-      args.push_back(LowerExpr(*a, ctx));
+    // A built-in's keyword argument (`assetInfo(a, sx)`, `inside(inter)`) is
+    // its name as a string, unless a user function shadows the built-in.
+    auto keyword_builtin = Lookup(function_names_, e.text, *ctx.mod) < 0 ? ir::FindBuiltin(e.text) : std::nullopt;
+    for (size_t i = 0; i < e.args.size(); ++i) {
+      const ast::Expr& a = *e.args[i];
+      bool keyword = keyword_builtin && ir::ArgKindAt(ir::InfoOf(*keyword_builtin).args, i) == 'k' &&
+                     a.kind == ast::ExprKind::Name;
+      args.push_back(keyword ? Const(ir::Value::String(a.text), a.span) : LowerExpr(a, ctx));
       poisoned |= IsPoison(*args.back());
     }
     int argc = static_cast<int>(args.size());
@@ -680,6 +687,11 @@ class Checker {
       }
       if (poisoned) {
         return Poison(e.span);
+      }
+      if (*b >= ir::BuiltinKind::Inside && *b <= ir::BuiltinKind::MinimumDistance) {
+        diags_.Emit(DiagKind::Approximated, e.span, e.text,
+                    *b == ir::BuiltinKind::MinimumDistance ? "1e9" : "false",
+                    "splitgram has no occlusion queries: no other shape is ever near");
       }
       for (int i = 0; i < argc; ++i) {
         char k = ir::ArgKindAt(info.args, static_cast<size_t>(i));
@@ -1160,8 +1172,9 @@ class Checker {
     bool qualified = el.name.find('.') != std::string::npos;
     if (!el.leaf && !qualified) {
       if (auto op = ir::FindOperation(el.name)) {
-        if (!el.has_parens) {
-          // `comp` or `split` written without arguments is still an operation.
+        if (!el.has_parens && ir::InfoOf(*op).min_args > 0) {
+          // `comp` or `split` written without arguments is still an operation;
+          // one that takes none may be written bare (`alignScopeToAxes`).
           diags_.Emit(DiagKind::WrongArity, el.span, el.name,
                       ArityText(ir::InfoOf(*op).min_args, ir::InfoOf(*op).max_args), 0);
           return;
@@ -1273,6 +1286,10 @@ class Checker {
         return {"x", "y", "z"};
       case ir::OpKind::Rotate:
         return {"scopeOrigin", "scopeCenter"};
+      case ir::OpKind::Insert:
+        // The runtime reads the indices: 0 yUp, 1 zUp, 2.. the insert modes, 5.. the clean-up modes.
+        return {"yUp",          "zUp",      "alignSizeAndPosition", "keepSizeAndPosition", "keepSizeAlignPosition",
+                "numericalCleanup", "noCleanup"};
       case ir::OpKind::Extrude:
         // Index order matters to the runtime: even = along the face, odd = world up; >= 4 flat top.
         return {"face.normal", "world.y", "vertex.normal", "world.up",
@@ -1307,6 +1324,20 @@ class Checker {
     for (int i = 0; i < argc; ++i) {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
       ok &= LowerArg(op, kind, i, el.args[i], in, ctx);
+    }
+    if (ok && op == ir::OpKind::Insert) {
+      // i(asset, upAxis, mode): each keyword in its own place.
+      static const char* const kWant[] = {"", "`yUp` or `zUp`",
+                                          "`alignSizeAndPosition`, `keepSizeAndPosition` or `keepSizeAlignPosition`",
+                                          "`numericalCleanup` or `noCleanup`"};
+      for (size_t i = 1; i < in.args.size(); ++i) {
+        int k = in.args[i].keyword;
+        bool fits = i == 1 ? k <= 1 : i == 2 ? k >= 2 && k <= 4 : k >= 5;
+        if (!fits) {
+          diags_.Emit(DiagKind::BadAxis, el.args[i].span, KeywordsOf(op)[k], info.name, kWant[i]);
+          ok = false;
+        }
+      }
     }
     if (!ok) {
       return;
@@ -1380,9 +1411,28 @@ class Checker {
       }
       return;
     }
+    if (name == "scope.sx" || name == "scope.sy" || name == "scope.sz") {
+      // set(scope.sy, h) is s('1, h, '1).
+      in.op = ir::OpKind::Scale;
+      for (int k = 0; k < 3; ++k) {
+        ir::Arg arg;
+        if (k == name.back() - 'x') {
+          arg.value = LowerExpr(*el.args[1].value, ctx);
+          arg.relative = el.args[1].relative;
+        } else {
+          arg.value = Const(ir::Value::Float(1), el.span);
+          arg.relative = true;
+        }
+        in.args.push_back(std::move(arg));
+      }
+      UpdateKnownSize(in, known);
+      body.instrs.push_back(std::move(in));
+      return;
+    }
     int a = Lookup(attr_names_, name, *rc.mod);
     if (a < 0) {
-      static const char* const kShapeAttrPrefixes[] = {"material.", "trim.", "comp.", "seedian", "initialShape."};
+      static const char* const kShapeAttrPrefixes[] = {"material.", "trim.", "comp.", "seedian", "initialShape.",
+                                                       "scope.", "pivot."};
       for (const char* prefix : kShapeAttrPrefixes) {
         if (name.rfind(prefix, 0) == 0) {
           diags_.Emit(DiagKind::UnsupportedOperation, el.name_span, fmt::format("set({})", name));
@@ -1548,7 +1598,7 @@ class Checker {
       }
     } else if (in.op != ir::OpKind::Translate && in.op != ir::OpKind::Color && in.op != ir::OpKind::Material &&
                in.op != ir::OpKind::Print && in.op != ir::OpKind::Center && in.op != ir::OpKind::Insert &&
-               in.op != ir::OpKind::PrimitiveCube && in.op != ir::OpKind::PrimitiveQuad &&
+               !((in.op == ir::OpKind::PrimitiveCube || in.op == ir::OpKind::PrimitiveQuad) && in.args.empty()) &&
                in.op != ir::OpKind::Split && in.op != ir::OpKind::Comp && in.op != ir::OpKind::Setback &&
                in.op != ir::OpKind::Repeat) {
       known = {};
@@ -1583,12 +1633,12 @@ class Checker {
       if (ok && p.key->kind == ast::ExprKind::Name) {
         std::string word = p.key->text;
         sc.name = word;
-        if (op == ir::OpKind::Comp && word.rfind("world.", 0) == 0) {
+        if (word.rfind("world.", 0) == 0) {
           sc.world = true;
           word = word.substr(6);
           auto w = std::find_if(kWorld.begin(), kWorld.end(), [&](auto& e) { return e.first == word; });
           if (w != kWorld.end()) word = NameOf(w->second);
-        } else if (op == ir::OpKind::Comp && (word.rfind("object.", 0) == 0 || word.rfind("street.", 0) == 0)) {
+        } else if (word.rfind("object.", 0) == 0 || word.rfind("street.", 0) == 0) {
           // Relative to the initial shape (object) or its street edge: taken
           // relative to the current scope (docs/cga-coverage.md).
           word = word.substr(7);
@@ -1615,7 +1665,7 @@ class Checker {
                     fmt::format("one of `{}`{}", fmt::join(names, "`, `"),
                                 op == ir::OpKind::Comp ? " (eave, ridge, hip and valley in comp(e) only), a face index, or "
                                                          "`world.`, `object.` or `street.` before a direction"
-                                                       : ""));
+                                                       : ", or `world.`, `object.` or `street.` before a direction"));
         continue;
       }
       KnownSize child{};
@@ -1631,7 +1681,13 @@ class Checker {
 
   void ChooseStartRule() {
     if (p_->rules.empty()) {
-      diags_.Emit(DiagKind::NoStartRule, Span{c_.files[0].file_id, 0, 0}, "the grammar has no rules");
+      bool declares = !c_.files[0].decls.empty();
+      if (options_.library_ok && declares) {
+        // A CityEngine library file: attrs, consts and functions to import.
+        diags_.Emit(DiagKind::LibraryFile, Span{c_.files[0].file_id, 0, 0});
+      } else {
+        diags_.Emit(DiagKind::NoStartRule, Span{c_.files[0].file_id, 0, 0}, "the grammar has no rules");
+      }
       return;
     }
     if (!options_.start_rule.empty()) {

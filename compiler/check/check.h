@@ -31,6 +31,9 @@ struct CheckOptions {
   uint64_t max_file_bytes = 64ull << 20;
   // The project imports and assets resolve in (compiler/base/project.h).
   ProjectOptions project;
+  // `check` of a file with declarations but no rules (a library to import):
+  // a warning (W0115) instead of E0108, which derive keeps.
+  bool library_ok = false;
 };
 
 struct Compilation {

@@ -235,8 +235,10 @@ EvalResult ApplyOperator(ExprOp op, const Value* a, size_t n) {
   }
 }
 
+bool NeedsShape(BuiltinKind b) { return b >= BuiltinKind::PrintValue && b <= BuiltinKind::MinimumDistance; }
+
 bool IsPure(BuiltinKind b) {
-  return b != BuiltinKind::Rand && b != BuiltinKind::Prob && b != BuiltinKind::ListRandom;
+  return b != BuiltinKind::Rand && b != BuiltinKind::Prob && b != BuiltinKind::ListRandom && !NeedsShape(b);
 }
 
 EvalResult ApplyBuiltin(BuiltinKind b, const Value* a, size_t n) {
@@ -254,6 +256,7 @@ EvalResult ApplyBuiltin(BuiltinKind b, const Value* a, size_t n) {
     return Fail(fmt::format("`{}` needs a single value, not {}; index the array first", info.name, TypeName(a[0].type)));
   }
   if (IsStringBuiltin(b)) return ApplyStringBuiltin(b, a, n);
+  if (NeedsShape(b)) return Fail(fmt::format("`{}` needs a shape", info.name));
   auto x = [&](size_t i) { return i < n ? a[i].num : 0.0; };
   switch (b) {
     case BuiltinKind::IsNan:

@@ -34,6 +34,9 @@ bool IsStringBuiltin(BuiltinKind b);
 EvalResult ApplyStringBuiltin(BuiltinKind b, const Value* args, size_t count);
 // The item of a string list ("a;b;c;") that u in [0, 1) picks (listRandom).
 std::string ListPick(const std::string& list, double u);
+// Built-ins the runtime evaluates with the shape, the project or the log
+// (runtime/interp/shape_builtins.h); ApplyBuiltin refuses them.
+bool NeedsShape(BuiltinKind b);
 // Pure built-ins can be folded when their arguments are constant.
 bool IsPure(BuiltinKind b);
 // Parses "#rgb" or "#rrggbb" into 0..1 components; false if it is not a colour.

@@ -90,7 +90,7 @@ std::string FromHsv(double h, double s, double v) {
 
 }  // namespace
 
-bool IsStringBuiltin(BuiltinKind b) { return b >= BuiltinKind::Count && b <= BuiltinKind::ColorHexToV; }
+bool IsStringBuiltin(BuiltinKind b) { return b >= BuiltinKind::Count && b <= BuiltinKind::IsOdd; }
 
 EvalResult ApplyStringBuiltin(BuiltinKind b, const Value* a, size_t n) {
   const BuiltinInfo& info = InfoOf(b);
@@ -197,6 +197,27 @@ EvalResult ApplyStringBuiltin(BuiltinKind b, const Value* a, size_t n) {
       double hsv[3];
       ToHsv(rgb, hsv);
       return Ok(Value::Float(hsv[b == BuiltinKind::ColorHexToH ? 0 : b == BuiltinKind::ColorHexToS ? 1 : 2]));
+    }
+    case BuiltinKind::FileName:
+    case BuiltinKind::FileBasename:
+    case BuiltinKind::FileDirectory:
+    case BuiltinKind::FileExtension: {
+      std::string path = s(0);
+      size_t slash = path.rfind('/');
+      std::string dir = slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+      std::string name = path.substr(dir.size());
+      size_t dot = name.rfind('.');
+      if (b == BuiltinKind::FileName) return Ok(Value::String(name));
+      if (b == BuiltinKind::FileDirectory) return Ok(Value::String(dir));
+      if (b == BuiltinKind::FileExtension) return Ok(Value::String(dot == std::string::npos ? "" : name.substr(dot)));
+      return Ok(Value::String(dot == std::string::npos ? name : name.substr(0, dot)));
+    }
+    case BuiltinKind::IsEven:
+    case BuiltinKind::IsOdd: {
+      double v = x(0);
+      bool integer = std::isfinite(v) && std::floor(v) == v;
+      bool even = integer && std::fmod(std::fabs(v), 2.0) == 0;
+      return Ok(Value::Bool(b == BuiltinKind::IsEven ? even : integer && !even));
     }
     default:
       return Fail("unknown built-in");

@@ -1,4 +1,5 @@
 #include "runtime/interp/derive.h"
+#include "runtime/interp/shape_builtins.h"
 
 #include <algorithm>
 #include <chrono>
@@ -196,6 +197,28 @@ class Worker {
     ++t.applications;
     t.copies += copies;
   }
+  Value EvalShapeBuiltin(ir::BuiltinKind b, const Value* args, size_t n, const ir::Expr& e, EvalCtx& ctx) {
+    struct Draw {
+      Worker* w;
+      EvalCtx* ctx;
+    } draw{this, &ctx};
+    ShapeBuiltinCtx c;
+    c.program = &p_;
+    c.scope = &ctx.shape->scope;
+    c.geom = &ctx.shape->geom;
+    c.file = e.span.file;
+    c.assets = &s_.assets;
+    c.log = &out_.log;
+    c.draw = [](void* d) { return static_cast<Draw*>(d)->w->Rand01(*static_cast<Draw*>(d)->ctx); };
+    c.draw_state = &draw;
+    Value out = Value::Float(0);
+    std::string error;
+    if (!ApplyShapeBuiltin(b, args, n, c, out, error) && ctx.error.empty()) {
+      ctx.error = error;
+      ctx.error_span = e.span;
+    }
+    return out;
+  }
   double Rand01(EvalCtx& ctx) {
     uint64_t bits = SplitMix(ctx.shape->seed ^ SplitMix(0x5eedull + (*ctx.rand_counter)++));
     return static_cast<double>(bits >> 11) * (1.0 / 9007199254740992.0);
@@ -358,6 +381,7 @@ Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
         double lo = n == 2 ? args[0].num : 0, hi = n == 2 ? args[1].num : n == 1 ? args[0].num : 1;
         return Value::Float(lo + (hi - lo) * Rand01(ctx));
       }
+      if (ir::NeedsShape(b)) return EvalShapeBuiltin(b, args, n, e, ctx);
       if (b == ir::BuiltinKind::ListRandom) {
         return Value::String(ir::ListPick(args[0].type == ir::Type::String ? args[0].text() : args[0].ToString(),
                                           Rand01(ctx)));
@@ -1034,10 +1058,11 @@ void Worker::SetbackOp(const ir::Instr& in, ShapeState& cur, Task& task, std::ve
     for (size_t c = 0; c < in.cases.size(); ++c) {
       ir::Selector sel = in.cases[c].selector;
       if (sel == ir::Selector::Remainder) continue;
+      Vec3 n = in.cases[c].world ? cur.scope.DirToWorld(outward[e]) : outward[e];
       // For a setback, `side` means the left and right edges.
-      bool m = sel == ir::Selector::Side ? Matches(ir::Selector::Left, 0, 0, outward[e], {}) ||
-                                               Matches(ir::Selector::Right, 0, 0, outward[e], {})
-                                         : Matches(sel, 0, 0, outward[e], {});
+      bool m = sel == ir::Selector::Side ? Matches(ir::Selector::Left, 0, 0, n, {}) ||
+                                               Matches(ir::Selector::Right, 0, 0, n, {})
+                                         : Matches(sel, 0, 0, n, {});
       if (m) {
         owner[e] = static_cast<int>(c);
         break;
@@ -1099,26 +1124,49 @@ bool Worker::Insert(const ir::Instr& in, ShapeState& cur, EvalCtx& ctx) {
     s_.Fail(DiagKind::AssetError, in.span, fmt::format("cannot insert `{}`: {}", v.text(), error));
     return false;
   }
+  // i(asset, upAxis, mode): KeywordsOf(Insert) in the checker lists yUp, zUp,
+  // alignSizeAndPosition, keepSizeAndPosition, keepSizeAlignPosition in that order.
+  bool z_up = in.args.size() > 1 && in.args[1].keyword == 1;
+  int mode = in.args.size() > 2 ? in.args[2].keyword : 2;
+  geo::Geometry geom = asset->geometry;
+  Vec3 size = asset->size;
+  if (z_up) {
+    // The asset's z is up: turn it so that it is y, minimum back at the origin.
+    for (Vec3& p : geom.verts) p = {p.x, p.z, size.y - p.y};
+    size = {size.x, size.z, size.y};
+  }
+  if (mode != 2) {
+    // Kept at its own size: keepSizeAlignPosition centres it in the scope's x
+    // and z; keepSizeAndPosition leaves its minimum at the scope origin (assets
+    // are read with their minimum at the origin).
+    if (mode == 4) {
+      cur.scope.origin += cur.scope.axis[0] * ((cur.scope.size.x - size.x) / 2) +
+                          cur.scope.axis[2] * ((cur.scope.size.z - size.z) / 2);
+    }
+    cur.scope.size = size;
+    cur.geom = std::move(geom);
+    return true;
+  }
   // Scale each axis to the scope; an axis where the scope is flat keeps the
   // asset's proportions (the mean scale of the other axes).
   Vec3 f;
   double sum = 0;
   int nonzero = 0;
   for (int k = 0; k < 3; ++k) {
-    if (cur.scope.size[k] > 1e-12 && asset->size[k] > 1e-12) {
-      f[k] = cur.scope.size[k] / asset->size[k];
+    if (cur.scope.size[k] > 1e-12 && size[k] > 1e-12) {
+      f[k] = cur.scope.size[k] / size[k];
       sum += f[k];
       ++nonzero;
     }
   }
   double mean = nonzero > 0 ? sum / nonzero : 1.0;
   for (int k = 0; k < 3; ++k) {
-    if (!(cur.scope.size[k] > 1e-12 && asset->size[k] > 1e-12)) {
+    if (!(cur.scope.size[k] > 1e-12 && size[k] > 1e-12)) {
       f[k] = mean;
-      cur.scope.size[k] = asset->size[k] * mean;
+      cur.scope.size[k] = size[k] * mean;
     }
   }
-  cur.geom = asset->geometry;
+  cur.geom = std::move(geom);
   geo::ScaleAxes(cur.geom, f);
   return true;
 }
@@ -1217,10 +1265,14 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
       return true;
     }
     case ir::OpKind::PrimitiveCube:
-      cur.geom = geo::Box(cur.scope.size);
-      return true;
     case ir::OpKind::PrimitiveQuad:
-      cur.geom = geo::Rectangle(cur.scope.size);
+      // primitiveCube(w, h, d) and primitiveQuad(w, l) also set the scope's size.
+      for (size_t k = 0; k < in.args.size(); ++k) {
+        double v = arg(k);
+        if (!Check(ctx)) return false;
+        cur.scope.size[in.op == ir::OpKind::PrimitiveQuad && k == 1 ? 1 : static_cast<int>(k)] = v;
+      }
+      cur.geom = in.op == ir::OpKind::PrimitiveCube ? geo::Box(cur.scope.size) : geo::Rectangle(cur.scope.size);
       return true;
     case ir::OpKind::Color: {
       if (in.args.size() == 1) {

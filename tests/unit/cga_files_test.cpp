@@ -89,6 +89,22 @@ TEST(Project, AnImportOutsideTheProjectIsOneErrorAndNothingIsRead) {
   EXPECT_FALSE(diags2.has_errors());
 }
 
+TEST(Check, ALibraryFileWithoutRulesWarnsUnderCheckAndDeriveRefusesIt) {
+  const char* lib = "attr floor_height = 3\nstoreys(h) = floor(h / floor_height)\n";
+  CheckOptions check;
+  check.library_ok = true;
+  DiagnosticEngine as_check, as_derive;
+  CompileText("lib.cga", lib, as_check, check);
+  ASSERT_EQ(as_check.diagnostics().size(), 1u);
+  EXPECT_EQ(std::string(InfoOf(as_check.diagnostics()[0].kind).code), "W0115");
+  CompileText("lib.cga", lib, as_derive);
+  EXPECT_TRUE(as_derive.has_errors());
+  // An empty file is no library.
+  DiagnosticEngine empty;
+  CompileText("empty.cga", "", empty, check);
+  EXPECT_TRUE(empty.has_errors());
+}
+
 ir::Value Call(const char* name, std::vector<ir::Value> args) {
   auto b = ir::FindBuiltin(name);
   EXPECT_TRUE(b.has_value()) << name;

@@ -19,6 +19,8 @@ const std::map<std::string, std::string> kUntested = {
     {"E0006", "bytes that are not text cannot live in a golden file that must itself be text; see parse_test.cpp"},
     {"W0009", "a Latin-1 golden file would not pass fmt --check (fmt writes UTF-8); see parse_test.cpp and the "
               "latin1_grammar case in tests/bad/manifest.json"},
+    {"W0115", "only `check` reports it (golden tests derive, and derive refuses a file without rules); see "
+              "cga_files_test.cpp"},
     {"E0007", "deep nesting needs a 100 KB file; see parse_test.cpp"},
     {"E0008", "needs a file over the size limit; see cli_test.cpp"},
     {"W0604", "reserved for geometry repairs reported during derivation"},

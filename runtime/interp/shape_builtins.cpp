@@ -1,0 +1,289 @@
+#include "runtime/interp/shape_builtins.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "compiler/base/project.h"
+#include "compiler/ir/eval.h"
+#include "runtime/interp/derive.h"
+
+namespace sg {
+
+namespace {
+
+using geo::Vec3;
+using ir::Value;
+namespace fs = std::filesystem;
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+std::string Text(const Value& v) { return v.type == ir::Type::String ? v.text() : v.ToString(); }
+
+// Corners of the shape in world coordinates, face by face.
+std::vector<std::vector<Vec3>> WorldFaces(const ShapeBuiltinCtx& c) {
+  std::vector<std::vector<Vec3>> faces;
+  for (const geo::Face& f : c.geom->faces) {
+    const Vec3* p = c.geom->FaceVerts(f);
+    std::vector<Vec3> w;
+    for (uint32_t i = 0; i < f.count; ++i) w.push_back(c.scope->ToWorld(p[i]));
+    faces.push_back(std::move(w));
+  }
+  return faces;
+}
+
+// Vertices welded within a tolerance of the shape's size, and edges between them.
+struct Welded {
+  std::vector<std::vector<int>> faces;
+  size_t vertices = 0;
+  std::map<std::pair<int, int>, int> edge_uses;
+};
+
+Welded Weld(const std::vector<std::vector<Vec3>>& faces, double tol) {
+  Welded w;
+  std::map<std::array<long long, 3>, int> ids;
+  auto key = [&](const Vec3& p) {
+    return std::array<long long, 3>{std::llround(p.x / tol), std::llround(p.y / tol), std::llround(p.z / tol)};
+  };
+  for (const auto& f : faces) {
+    std::vector<int> idx;
+    for (const Vec3& p : f) {
+      auto [it, fresh] = ids.emplace(key(p), static_cast<int>(ids.size()));
+      idx.push_back(it->second);
+    }
+    for (size_t i = 0; i < idx.size(); ++i) {
+      int a = idx[i], b = idx[(i + 1) % idx.size()];
+      if (a != b) ++w.edge_uses[{std::min(a, b), std::max(a, b)}];
+    }
+    w.faces.push_back(std::move(idx));
+  }
+  w.vertices = ids.size();
+  return w;
+}
+
+double Tolerance(const ShapeBuiltinCtx& c) {
+  double s = std::max({c.scope->size.x, c.scope->size.y, c.scope->size.z, 1e-9});
+  return 1e-6 * s;
+}
+
+// Matches a path against a pattern with `*` (no `/`) and `?`.
+bool Glob(const char* p, const char* s) {
+  for (; *p; ++p, ++s) {
+    if (*p == '*') {
+      for (const char* t = s;; ++t) {
+        if (Glob(p + 1, t)) return true;
+        if (*t == '\0' || *t == '/') return false;
+      }
+    }
+    if (*s == '\0' || (*p != '?' && *p != *s) || (*p == '?' && *s == '/')) return false;
+  }
+  return *s == '\0';
+}
+
+// fileSearch: the project's files matching `pattern` (relative to the root; a
+// leading `/Project/` workspace prefix is dropped), sorted, as a string list.
+std::string Search(const ShapeBuiltinCtx& c, std::string pattern) {
+  const std::string& root = c.program->project_root;
+  std::string name = fs::path(root).filename().string();
+  if (pattern.rfind("/" + name + "/", 0) == 0) pattern = pattern.substr(name.size() + 2);
+  std::vector<std::string> found;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(root, fs::directory_options::skip_permission_denied, ec), end;
+  size_t seen = 0;
+  for (; !ec && it != end && seen < 100000; it.increment(ec), ++seen) {
+    if (!it->is_regular_file(ec)) continue;
+    std::string rel = fs::path(it->path()).lexically_relative(root).generic_string();
+    if (Glob(pattern.c_str(), rel.c_str()) || Glob(pattern.c_str(), ("assets/" + rel).c_str()) ||
+        (rel.rfind("assets/", 0) == 0 && Glob(pattern.c_str(), rel.substr(7).c_str()))) {
+      found.push_back(rel);
+    }
+  }
+  std::sort(found.begin(), found.end());
+  std::string list;
+  for (const std::string& f : found) list += f + ";";
+  return list;
+}
+
+}  // namespace
+
+bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeBuiltinCtx& c, Value& out,
+                       std::string& error) {
+  using B = ir::BuiltinKind;
+  switch (b) {
+    case B::PrintValue:
+      if (c.log) c.log->push_back(Text(a[0]));
+      out = a[0];
+      return true;
+    case B::GeometryNFaces:
+      out = Value::Float(static_cast<double>(c.geom->faces.size()));
+      return true;
+    case B::GeometryNVertices:
+    case B::GeometryNEdges:
+    case B::GeometryBoundaryLength:
+    case B::GeometryIsClosedSurface: {
+      auto faces = WorldFaces(c);
+      Welded w = Weld(faces, Tolerance(c));
+      if (b == B::GeometryNVertices) {
+        out = Value::Float(static_cast<double>(w.vertices));
+      } else if (b == B::GeometryNEdges) {
+        out = Value::Float(static_cast<double>(w.edge_uses.size()));
+      } else if (b == B::GeometryIsClosedSurface) {
+        bool closed = !w.edge_uses.empty() &&
+                      std::all_of(w.edge_uses.begin(), w.edge_uses.end(), [](auto& e) { return e.second == 2; });
+        out = Value::Bool(closed);
+      } else {
+        double length = 0;
+        for (size_t f = 0; f < faces.size(); ++f) {
+          const auto& idx = w.faces[f];
+          for (size_t i = 0; i < idx.size(); ++i) {
+            int p = idx[i], q = idx[(i + 1) % idx.size()];
+            if (p != q && w.edge_uses[{std::min(p, q), std::max(p, q)}] == 1) {
+              length += geo::Length(faces[f][(i + 1) % idx.size()] - faces[f][i]);
+            }
+          }
+        }
+        out = Value::Float(length);
+      }
+      return true;
+    }
+    case B::GeometryHeight: {
+      double lo = INFINITY, hi = -INFINITY;
+      for (const Vec3& v : c.geom->verts) {
+        double y = c.scope->ToWorld(v).y;
+        lo = std::min(lo, y);
+        hi = std::max(hi, y);
+      }
+      out = Value::Float(c.geom->verts.empty() ? 0.0 : hi - lo);
+      return true;
+    }
+    case B::GeometryVolume: {
+      // Divergence theorem over fan triangles; a surface that does not close
+      // has no volume.
+      auto faces = WorldFaces(c);
+      Welded w = Weld(faces, Tolerance(c));
+      bool closed = !w.edge_uses.empty() &&
+                    std::all_of(w.edge_uses.begin(), w.edge_uses.end(), [](auto& e) { return e.second == 2; });
+      double v = 0;
+      for (const auto& f : faces) {
+        for (size_t i = 1; i + 1 < f.size(); ++i) v += geo::Dot(f[0], geo::Cross(f[i], f[i + 1])) / 6.0;
+      }
+      out = Value::Float(closed ? std::fabs(v) : 0.0);
+      return true;
+    }
+    case B::GeometryIsPlanar: {
+      double tol = std::cos(std::max(0.0, a[0].num) * kDeg);
+      auto faces = WorldFaces(c);
+      bool planar = true;
+      Vec3 first{};
+      for (const auto& f : faces) {
+        Vec3 nrm = geo::PolygonNormal(f.data(), static_cast<uint32_t>(f.size()));
+        if (geo::Length(nrm) < 0.5) continue;
+        if (geo::Length(first) < 0.5) first = nrm;
+        planar &= geo::Dot(first, nrm) >= tol - 1e-12;
+      }
+      out = Value::Bool(planar);
+      return true;
+    }
+    case B::GeometryIsRectangular: {
+      double tol = std::max(0.0, a[0].num);
+      bool rect = c.geom->faces.size() == 1 && c.geom->faces[0].count == 4;
+      if (rect) {
+        const Vec3* p = c.geom->FaceVerts(c.geom->faces[0]);
+        for (int i = 0; i < 4 && rect; ++i) {
+          Vec3 u = geo::Normalized(p[(i + 3) % 4] - p[i]), v = geo::Normalized(p[(i + 1) % 4] - p[i]);
+          double angle = std::acos(std::clamp(geo::Dot(u, v), -1.0, 1.0)) / kDeg;
+          rect = std::fabs(angle - 90) <= tol + 1e-9;
+        }
+      }
+      out = Value::Bool(rect);
+      return true;
+    }
+    case B::GeometryIsConcave: {
+      bool concave = false;
+      for (const geo::Face& f : c.geom->faces) {
+        const Vec3* p = c.geom->FaceVerts(f);
+        Vec3 nrm = geo::PolygonNormal(p, f.count);
+        for (uint32_t i = 0; i < f.count && !concave; ++i) {
+          Vec3 turn = geo::Cross(p[(i + 1) % f.count] - p[i], p[(i + 2) % f.count] - p[(i + 1) % f.count]);
+          concave = geo::Dot(turn, nrm) < -1e-12;
+        }
+      }
+      out = Value::Bool(concave);
+      return true;
+    }
+    case B::GeometryAngle: {
+      std::string what = Text(a[0]);
+      auto faces = WorldFaces(c);
+      if (what == "maxSlope") {
+        double slope = 0;
+        for (const auto& f : faces) {
+          Vec3 nrm = geo::PolygonNormal(f.data(), static_cast<uint32_t>(f.size()));
+          if (geo::Length(nrm) > 0.5) slope = std::max(slope, std::acos(std::clamp(std::fabs(nrm.y), 0.0, 1.0)) / kDeg);
+        }
+        out = Value::Float(slope);
+        return true;
+      }
+      if (what == "azimuth" || what == "zenith") {
+        Vec3 nrm = faces.empty() ? Vec3{0, 1, 0}
+                                 : geo::PolygonNormal(faces[0].data(), static_cast<uint32_t>(faces[0].size()));
+        // North is -z, east +x (CityEngine's world frame).
+        double v = what == "zenith" ? std::acos(std::clamp(nrm.y, -1.0, 1.0)) / kDeg
+                                    : std::fmod(std::atan2(nrm.x, -nrm.z) / kDeg + 360.0, 360.0);
+        out = Value::Float(v);
+        return true;
+      }
+      error = fmt::format("geometry.angle takes maxSlope, azimuth or zenith, not `{}`", what);
+      return false;
+    }
+    case B::FileExists:
+      out = Value::Bool(ResolveAsset(*c.program, c.file, Text(a[0])).ok());
+      return true;
+    case B::FileSearch:
+    case B::FileRandom: {
+      std::string list = c.program->project_root.empty() ? std::string() : Search(c, Text(a[0]));
+      if (b == B::FileSearch) {
+        out = Value::String(list);
+      } else {
+        out = Value::String(ir::ListPick(list, c.draw ? c.draw(c.draw_state) : 0.0));
+      }
+      return true;
+    }
+    case B::AssetInfo: {
+      std::string what = Text(a[1]);
+      Project::Resolved where = ResolveAsset(*c.program, c.file, Text(a[0]));
+      std::string why;
+      std::shared_ptr<const Asset> asset = where.ok() && c.assets ? c.assets->Get(where.path, why) : nullptr;
+      if (!asset) {
+        error = fmt::format("assetInfo: cannot read `{}`: {}", Text(a[0]), where.ok() ? why : where.error);
+        return false;
+      }
+      if (what == "sx" || what == "sy" || what == "sz") {
+        out = Value::Float(asset->size[what[1] - 'x']);
+      } else if (what == "tx" || what == "ty" || what == "tz") {
+        out = Value::Float(0);
+      } else {
+        error = fmt::format("assetInfo takes sx, sy, sz, tx, ty or tz, not `{}`", what);
+        return false;
+      }
+      return true;
+    }
+    case B::Inside:
+    case B::Overlaps:
+    case B::Touches:
+      out = Value::Bool(false);
+      return true;
+    case B::MinimumDistance:
+      out = Value::Float(1e9);
+      return true;
+    default:
+      error = "unknown built-in";
+      return false;
+  }
+  (void)n;
+}
+
+}  // namespace sg
