@@ -159,13 +159,16 @@ parts
     : part ('|' part)*
     ;
 
-// A group without `*` is its parts written once (CGA allows the braces).
+// A group without `*` is its parts written once (CGA allows the braces). A
+// bare part, a body without a size or selector, is the block of
+// `scatter(...) { Tree }` and `inline { ... }`.
 part
     : '{' parts '}' STAR?                  # repeatGroupPart
     | TILDE expr ':' body                  # floatingPart
     | REL expr ':' body                    # relativePart
     | expr ':' body                        # plainPart
     | expr '=' body                        # mergedPart
+    | element+                             # barePart
     ;
 
 arguments

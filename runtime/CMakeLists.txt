@@ -2,7 +2,8 @@
 add_library(sg_geometry STATIC
   geometry/geometry.cpp
   geometry/footprint_ops.cpp
-  geometry/polygons.cpp)
+  geometry/polygons.cpp
+  geometry/scatter.cpp)
 target_include_directories(sg_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sg_geometry PRIVATE CGAL::CGAL)
 

@@ -99,7 +99,8 @@ struct Part {
   Kind kind = Kind::Sized;
   SizeKind size_kind = SizeKind::Absolute;
   // The size, or for comp/setback the selector written as an expression (a name
-  // or an index) that the checker interprets.
+  // or an index) that the checker interprets; null for a bare part
+  // (`scatter(...) { Tree }`).
   ExprPtr key;
   BodyPtr body;
   std::vector<Part> group;

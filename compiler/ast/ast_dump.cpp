@@ -133,8 +133,8 @@ class Dumper {
         continue;
       }
       const char* k = p.size_kind == SizeKind::Floating ? "~" : p.size_kind == SizeKind::Relative ? "'" : "";
-      Line(depth, fmt::format("part {}@{}", k, At(p.span)));
-      DumpExpr(*p.key, depth + 1);
+      Line(depth, fmt::format("part {}@{}", p.key ? k : "bare ", At(p.span)));
+      if (p.key) DumpExpr(*p.key, depth + 1);
       DumpBody(*p.body, depth + 1);
     }
   }

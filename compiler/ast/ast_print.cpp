@@ -477,7 +477,11 @@ class Printer {
     return s + ")";
   }
 
+  // A part's size or selector and its `:` or `=`; nothing for a bare part.
+  std::string PartHead(const Part& p) { return p.key ? PartKey(p) + (p.merged ? " =" : " :") : std::string(); }
+
   std::string PartKey(const Part& p) {
+    if (!p.key) return "";
     switch (p.size_kind) {
       case SizeKind::Floating:
         return Prefixed("~", *p.key);
@@ -498,7 +502,8 @@ class Printer {
     // Only called where NeedsBreak is false, so the body has a one-line form.
     std::string body;
     InlineBody(*p.body, body);
-    return PartKey(p) + (p.merged ? " =" : " :") + (body.empty() ? "" : " " + body);
+    std::string head = PartHead(p);
+    return head + (body.empty() || head.empty() ? "" : " ") + body;
   }
 
   std::string InlineElement(const Element& el) {
@@ -605,7 +610,8 @@ class Printer {
         }
         continue;
       }
-      std::string key = lead + PartKey(p) + (p.merged ? " =" : " :");
+      // A bare part's body follows the lead (`| Tree`) as a sized part's follows its `:`.
+      std::string key = p.key ? lead + PartHead(p) : lead.substr(0, lead.size() - 1);
       std::string body;
       if (!HasCommentWithin(p.span) && p.body->kind == Body::Kind::Sequence && InlineBody(*p.body, body) &&
           !std::any_of(p.body->elements.begin(), p.body->elements.end(), [&](const Element& e) { return NeedsBreak(e); }) &&

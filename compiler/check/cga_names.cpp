@@ -9,7 +9,7 @@ const std::set<std::string>& IgnoredCgaOperations() {
       "setPivot",        "softenNormals", "setNormals", "cleanupGeometry", "reduceGeometry", "convexify",
       "envelope",        "inline",      "tag",          "deleteTags",    "setTagsFromEdgeAttrs", "trim",
       "mirrorScope",     "rectify",     "modify",       "resetMaterial", "splitArea",
-      "innerRectangle",  "scatter",     "shapeL",       "shapeU",        "shapeO",        "taper",
+      "innerRectangle",  "shapeL",       "shapeU",        "shapeO",        "taper",
       "roofRidge",       "union",       "subtract",     "intersect",     "deleteHoles",   "reverseNormals",
       "alignScopeToGeometry", "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "setbackPerEdge",
       "setbackToArea",   "splitAndSetbackPerimeter", "resetGeometry", "rotate", "translate",

@@ -1196,7 +1196,12 @@ class Checker {
       return;
     }
     if (!qualified && IgnoredCgaOperations().count(el.name)) {
+      if (el.has_block && LowerApproximatedBlock(el, body, rc, known)) return;
       diags_.Emit(DiagKind::UnsupportedOperation, el.name_span, el.name);
+      // The block's rules are still checked (and count as used), though
+      // nothing derives them.
+      std::vector<ir::BodyPtr> unused;
+      for (const ast::Part& p : el.parts) LowerPartBodies(p, rc, unused);
       in.kind = ir::InstrKind::Ignored;
       body.instrs.push_back(std::move(in));
       return;
@@ -1231,6 +1236,66 @@ class Checker {
     }
     diags_.Emit(DiagKind::ImplicitLeaf, el.name_span, el.name, el.name, DidYouMean(el.name, candidates));
     AddLeaf(el, body, rc);
+  }
+
+  void LowerPartBodies(const ast::Part& p, RuleCtx& rc, std::vector<ir::BodyPtr>& out) {
+    for (const ast::Part& q : p.group) LowerPartBodies(q, rc, out);
+    if (p.body) {
+      KnownSize none{};
+      out.push_back(LowerBody(*p.body, rc, none));
+    }
+  }
+
+  // CGA block operations splitgram approximates, with a warning: splitArea
+  // splits by length (the same on a rectangle), and the others (innerRectangle,
+  // shapeL/U/O, setbackPerEdge, setbackToArea, splitAndSetbackPerimeter,
+  // inline) give the whole shape to their first part. False for the rest.
+  bool LowerApproximatedBlock(const ast::Element& el, ir::Body& body, RuleCtx& rc, KnownSize& known) {
+    static const std::set<std::string> kFirstPart = {"innerRectangle", "shapeL", "shapeU", "shapeO", "setbackPerEdge",
+                                                     "setbackToArea", "splitAndSetbackPerimeter", "inline"};
+    if (el.name == "splitArea") {
+      diags_.Emit(DiagKind::Approximated, el.name_span, el.name, "a split by length",
+                  "the same as by area on a rectangle");
+      LowerOperation(ir::OpKind::Split, el, body, rc, known);
+      return true;
+    }
+    if (!kFirstPart.count(el.name) || el.parts.empty()) return false;
+    const ast::Part* first = &el.parts[0];
+    while (first->kind == ast::Part::Kind::Group && !first->group.empty()) first = &first->group[0];
+    if (!first->body) return false;
+    diags_.Emit(DiagKind::Approximated, el.name_span, el.name, "the whole shape to its first part",
+                "splitgram does not compute this operation");
+    ExprCtx ctx = ExprContextOf(rc);
+    for (const ast::Arg& a : el.args) {
+      if (a.value->kind != ast::ExprKind::Name || Lookup(attr_names_, a.value->text, *rc.mod) >= 0) {
+        LowerExpr(*a.value, ctx);  // checked, for names and types
+      }
+    }
+    // comp(f) { all = First }: the shape, unchanged, as one successor.
+    ir::Instr in;
+    in.kind = ir::InstrKind::Operation;
+    in.op = ir::OpKind::Comp;
+    in.span = el.span;
+    ir::Arg f;
+    f.keyword = 0;
+    in.args.push_back(std::move(f));
+    ir::SelectorCase all;
+    all.selector = ir::Selector::All;
+    all.merged = true;
+    all.name = "all";
+    all.span = first->span;
+    bool saved = rc.reducing;
+    rc.reducing = true;
+    KnownSize none{};
+    all.body = LowerBody(*first->body, rc, none);
+    std::vector<ir::BodyPtr> unused;
+    for (size_t i = 1; i < el.parts.size(); ++i) LowerPartBodies(el.parts[i], rc, unused);
+    rc.reducing = saved;
+    in.cases.push_back(std::move(all));
+    body.has_successors = true;
+    known = {};
+    body.instrs.push_back(std::move(in));
+    return true;
   }
 
   void AddLeaf(const ast::Element& el, ir::Body& body, RuleCtx& rc) {
@@ -1286,6 +1351,10 @@ class Checker {
         return {"x", "y", "z"};
       case ir::OpKind::Rotate:
         return {"scopeOrigin", "scopeCenter"};
+      case ir::OpKind::Scatter:
+        // The runtime reads the indices: 0-2 domains, 3-4 distributions, 5.. the gaussian's centre.
+        return {"surface", "volume", "scope", "uniform", "gaussian", "center", "front", "back", "left", "right",
+                "top", "bottom"};
       case ir::OpKind::Insert:
         // The runtime reads the indices: 0 yUp, 1 zUp, 2.. the insert modes, 5.. the clean-up modes.
         return {"yUp",          "zUp",      "alignSizeAndPosition", "keepSizeAndPosition", "keepSizeAlignPosition",
@@ -1324,6 +1393,18 @@ class Checker {
     for (int i = 0; i < argc; ++i) {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
       ok &= LowerArg(op, kind, i, el.args[i], in, ctx);
+    }
+    if (ok && op == ir::OpKind::Scatter) {
+      static const char* const kWant[] = {"`surface`, `volume` or `scope`", "", "`uniform` or `gaussian`",
+                                          "`center`, `front`, `back`, `left`, `right`, `top` or `bottom`", ""};
+      for (size_t i = 0; i < in.args.size(); ++i) {
+        int k = in.args[i].keyword;
+        bool fits = i == 0 ? k <= 2 : i == 2 ? k == 3 || k == 4 : i == 3 ? k >= 5 : true;
+        if (!fits) {
+          diags_.Emit(DiagKind::BadAxis, el.args[i].span, KeywordsOf(op)[k], info.name, kWant[i]);
+          ok = false;
+        }
+      }
     }
     if (ok && op == ir::OpKind::Insert) {
       // i(asset, upAxis, mode): each keyword in its own place.
@@ -1385,6 +1466,22 @@ class Checker {
         }
         body.has_successors = true;
         break;
+      case ir::BlockKind::Bare: {
+        if (el.parts.size() != 1 || el.parts[0].key || el.parts[0].kind != ast::Part::Kind::Sized) {
+          diags_.Emit(DiagKind::SyntaxError, el.span, fmt::format("`{}` takes one body: `{{ Tree }}`", info.name));
+          return;
+        }
+        ir::SelectorCase only;
+        only.span = el.parts[0].span;
+        KnownSize child{};
+        bool saved = rc.reducing;
+        rc.reducing = true;
+        only.body = LowerBody(*el.parts[0].body, rc, child);
+        rc.reducing = saved;
+        in.cases.push_back(std::move(only));
+        body.has_successors = true;
+        break;
+      }
       case ir::BlockKind::None:
         break;
     }
@@ -1539,6 +1636,10 @@ class Checker {
         continue;
       }
       sp.kind = static_cast<ir::SizeKind>(p.size_kind);
+      if (!p.key) {
+        diags_.Emit(DiagKind::SyntaxError, p.span, "a split part needs a size: `size : body`");
+        continue;
+      }
       if (p.merged) {
         diags_.Emit(DiagKind::SyntaxError, p.span, "`size = body` is for comp selectors; a split part is `size : body`");
       }
@@ -1629,8 +1730,19 @@ class Checker {
       ir::SelectorCase sc;
       sc.span = p.span;
       sc.merged = p.merged;
-      bool ok = p.kind == ast::Part::Kind::Sized && p.size_kind == ast::SizeKind::Absolute;
-      if (ok && p.key->kind == ast::ExprKind::Name) {
+      bool ok = p.kind == ast::Part::Kind::Sized && p.size_kind == ast::SizeKind::Absolute && p.key;
+      if (ok && op == ir::OpKind::Comp && p.key->kind != ast::ExprKind::Name &&
+          p.key->kind != ast::ExprKind::Number) {
+        // A face index computed per shape (`inxe1 + 1 = Glass`).
+        ExprCtx ctx = ExprContextOf(rc);
+        sc.index_expr = LowerExpr(*p.key, ctx);
+        sc.selector = S::Index;
+        sc.name = "index";
+        if (!IsPoison(*sc.index_expr) && !NumericType(sc.index_expr->type)) {
+          diags_.Emit(DiagKind::WrongArgType, p.key->span, 1, "face index", "a number",
+                      ir::TypeName(sc.index_expr->type));
+        }
+      } else if (ok && p.key->kind == ast::ExprKind::Name) {
         std::string word = p.key->text;
         sc.name = word;
         if (word.rfind("world.", 0) == 0) {

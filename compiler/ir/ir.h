@@ -60,7 +60,9 @@ enum class OpKind : uint8_t {
 #undef OPERATION
 };
 
-enum class BlockKind : uint8_t { None, Split, Comp, Setback, Repeat };
+// Bare: one body without a size or selector (`scatter(...) { Tree }`), kept
+// as the instruction's single case.
+enum class BlockKind : uint8_t { None, Split, Comp, Setback, Repeat, Bare };
 
 struct OpInfo {
   const char* name;
@@ -212,8 +214,9 @@ const char* NameOf(Selector s);
 
 struct SelectorCase {
   Selector selector = Selector::All;
-  // For Selector::Index.
+  // For Selector::Index: the index, or an expression evaluated per shape.
   int index = 0;
+  ExprPtr index_expr;
   // `world.top` etc.: classify by the face's world normal, not the scope's axes.
   bool world = false;
   // `side = Facade`: all the faces this selector takes become one shape.

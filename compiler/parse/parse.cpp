@@ -406,6 +406,10 @@ class Builder {
         part.size_kind = ast::SizeKind::Absolute;
         part.key = BuildExpr(pl->expr());
         part.body = BuildBody(pl->body());
+      } else if (auto* b = dynamic_cast<P::BarePartContext*>(p)) {
+        part.body = std::make_unique<ast::Body>();
+        part.body->span = SpanOf(b);
+        for (auto* el : b->element()) part.body->elements.push_back(BuildElement(el));
       } else if (auto* m = dynamic_cast<P::MergedPartContext*>(p)) {
         part.size_kind = ast::SizeKind::Absolute;
         part.merged = true;

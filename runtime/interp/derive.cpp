@@ -1,4 +1,5 @@
 #include "runtime/interp/derive.h"
+#include "runtime/geometry/scatter.h"
 #include "runtime/interp/shape_builtins.h"
 
 #include <algorithm>
@@ -258,9 +259,13 @@ class Worker {
              uint64_t& ordinal);
   void Repeat(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, EvalCtx& ctx,
               uint64_t& ordinal);
-  void Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, uint64_t& ordinal);
+  // `index` holds each case's face index (computed ones evaluated for this shape).
+  void Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, uint64_t& ordinal,
+            const std::vector<int>& index);
   void CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids,
-                           uint64_t& ordinal, bool edges);
+                           uint64_t& ordinal, bool edges, const std::vector<int>& index);
+  void Scatter(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, EvalCtx& ctx,
+               uint64_t& ordinal);
   void SetbackOp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, EvalCtx& ctx,
                  uint64_t& ordinal);
   bool Insert(const ir::Instr& in, ShapeState& cur, EvalCtx& ctx);
@@ -944,9 +949,10 @@ void UpAlignScope(ShapeState& s, const Vec3& up) {
 
 }  // namespace
 
-void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, uint64_t& ordinal) {
+void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, uint64_t& ordinal,
+                  const std::vector<int>& index) {
   if (in.args[0].keyword != 0) {
-    CompEdgesOrVertices(in, cur, task, kids, ordinal, in.args[0].keyword == 1);
+    CompEdgesOrVertices(in, cur, task, kids, ordinal, in.args[0].keyword == 1, index);
     return;
   }
   uint32_t nf = cur.geom.faces.size();
@@ -957,7 +963,7 @@ void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<
     Vec3 n = geo::PolygonNormal(cur.geom.FaceVerts(face), face.count);
     Vec3 world = cur.scope.DirToWorld(n);
     for (size_t c = 0; c < in.cases.size(); ++c) {
-      if (Matches(in.cases[c].selector, in.cases[c].index, static_cast<int>(f), in.cases[c].world ? world : n, face.tag)) {
+      if (Matches(in.cases[c].selector, index[c], static_cast<int>(f), in.cases[c].world ? world : n, face.tag)) {
         owner[f] = static_cast<int>(c);
         ++per_case[c];
         break;
@@ -998,7 +1004,7 @@ void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<
 }
 
 void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids,
-                                 uint64_t& ordinal, bool edges) {
+                                 uint64_t& ordinal, bool edges, const std::vector<int>& index) {
   std::vector<geo::Element> elements = edges ? geo::Edges(cur.geom) : geo::Vertices(cur.geom);
   std::vector<int> owner(elements.size(), -1);
   std::vector<int> per_case(in.cases.size(), 0);
@@ -1019,7 +1025,7 @@ void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& tas
       Vec3 dir = sc.world ? cur.scope.DirToWorld(el.x) : el.x;
       bool m = edges && IsEdgeSelector(sc.selector)
                    ? EdgeMatches(sc.selector, dir, cur.scope.ToWorld(el.origin).y, low, high)
-                   : Matches(sc.selector, sc.index, static_cast<int>(i), sc.world ? world : el.normal, tag);
+                   : Matches(sc.selector, index[c], static_cast<int>(i), sc.world ? world : el.normal, tag);
       if (m) {
         owner[i] = static_cast<int>(c);
         ++per_case[c];
@@ -1044,6 +1050,45 @@ void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& tas
     child.comp_total = per_case[owner[i]];
     child.comp_sel = &in.cases[owner[i]].name;
     kids.push_back(MakeChild(child, in.cases[owner[i]].body.get(), task, ordinal));
+  }
+}
+
+// scatter(domain, n [, distribution [, centre, sigma]]) { Body }: KeywordsOf(Scatter)
+// in the checker orders surface, volume, scope, uniform, gaussian, then the centres.
+void Worker::Scatter(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, EvalCtx& ctx,
+                     uint64_t& ordinal) {
+  double count = std::round(Num(*in.args[1].value, ctx));
+  double sigma = in.args.size() > 4 ? Num(*in.args[4].value, ctx) : 0.16;
+  if (!Check(ctx)) return;
+  if (!std::isfinite(count) || count > static_cast<double>(s_.options.limits.max_repeat)) {
+    s_.Fail(DiagKind::LimitReached, in.span,
+            fmt::format("scatter count {} is more than the limit of {} (raise it with `--max-repeat`)", count,
+                        s_.options.limits.max_repeat));
+    return;
+  }
+  if (count < 1) return;
+  geo::ScatterSpec spec;
+  spec.domain = in.args[0].keyword == 0 ? geo::ScatterDomain::Surface : geo::ScatterDomain::Box;
+  spec.count = static_cast<int>(count);
+  spec.gaussian = in.args.size() > 2 && in.args[2].keyword == 4;
+  const Vec3& s = cur.scope.size;
+  int where = in.args.size() > 3 ? in.args[3].keyword : 5;
+  // centre, front (+z), back, left, right (+x), top (+y), bottom.
+  const Vec3 centers[] = {s * 0.5, {s.x / 2, s.y / 2, s.z}, {s.x / 2, s.y / 2, 0}, {0, s.y / 2, s.z / 2},
+                          {s.x, s.y / 2, s.z / 2}, {s.x / 2, s.y, s.z / 2}, {s.x / 2, 0, s.z / 2}};
+  spec.center = centers[std::clamp(where - 5, 0, 6)];
+  spec.sigma = s * std::max(0.0, sigma);
+  Tally(&in, in.span, static_cast<uint64_t>(count));
+  std::vector<Vec3> points = geo::ScatterPoints(cur.geom, s, spec, [&] { return Rand01(ctx); });
+  int index = 0;
+  for (const Vec3& p : points) {
+    ShapeState child = Successor(cur);
+    child.scope = cur.scope;
+    child.scope.origin = cur.scope.ToWorld(p);
+    child.scope.size = {0, 0, 0};
+    child.split_index = index++;
+    child.split_total = static_cast<int32_t>(points.size());
+    kids.push_back(MakeChild(child, in.cases[0].body.get(), task, ordinal));
   }
 }
 
@@ -1191,14 +1236,24 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
       geo::FitScope(cur.scope, cur.geom);
       return true;
     }
-    case ir::OpKind::Comp:
-      Comp(in, cur, task, kids, ordinal);
+    case ir::OpKind::Comp: {
+      std::vector<int> index;
+      for (const ir::SelectorCase& c : in.cases) {
+        double i = c.index_expr ? Num(*c.index_expr, ctx) : c.index;
+        index.push_back(std::isfinite(i) && std::fabs(i) < 1e9 ? static_cast<int>(std::lround(i)) : -1);
+      }
+      if (!Check(ctx)) return false;
+      Comp(in, cur, task, kids, ordinal, index);
       return true;
+    }
     case ir::OpKind::Split:
       Split(in, cur, task, kids, ctx, ordinal);
       return !s_.stop;
     case ir::OpKind::Repeat:
       Repeat(in, cur, task, kids, ctx, ordinal);
+      return !s_.stop;
+    case ir::OpKind::Scatter:
+      Scatter(in, cur, task, kids, ctx, ordinal);
       return !s_.stop;
     case ir::OpKind::Setback:
       SetbackOp(in, cur, task, kids, ctx, ordinal);
