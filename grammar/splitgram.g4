@@ -184,6 +184,7 @@ argument
 
 expr
     : '(' valueExpr ')'                                # parenExpr
+    | valueName '(' (valueExpr (',' valueExpr)*)? ')' '{' compValue ('|' compValue)* '}'  # compFunctionExpr
     | valueName '(' (valueExpr (',' valueExpr)*)? ')'  # callExpr
     | expr '[' expr (',' expr)? ']'                    # indexExpr
     | '[' (arrayRow (';' arrayRow)*)? ']'              # arrayExpr
@@ -199,6 +200,12 @@ expr
     | STRING                                           # stringExpr
     | (TRUE | FALSE)                                   # boolExpr
     | valueName                                        # nameExpr
+    ;
+
+// CGA's comp function, `comp(fe) { street.front : 5 | all : 2 }`: one value
+// per face or edge, from the first selector that takes it.
+compValue
+    : expr (':' | '=') valueExpr
     ;
 
 // CGA arrays: `[1, 2, 3]`, rows separated by `;` (`[1, 2; 3, 4]`), `[]` empty.

@@ -30,6 +30,10 @@ enum class ExprKind {
   // CGA's value by chance `30% : a 20% : b else : c`: args are p1, v1, p2, v2,
   // ..., then the else value (percentages as written).
   Chance,
+  // CGA's comp function `comp(fe) { sel : value | ... }`: text is `comp`,
+  // args[0] the component keyword, then selector, value, selector, value...;
+  // part_merged says which parts were written with `=`.
+  CompFunction,
   // Poison: the parser already reported why this expression is missing.
   Error,
 };
@@ -75,6 +79,8 @@ struct Expr {
   bool case_form = false;
   // Array: the number of items in each row (one row unless the source used `;`).
   std::vector<uint32_t> row_sizes;
+  // CompFunction: true for each part written `selector = value`.
+  std::vector<bool> part_merged;
 };
 using ExprPtr = std::unique_ptr<Expr>;
 

@@ -82,6 +82,9 @@ class Dumper {
       case ExprKind::Call:
         Line(depth, fmt::format("call {} @{}", e.text, At(e.span)));
         break;
+      case ExprKind::CompFunction:
+        Line(depth, fmt::format("comp function {} @{}", e.text, At(e.span)));
+        break;
       case ExprKind::Unary:
       case ExprKind::Binary:
         Line(depth, fmt::format("op {} @{}", OpSpelling(e.op), At(e.span)));

@@ -67,6 +67,15 @@ std::string ExprText(const Expr& e, int parent, bool right_operand) {
       for (size_t i = 0; i < e.args.size(); ++i) s += (i ? ", " : "") + ExprText(*e.args[i], kValue, false);
       return s + ")";
     }
+    case ExprKind::CompFunction: {
+      std::string s = e.text + "(" + ExprText(*e.args[0], kValue, false) + ") {";
+      for (size_t i = 1; i + 1 < e.args.size(); i += 2) {
+        bool merged = (i - 1) / 2 < e.part_merged.size() && e.part_merged[(i - 1) / 2];
+        s += std::string(i > 1 ? " |" : "") + " " + ExprText(*e.args[i], kValue, false) + (merged ? " = " : " : ") +
+             ExprText(*e.args[i + 1], kValue, false);
+      }
+      return s + " }";
+    }
     case ExprKind::Unary: {
       std::string inner = ExprText(*e.args[0], OpPrecedence(e.op), false);
       return std::string(OpSpelling(e.op)) + inner;

@@ -30,7 +30,7 @@ CgaState StateOf(const RefLine& r) {
   CgaState yes = differs ? CgaState::SupportedWithDifference : CgaState::Supported;
   switch (r.kind) {
     case CgaKind::Operation:
-      if (ir::FindOperation(name)) return yes;
+      if (ir::FindOperation(name) || ApproximatedCgaOperations().count(name)) return yes;
       return IgnoredCgaOperations().count(name) ? CgaState::Ignored : CgaState::Unsupported;
     case CgaKind::Function:
       return ir::FindBuiltin(name) || ir::FindShapeAttr(name) ? yes : CgaState::Unsupported;

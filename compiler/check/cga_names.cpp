@@ -4,16 +4,23 @@ namespace sg {
 
 const std::set<std::string>& IgnoredCgaOperations() {
   static const std::set<std::string> names = {
-      "setupProjection", "projectUV",   "texture",      "tileUV",        "scaleUV",       "translateUV",
-      "rotateUV",        "normalizeUV", "deleteUV",     "copyUV",        "report",        "label",
-      "setPivot",        "softenNormals", "setNormals", "cleanupGeometry", "reduceGeometry", "convexify",
-      "envelope",        "inline",      "tag",          "deleteTags",    "setTagsFromEdgeAttrs", "trim",
-      "mirrorScope",     "rectify",     "modify",       "resetMaterial", "splitArea",
-      "innerRectangle",  "shapeL",       "shapeU",        "shapeO",        "taper",
-      "roofRidge",       "union",       "subtract",     "intersect",     "deleteHoles",   "reverseNormals",
-      "alignScopeToGeometry", "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "setbackPerEdge",
-      "setbackToArea",   "splitAndSetbackPerimeter", "resetGeometry", "rotate", "translate",
-      "primitiveCylinder", "primitiveSphere", "primitiveCone", "primitiveDisk", "setMaterial"};
+      "setupProjection", "projectUV",     "texture",       "tileUV",          "scaleUV",
+      "translateUV",     "rotateUV",      "normalizeUV",   "deleteUV",        "copyUV",
+      "report",          "label",         "setPivot",      "softenNormals",   "setNormals",
+      "cleanupGeometry", "reduceGeometry", "convexify",    "envelope",        "tag",
+      "deleteTags",      "setTagsFromEdgeAttrs", "trim",   "mirrorScope",     "rectify",
+      "modify",          "resetMaterial", "taper",         "roofRidge",       "union",
+      "subtract",        "intersect",     "deleteHoles",   "reverseNormals",  "alignScopeToGeometry",
+      "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry", "rotate",
+      "translate",       "primitiveCylinder", "primitiveSphere", "primitiveCone", "primitiveDisk",
+      "setMaterial"};
+  return names;
+}
+
+const std::set<std::string>& ApproximatedCgaOperations() {
+  static const std::set<std::string> names = {"splitArea",      "innerRectangle", "shapeL",
+                                              "shapeU",         "shapeO",         "setbackPerEdge",
+                                              "setbackToArea",  "splitAndSetbackPerimeter", "inline"};
   return names;
 }
 

@@ -10,6 +10,11 @@ namespace sg {
 
 // CGA operations splitgram accepts and ignores with W0307 (no geometric effect).
 const std::set<std::string>& IgnoredCgaOperations();
+// CGA block operations splitgram approximates with a warning (W0311):
+// splitArea as a split by length; the others give the whole shape to their
+// first part.
+const std::set<std::string>& ApproximatedCgaOperations();
+
 // Annotations with no meaning for derivation (CityEngine's Inspector reads
 // them); accepted without a warning.
 const std::set<std::string>& QuietAnnotations();

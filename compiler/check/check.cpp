@@ -452,8 +452,53 @@ class Checker {
         return LowerIndex(e, ctx);
       case ast::ExprKind::Chance:
         return LowerChance(e, ctx);
+      case ast::ExprKind::CompFunction:
+        return LowerCompFunction(e, ctx);
     }
     return Poison(e.span);
+  }
+
+  // CGA's comp function `comp(fe) { street.front : 5 | all : 2 }`: a float
+  // array, one value per face (f) or per edge of the first face (fe), each
+  // from the first selector that takes it (0 when none does).
+  ir::ExprPtr LowerCompFunction(const ast::Expr& e, ExprCtx& ctx) {
+    if (e.text != "comp") {
+      diags_.Emit(DiagKind::SyntaxError, e.name_span,
+                  fmt::format("`{}(...) {{ ... }}` is not a function; only `comp(f|fe) {{ selector : value }}` is", e.text));
+      return Poison(e.span);
+    }
+    const ast::Expr& what = *e.args[0];
+    std::string word = what.kind == ast::ExprKind::Name ? what.text : std::string();
+    if (word != "f" && word != "fe") {
+      diags_.Emit(DiagKind::BadAxis, what.span, word.empty() ? "this" : word, "comp", "`f` or `fe`");
+      return Poison(e.span);
+    }
+    auto x = std::make_unique<ir::Expr>();
+    x->op = ir::ExprOp::CompValues;
+    x->type = Type::FloatArray;
+    x->index = word == "fe" ? 1 : 0;
+    x->span = e.span;
+    bool ok = true;
+    for (size_t i = 1; i + 1 < e.args.size(); i += 2) {
+      const ast::Expr& key = *e.args[i];
+      ir::SelectorCase sc;
+      bool named = key.kind == ast::ExprKind::Name;
+      ir::OpKind as = word == "fe" ? ir::OpKind::Setback : ir::OpKind::Comp;
+      if (!named || !SelectorOfWord(key.text, as, false, sc) || sc.selector == ir::Selector::Remainder) {
+        ReportBadSelector(as, &key, key.span);
+        ok = false;
+        continue;
+      }
+      double code = static_cast<double>(static_cast<int>(sc.selector) * 2 + (sc.world ? 1 : 0));
+      x->args.push_back(Const(ir::Value::Float(code), key.span));
+      ir::ExprPtr v = LowerExpr(*e.args[i + 1], ctx);
+      if (!IsPoison(*v) && !NumericType(v->type)) {
+        diags_.Emit(DiagKind::WrongArgType, v->span, (i + 1) / 2, "comp", "a number", ir::TypeName(v->type));
+        ok = false;
+      }
+      x->args.push_back(std::move(v));
+    }
+    return ok ? std::move(x) : Poison(e.span);
   }
 
   // `30% : a 20% : b else : c`: percentages are numbers that sum to at most 100;
@@ -1195,8 +1240,14 @@ class Checker {
       LowerRuleCall(el, rule, body, rc);
       return;
     }
-    if (!qualified && IgnoredCgaOperations().count(el.name)) {
-      if (el.has_block && LowerApproximatedBlock(el, body, rc, known)) return;
+    if (!qualified && ApproximatedCgaOperations().count(el.name)) {
+      if (!el.has_block) {
+        diags_.Emit(DiagKind::MissingBlock, el.name_span, el.name);
+        return;
+      }
+      if (LowerApproximatedBlock(el, body, rc, known)) return;
+    }
+    if (!qualified && (IgnoredCgaOperations().count(el.name) || ApproximatedCgaOperations().count(el.name))) {
       diags_.Emit(DiagKind::UnsupportedOperation, el.name_span, el.name);
       // The block's rules are still checked (and count as used), though
       // nothing derives them.
@@ -1238,6 +1289,13 @@ class Checker {
     AddLeaf(el, body, rc);
   }
 
+  // True when a name is an attr, const or parameter visible in the rule.
+  bool IsValueName(const std::string& name, const RuleCtx& rc) const {
+    if (Lookup(attr_names_, name, *rc.mod) >= 0) return true;
+    const std::vector<ast::Param>* params = rc.decl ? &rc.decl->params : nullptr;
+    return params && std::any_of(params->begin(), params->end(), [&](const ast::Param& p) { return p.name == name; });
+  }
+
   void LowerPartBodies(const ast::Part& p, RuleCtx& rc, std::vector<ir::BodyPtr>& out) {
     for (const ast::Part& q : p.group) LowerPartBodies(q, rc, out);
     if (p.body) {
@@ -1251,15 +1309,13 @@ class Checker {
   // shapeL/U/O, setbackPerEdge, setbackToArea, splitAndSetbackPerimeter,
   // inline) give the whole shape to their first part. False for the rest.
   bool LowerApproximatedBlock(const ast::Element& el, ir::Body& body, RuleCtx& rc, KnownSize& known) {
-    static const std::set<std::string> kFirstPart = {"innerRectangle", "shapeL", "shapeU", "shapeO", "setbackPerEdge",
-                                                     "setbackToArea", "splitAndSetbackPerimeter", "inline"};
     if (el.name == "splitArea") {
       diags_.Emit(DiagKind::Approximated, el.name_span, el.name, "a split by length",
                   "the same as by area on a rectangle");
       LowerOperation(ir::OpKind::Split, el, body, rc, known);
       return true;
     }
-    if (!kFirstPart.count(el.name) || el.parts.empty()) return false;
+    if (el.parts.empty()) return false;
     const ast::Part* first = &el.parts[0];
     while (first->kind == ast::Part::Kind::Group && !first->group.empty()) first = &first->group[0];
     if (!first->body) return false;
@@ -1613,7 +1669,8 @@ class Checker {
         diags_.Emit(DiagKind::WrongArgType, a.span, i + 1, info.name, "a string", ir::TypeName(t));
         return false;
       }
-    } else if (!NumericType(t)) {
+    } else if (!NumericType(t) && !(op == ir::OpKind::Setback && t == Type::FloatArray)) {
+      // setback also takes one distance per edge (`setback(comp(fe) { ... })`).
       diags_.Emit(DiagKind::WrongArgType, a.span, i + 1, info.name, "a number", ir::TypeName(t));
       return false;
     }
@@ -1706,8 +1763,9 @@ class Checker {
     }
   }
 
-  std::vector<ir::SelectorCase> LowerSelectorCases(ir::OpKind op, const std::vector<ast::Part>& parts, RuleCtx& rc,
-                                                   const KnownSize& known, bool edges) {
+  // The selector a word names for comp or setback (`front`, `world.up`,
+  // `street.side`); false when it names none.
+  static bool SelectorOfWord(const std::string& written, ir::OpKind op, bool edges, ir::SelectorCase& sc) {
     using S = ir::Selector;
     static const std::vector<std::pair<std::string, S>> kComp = {
         {"front", S::Front}, {"back", S::Back},         {"left", S::Left},         {"right", S::Right},
@@ -1723,6 +1781,41 @@ class Checker {
         {"front", S::Front}, {"back", S::Back}, {"left", S::Left},  {"right", S::Right},
         {"side", S::Side},   {"all", S::All},   {"remainder", S::Remainder}};
     const auto& table = op == ir::OpKind::Comp ? kComp : kSetback;
+    std::string word = written;
+    if (word.rfind("world.", 0) == 0) {
+      sc.world = true;
+      word = word.substr(6);
+      auto w = std::find_if(kWorld.begin(), kWorld.end(), [&](auto& e) { return e.first == word; });
+      if (w != kWorld.end()) word = NameOf(w->second);
+    } else if (word.rfind("object.", 0) == 0 || word.rfind("street.", 0) == 0) {
+      // Relative to the initial shape (object) or its street edge: taken
+      // relative to the current scope (docs/cga-coverage.md).
+      word = word.substr(7);
+    }
+    auto it = std::find_if(table.begin(), table.end(), [&](auto& e) { return e.first == word; });
+    if (it == table.end()) return false;
+    if (sc.world && (it->second == S::Inside || it->second == S::Border || it->second == S::All)) return false;
+    bool edge_only = it->second == S::Eave || it->second == S::Ridge || it->second == S::Hip || it->second == S::Valley;
+    if (edge_only && !edges) return false;
+    sc.selector = it->second;
+    return true;
+  }
+
+  void ReportBadSelector(ir::OpKind op, const ast::Expr* key, Span span) {
+    static const char* const kComp = "`front`, `back`, `left`, `right`, `top`, `bottom`, `side`, `vertical`, "
+                                     "`horizontal`, `inside`, `border`, `all`, `aslant`, `nutant`, `eave`, `ridge`, "
+                                     "`hip`, `valley` (eave, ridge, hip and valley in comp(e) only), a face index, or "
+                                     "`world.`, `object.` or `street.` before a direction";
+    static const char* const kSetback = "`front`, `back`, `left`, `right`, `side`, `all`, `remainder`, or "
+                                        "`world.`, `object.` or `street.` before a direction";
+    diags_.Emit(DiagKind::BadSelector, key ? key->span : span,
+                key && key->kind == ast::ExprKind::Name ? key->text : "this", ir::InfoOf(op).name,
+                fmt::format("one of {}", op == ir::OpKind::Comp ? kComp : kSetback));
+  }
+
+  std::vector<ir::SelectorCase> LowerSelectorCases(ir::OpKind op, const std::vector<ast::Part>& parts, RuleCtx& rc,
+                                                   const KnownSize& known, bool edges) {
+    using S = ir::Selector;
     std::vector<ir::SelectorCase> out;
     bool saved = rc.reducing;
     rc.reducing = true;
@@ -1731,9 +1824,15 @@ class Checker {
       sc.span = p.span;
       sc.merged = p.merged;
       bool ok = p.kind == ast::Part::Kind::Sized && p.size_kind == ast::SizeKind::Absolute && p.key;
-      if (ok && op == ir::OpKind::Comp && p.key->kind != ast::ExprKind::Name &&
-          p.key->kind != ast::ExprKind::Number) {
-        // A face index computed per shape (`inxe1 + 1 = Glass`).
+      bool named = ok && p.key->kind == ast::ExprKind::Name;
+      if (named && SelectorOfWord(p.key->text, op, edges, sc)) {
+        sc.name = p.key->text;
+      } else if (ok && op == ir::OpKind::Comp && p.key->kind == ast::ExprKind::Number) {
+        sc.selector = S::Index;
+        sc.index = static_cast<int>(p.key->number);
+        sc.name = fmt::format("{}", sc.index);
+      } else if (ok && op == ir::OpKind::Comp && (!named || IsValueName(p.key->text, rc))) {
+        // A face index computed per shape (`inxe1 + 1 = Glass`, a const).
         ExprCtx ctx = ExprContextOf(rc);
         sc.index_expr = LowerExpr(*p.key, ctx);
         sc.selector = S::Index;
@@ -1742,42 +1841,11 @@ class Checker {
           diags_.Emit(DiagKind::WrongArgType, p.key->span, 1, "face index", "a number",
                       ir::TypeName(sc.index_expr->type));
         }
-      } else if (ok && p.key->kind == ast::ExprKind::Name) {
-        std::string word = p.key->text;
-        sc.name = word;
-        if (word.rfind("world.", 0) == 0) {
-          sc.world = true;
-          word = word.substr(6);
-          auto w = std::find_if(kWorld.begin(), kWorld.end(), [&](auto& e) { return e.first == word; });
-          if (w != kWorld.end()) word = NameOf(w->second);
-        } else if (word.rfind("object.", 0) == 0 || word.rfind("street.", 0) == 0) {
-          // Relative to the initial shape (object) or its street edge: taken
-          // relative to the current scope (docs/cga-coverage.md).
-          word = word.substr(7);
-        }
-        auto it = std::find_if(table.begin(), table.end(), [&](auto& e) { return e.first == word; });
-        ok = it != table.end() &&
-             !(sc.world && (it->second == S::Inside || it->second == S::Border || it->second == S::All));
-        bool edge_only = it != table.end() && (it->second == S::Eave || it->second == S::Ridge ||
-                                               it->second == S::Hip || it->second == S::Valley);
-        if (ok && edge_only && !edges) ok = false;
-        if (ok) sc.selector = it->second;
-      } else if (ok && p.key->kind == ast::ExprKind::Number && op == ir::OpKind::Comp) {
-        sc.selector = S::Index;
-        sc.index = static_cast<int>(p.key->number);
-        sc.name = fmt::format("{}", sc.index);
       } else {
         ok = false;
       }
       if (!ok) {
-        std::vector<std::string> names;
-        for (auto& e : table) names.push_back(e.first);
-        diags_.Emit(DiagKind::BadSelector, p.key ? p.key->span : p.span,
-                    p.key && p.key->kind == ast::ExprKind::Name ? p.key->text : "this", ir::InfoOf(op).name,
-                    fmt::format("one of `{}`{}", fmt::join(names, "`, `"),
-                                op == ir::OpKind::Comp ? " (eave, ridge, hip and valley in comp(e) only), a face index, or "
-                                                         "`world.`, `object.` or `street.` before a direction"
-                                                       : ", or `world.`, `object.` or `street.` before a direction"));
+        ReportBadSelector(op, p.key.get(), p.span);
         continue;
       }
       KnownSize child{};

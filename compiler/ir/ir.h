@@ -146,6 +146,10 @@ enum class ExprOp : uint8_t {
   Index,
   // A value by chance: args are percentage, value, ..., the else value.
   Chance,
+  // CGA's comp function: a float array with one value per face (index 0) or
+  // per edge of the first face (index 1); args are selector, value, ...,
+  // each selector a Const whose number is Selector * 2 + (world ? 1 : 0).
+  CompValues,
 };
 
 struct Expr {

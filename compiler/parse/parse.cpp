@@ -562,6 +562,20 @@ class Builder {
       inner->span = e->span;
       return inner;
     }
+    if (auto* cf = dynamic_cast<P::CompFunctionExprContext*>(ctx)) {
+      e->kind = ast::ExprKind::CompFunction;
+      e->text = NameText(cf->valueName());
+      e->name_span = SpanOf(cf->valueName());
+      for (auto* a : cf->valueExpr()) e->args.push_back(BuildValue(a));
+      if (e->args.empty()) e->args.push_back(Poison(e->name_span));
+      for (auto* part : cf->compValue()) {
+        e->args.push_back(BuildExpr(part->expr()));
+        e->args.push_back(BuildValue(part->valueExpr()));
+        e->part_merged.push_back(part->getText().find(':') == std::string::npos ||
+                                 part->getText().find('=') < part->getText().find(':'));
+      }
+      return e;
+    }
     if (auto* c = dynamic_cast<P::CallExprContext*>(ctx)) {
       e->kind = ast::ExprKind::Call;
       e->text = NameText(c->valueName());

@@ -375,6 +375,11 @@ std::vector<Vec3> EdgeOutwardNormals(const Geometry& in) {
 
 bool Setback(const Geometry& in, double d, const std::vector<bool>& selected, std::vector<SetbackPiece>& pieces,
              std::string& error) {
+  return Setback(in, std::vector<double>{d}, selected, pieces, error);
+}
+
+bool Setback(const Geometry& in, const std::vector<double>& distances, const std::vector<bool>& selected,
+             std::vector<SetbackPiece>& pieces, std::string& error) {
   if (in.faces.empty()) {
     return true;
   }
@@ -391,6 +396,7 @@ bool Setback(const Geometry& in, double d, const std::vector<bool>& selected, st
   auto half = [&](size_t i, bool within, const std::vector<Vec3>& src, std::vector<Vec3>& dst) {
     Vec2 nrm = InwardNormal(p, i);
     Vec3 n3{nrm.x, nrm.y, 0};
+    double d = distances.empty() ? 0.0 : distances.size() == 1 ? distances[0] : distances[std::min(i, distances.size() - 1)];
     double base = d + p[i].x * nrm.x + p[i].y * nrm.y;
     if (within) {
       ClipHalfSpace(src, n3, base, dst);

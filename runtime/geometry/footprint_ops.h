@@ -33,6 +33,9 @@ struct SetbackPiece {
 // strip is the part of the face within d of the edge's line.
 bool Setback(const Geometry& in, double d, const std::vector<bool>& selected, std::vector<SetbackPiece>& pieces,
              std::string& error);
+// The same with a depth per edge (CGA's `setback(comp(fe) { ... })`).
+bool Setback(const Geometry& in, const std::vector<double>& distances, const std::vector<bool>& selected,
+             std::vector<SetbackPiece>& pieces, std::string& error);
 
 // The outward direction of each edge of the first face, in local coordinates.
 std::vector<Vec3> EdgeOutwardNormals(const Geometry& in);

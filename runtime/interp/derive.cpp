@@ -220,6 +220,9 @@ class Worker {
     }
     return out;
   }
+  // CGA's comp function (ir::ExprOp::CompValues): one value per face, or per
+  // edge of the first face, from the first selector that takes it.
+  Value CompValues(const ir::Expr& e, EvalCtx& ctx);
   double Rand01(EvalCtx& ctx) {
     uint64_t bits = SplitMix(ctx.shape->seed ^ SplitMix(0x5eedull + (*ctx.rand_counter)++));
     return static_cast<double>(bits >> 11) * (1.0 / 9007199254740992.0);
@@ -427,6 +430,8 @@ Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
     }
     case ir::ExprOp::Select:
       return Eval(*e.args[0], ctx).truthy() ? Eval(*e.args[1], ctx) : Eval(*e.args[2], ctx);
+    case ir::ExprOp::CompValues:
+      return CompValues(e, ctx);
     case ir::ExprOp::Chance: {
       double r = Rand01(ctx) * 100.0, acc = 0;
       for (size_t i = 0; i + 1 < e.args.size(); i += 2) {
@@ -949,6 +954,36 @@ void UpAlignScope(ShapeState& s, const Vec3& up) {
 
 }  // namespace
 
+Value Worker::CompValues(const ir::Expr& e, EvalCtx& ctx) {
+  const geo::Geometry& g = ctx.shape->geom;
+  const geo::Scope& scope = ctx.shape->scope;
+  std::vector<Vec3> normals;
+  bool edges = e.index == 1;
+  if (edges) {
+    normals = geo::EdgeOutwardNormals(g);
+  } else {
+    for (const geo::Face& f : g.faces) normals.push_back(geo::PolygonNormal(g.FaceVerts(f), f.count));
+  }
+  std::vector<Value> out;
+  for (size_t k = 0; k < normals.size(); ++k) {
+    double v = 0;
+    for (size_t i = 0; i + 1 < e.args.size(); i += 2) {
+      int code = static_cast<int>(e.args[i]->constant.num);
+      auto sel = static_cast<ir::Selector>(code / 2);
+      Vec3 n = code % 2 ? scope.DirToWorld(normals[k]) : normals[k];
+      bool m = edges && sel == ir::Selector::Side ? Matches(ir::Selector::Left, 0, 0, n, {}) ||
+                                                        Matches(ir::Selector::Right, 0, 0, n, {})
+                                                  : Matches(sel, 0, static_cast<int>(k), n, {});
+      if (m) {
+        v = Num(*e.args[i + 1], ctx);
+        break;
+      }
+    }
+    out.push_back(Value::Float(v));
+  }
+  return Value::MakeArray(ir::Type::Float, 1, std::move(out));
+}
+
 void Worker::Comp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, uint64_t& ordinal,
                   const std::vector<int>& index) {
   if (in.args[0].keyword != 0) {
@@ -1094,9 +1129,17 @@ void Worker::Scatter(const ir::Instr& in, ShapeState& cur, Task& task, std::vect
 
 void Worker::SetbackOp(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<Task>& kids, EvalCtx& ctx,
                        uint64_t& ordinal) {
-  double d = Num(*in.args[0].value, ctx);
+  // One distance for all edges, or an array with one per edge (missing ones 0).
+  Value dv = Eval(*in.args[0].value, ctx);
+  std::vector<double> d;
+  if (dv.arr) {
+    for (const Value& item : dv.arr->items) d.push_back(std::isfinite(item.num) ? item.num : 0.0);
+  } else {
+    d.push_back(Num(*in.args[0].value, ctx));
+  }
   if (!Check(ctx)) return;
   std::vector<Vec3> outward = geo::EdgeOutwardNormals(cur.geom);
+  if (dv.arr) d.resize(outward.size(), 0.0);
   std::vector<int> owner(outward.size(), -1);
   const ir::SelectorCase* remainder = nullptr;
   for (size_t e = 0; e < outward.size(); ++e) {
