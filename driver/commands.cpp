@@ -221,6 +221,7 @@ struct DeriveArgs {
   DeriveLimits limits;
   bool summary = false;
   bool instance_nodes = false;
+  std::string missing_assets = "error";
   uint64_t max_output_bytes = 4ull << 30;
 };
 
@@ -339,6 +340,7 @@ int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lo
   opts.seed = a.seed;
   opts.threads = a.threads;
   opts.limits = a.limits;
+  opts.missing_assets_warn = a.missing_assets == "warn";
   std::atomic<uint64_t> progress{0};
   opts.progress = &progress;
   {
@@ -589,6 +591,10 @@ void AddDeriveOptions(CLI::App* cmd, DeriveArgs& d) {
   cmd->add_option("--max-mesh-bytes", d.limits.max_mesh_bytes, "Largest mesh file read")->capture_default_str();
   cmd->add_option("--max-mesh-vertices", d.limits.max_mesh_vertices, "Most vertices in a mesh read")->capture_default_str();
   cmd->add_option("--max-mesh-seconds", d.limits.max_mesh_seconds, "Longest a mesh reader may take")->capture_default_str();
+  cmd->add_option("--missing-assets", d.missing_assets,
+                  "An asset that cannot be read: an error, or a warning and no geometry (as in CityEngine)")
+      ->check(CLI::IsMember({"error", "warn"}))
+      ->capture_default_str();
   AddGrammarOptions(cmd, d.grammar);
 }
 

@@ -38,6 +38,7 @@ struct Options {
   uint64_t seed = 0;
   uint64_t max_shapes = 0;
   uint32_t max_depth = 0;
+  bool missing_assets_warn = false;
 };
 
 std::vector<std::string> SplitArgs(const std::string& s) {
@@ -78,6 +79,8 @@ bool ParseOptions(const std::string& line, Options& o, std::string& error) {
       o.max_shapes = std::stoull(next());
     } else if (a[i] == "--max-depth") {
       o.max_depth = static_cast<uint32_t>(std::stoul(next()));
+    } else if (a[i] == "--missing-assets") {
+      o.missing_assets_warn = next() == "warn";
     } else if (a[i] == "--attr") {
       std::string kv = next();
       size_t eq = kv.find('=');
@@ -172,6 +175,7 @@ Outcome RunFile(const std::string& path, const std::string& text, const Options&
     d.seed = o.seed;
     if (o.max_shapes) d.limits.max_shapes = o.max_shapes;
     if (o.max_depth) d.limits.max_depth = o.max_depth;
+    d.missing_assets_warn = o.missing_assets_warn;
     DeriveResult r = Derive(*c.program, starts, d);
     for (const Diagnostic& diag : r.diagnostics) {
       all.push_back(diag);

@@ -733,6 +733,10 @@ class Checker {
       if (poisoned) {
         return Poison(e.span);
       }
+      if (*b == ir::BuiltinKind::GeometryDu || *b == ir::BuiltinKind::GeometryDv) {
+        diags_.Emit(DiagKind::Approximated, e.span, e.text, "the scope's extent in unitSpace and 1 in uvSpace",
+                    "splitgram shapes have no texture coordinates");
+      }
       if (*b >= ir::BuiltinKind::Inside && *b <= ir::BuiltinKind::MinimumDistance) {
         diags_.Emit(DiagKind::Approximated, e.span, e.text,
                     *b == ir::BuiltinKind::MinimumDistance ? "1e9" : "false",
@@ -1450,6 +1454,11 @@ class Checker {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
       ok &= LowerArg(op, kind, i, el.args[i], in, ctx);
     }
+    if (ok && ((op == ir::OpKind::RoofGable && argc > 1) || (op == ir::OpKind::RoofHip && argc > 1))) {
+      diags_.Emit(DiagKind::Approximated, el.name_span, info.name,
+                  "a roof without overhangs, its ridge along the longer side",
+                  "overhangs, `even` and the ridge's edge index are not applied");
+    }
     if (ok && op == ir::OpKind::Scatter) {
       static const char* const kWant[] = {"`surface`, `volume` or `scope`", "", "`uniform` or `gaussian`",
                                           "`center`, `front`, `back`, `left`, `right`, `top` or `bottom`", ""};
@@ -1594,7 +1603,9 @@ class Checker {
           return;
         }
       }
-      diags_.Emit(DiagKind::UndefinedName, target.span, name, DidYouMean(name, NamesOf(attr_names_)));
+      if (!MayComeFromFailedImport(name, *rc.mod)) {
+        diags_.Emit(DiagKind::UndefinedName, target.span, name, DidYouMean(name, NamesOf(attr_names_)));
+      }
       return;
     }
     const ir::Attr& attr = p_->attrs[a];

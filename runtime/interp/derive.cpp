@@ -80,6 +80,8 @@ struct Task {
 // One lot's attribute values.
 struct LotContext {
   std::vector<Value> attrs;
+  // The start shape's scope origin (initialShape.origin.p*).
+  Vec3 origin;
 };
 
 // Triangles of every chunk one thread ran, back to back in huge-page blocks.
@@ -127,6 +129,8 @@ struct Shared {
   // Errors with the DFS position of the task that raised them, so the
   // reported order does not depend on thread timing.
   std::vector<Diagnostic> errors;
+  // Warnings that let derivation go on (Warn), once per source position.
+  std::vector<Diagnostic> warnings;
   WorkPool* pool = nullptr;
 
   Shared(const ir::Program& p, const DeriveOptions& o)
@@ -139,6 +143,15 @@ struct Shared {
       errors.push_back(std::move(d));
     }
     stop = true;
+  }
+
+  // A warning that does not stop derivation, once per source position.
+  void Warn(DiagKind kind, Span span, std::string message) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    for (const Diagnostic& d : warnings) {
+      if (d.kind == kind && d.span.file == span.file && d.span.begin == span.begin) return;
+    }
+    if (warnings.size() < 20) warnings.push_back({kind, InfoOf(kind).severity, span, std::move(message), {}, {}});
   }
 };
 
@@ -191,7 +204,7 @@ class Worker {
     return true;
   }
 
-  Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s);
+  Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotContext* lot);
   void Tally(const void* construct, Span span, uint64_t copies) {
     PatternTally& t = out_.patterns[construct];
     t.span = span;
@@ -212,12 +225,16 @@ class Worker {
     c.log = &out_.log;
     c.draw = [](void* d) { return static_cast<Draw*>(d)->w->Rand01(*static_cast<Draw*>(d)->ctx); };
     c.draw_state = &draw;
+    std::string warning;
+    c.missing_assets_warn = s_.options.missing_assets_warn;
+    c.warning = &warning;
     Value out = Value::Float(0);
     std::string error;
     if (!ApplyShapeBuiltin(b, args, n, c, out, error) && ctx.error.empty()) {
       ctx.error = error;
       ctx.error_span = e.span;
     }
+    if (!warning.empty()) s_.Warn(DiagKind::MissingAsset, e.span, warning);
     return out;
   }
   // CGA's comp function (ir::ExprOp::CompValues): one value per face, or per
@@ -315,7 +332,7 @@ bool Worker::CountShape(Span span) {
   return true;
 }
 
-Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s) {
+Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotContext* lot) {
   using A = ir::ShapeAttrKind;
   const Scope& sc = s.scope;
   switch (a) {
@@ -358,6 +375,12 @@ Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s) {
       return Value::Float(geo::Area(s.geom));
     case A::LotIndex:
       return Value::Float(s.lot);
+    case A::InitialOriginPx:
+    case A::InitialOriginPy:
+    case A::InitialOriginPz: {
+      Vec3 o = lot ? lot->origin : Vec3{};
+      return Value::Float(o[static_cast<int>(a) - static_cast<int>(A::InitialOriginPx)]);
+    }
   }
   return Value::Float(0);
 }
@@ -379,7 +402,7 @@ Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
     case ir::ExprOp::Param:
       return ctx.frame != nullptr && e.index < ctx.frame->size() ? (*ctx.frame)[e.index] : Value::Float(0);
     case ir::ExprOp::ShapeAttr:
-      return EvalShapeAttr(static_cast<ir::ShapeAttrKind>(e.index), *ctx.shape);
+      return EvalShapeAttr(static_cast<ir::ShapeAttrKind>(e.index), *ctx.shape, ctx.lot);
     case ir::ExprOp::Builtin: {
       auto b = static_cast<ir::BuiltinKind>(e.index);
       Value args[3];
@@ -1201,16 +1224,27 @@ void Worker::SetbackOp(const ir::Instr& in, ShapeState& cur, Task& task, std::ve
 bool Worker::Insert(const ir::Instr& in, ShapeState& cur, EvalCtx& ctx) {
   Value v = Eval(*in.args[0].value, ctx);
   if (!Check(ctx)) return false;
-  Project::Resolved where = ResolveAsset(p_, in.span.file, v.text());
-  if (!where.ok()) {
-    s_.Fail(DiagKind::AssetError, in.span, fmt::format("cannot insert `{}`: {}", v.text(), where.error));
-    return false;
-  }
+  auto missing = [&](const std::string& why) {
+    if (!s_.options.missing_assets_warn) {
+      s_.Fail(DiagKind::AssetError, in.span, fmt::format("cannot insert `{}`: {}", v.text(), why));
+      return false;
+    }
+    s_.Warn(DiagKind::MissingAsset, in.span,
+            fmt::format("cannot insert `{}`: {}; the shape gets no geometry (--missing-assets warn)", v.text(), why));
+    cur.geom = geo::Geometry();
+    return true;
+  };
+  std::shared_ptr<const Asset> asset;
   std::string error;
-  std::shared_ptr<const Asset> asset = s_.assets.Get(where.path, error);
-  if (!asset) {
-    s_.Fail(DiagKind::AssetError, in.span, fmt::format("cannot insert `{}`: {}", v.text(), error));
-    return false;
+  if (v.text() == "builtin:cube" || v.text() == "builtin:cube:notex") {
+    // CityEngine's built-in unit cube.
+    static const auto cube = std::make_shared<const Asset>(Asset{geo::Box({1, 1, 1}), {1, 1, 1}});
+    asset = cube;
+  } else {
+    Project::Resolved where = ResolveAsset(p_, in.span.file, v.text());
+    if (!where.ok()) return missing(where.error);
+    asset = s_.assets.Get(where.path, error);
+    if (!asset) return missing(error);
   }
   // i(asset, upAxis, mode): KeywordsOf(Insert) in the checker lists yUp, zUp,
   // alignSizeAndPosition, keepSizeAndPosition, keepSizeAlignPosition in that order.
@@ -1812,6 +1846,7 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
     // Attribute values of this lot, evaluated in dependency order.
     LotContext lc;
     lc.attrs.assign(program.attrs.size(), Value::Float(0));
+    lc.origin = t.shape.scope.origin;
     uint64_t counter = 0;
     EvalCtx ctx;
     ctx.lot = &lc;
@@ -1867,6 +1902,10 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
     return result;
   }
   Collect(root, shared, result.mesh, result.log, result.patterns);
+  std::stable_sort(shared.warnings.begin(), shared.warnings.end(), [](const Diagnostic& a, const Diagnostic& b) {
+    return std::tie(a.span.file, a.span.begin) < std::tie(b.span.file, b.span.begin);
+  });
+  for (Diagnostic& w : shared.warnings) result.diagnostics.push_back(std::move(w));
   return result;
 }
 

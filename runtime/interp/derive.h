@@ -65,6 +65,10 @@ struct DeriveOptions {
   DeriveLimits limits;
   // Shapes processed so far, for a progress display (may be null).
   std::atomic<uint64_t>* progress = nullptr;
+  // `--missing-assets warn`: an asset that cannot be found or read warns
+  // (W0605, once per operation) and the shape gets no geometry, as in
+  // CityEngine; by default it is an error.
+  bool missing_assets_warn = false;
 };
 
 // How often one repeat construct (a `{ ... }*` group or a repeat()) was

@@ -239,6 +239,18 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       error = fmt::format("geometry.angle takes maxSlope, azimuth or zenith, not `{}`", what);
       return false;
     }
+    case B::GeometryDu:
+    case B::GeometryDv: {
+      std::string space = Text(a[1]);
+      if (space != "unitSpace" && space != "uvSpace") {
+        error = fmt::format("{} takes unitSpace or uvSpace, not `{}`", b == B::GeometryDu ? "geometry.du" : "geometry.dv", space);
+        return false;
+      }
+      const Vec3& s = c.scope->size;
+      double second = s.y > 1e-9 ? s.y : s.z;
+      out = Value::Float(space == "uvSpace" ? 1.0 : b == B::GeometryDu ? s.x : second);
+      return true;
+    }
     case B::FileExists:
       out = Value::Bool(ResolveAsset(*c.program, c.file, Text(a[0])).ok());
       return true;
@@ -258,7 +270,13 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       std::string why;
       std::shared_ptr<const Asset> asset = where.ok() && c.assets ? c.assets->Get(where.path, why) : nullptr;
       if (!asset) {
-        error = fmt::format("assetInfo: cannot read `{}`: {}", Text(a[0]), where.ok() ? why : where.error);
+        std::string message = fmt::format("assetInfo: cannot read `{}`: {}", Text(a[0]), where.ok() ? why : where.error);
+        if (c.missing_assets_warn && c.warning) {
+          *c.warning = message + "; it gives 0 (--missing-assets warn)";
+          out = Value::Float(0);
+          return true;
+        }
+        error = message;
         return false;
       }
       if (what == "sx" || what == "sy" || what == "sz") {

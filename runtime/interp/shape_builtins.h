@@ -21,6 +21,10 @@ struct ShapeBuiltinCtx {
   AssetCache* assets = nullptr;
   // print's lines go here.
   std::vector<std::string>* log = nullptr;
+  // `--missing-assets warn`: assetInfo of an asset it cannot read gives 0 and
+  // sets `warning` instead of failing.
+  bool missing_assets_warn = false;
+  std::string* warning = nullptr;
   // A draw in [0, 1) from the shape's random stream (fileRandom).
   double (*draw)(void*) = nullptr;
   void* draw_state = nullptr;
