@@ -7,6 +7,11 @@ target_link_libraries(sg_cga_coverage PRIVATE sg_compiler)
 add_test(NAME docs/cga-coverage.md COMMAND sg_cga_coverage --check ${PROJECT_SOURCE_DIR}/docs/cga-coverage.md)
 set_tests_properties(docs/cga-coverage.md PROPERTIES LABELS golden)
 
+# Rule files as CityEngine users write them (tests/cga-corpus/README.md): all must check and derive.
+add_test(NAME cga-corpus COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/cga-corpus.sh --splitgram $<TARGET_FILE:splitgram>
+         --min-pass 100 ${CMAKE_CURRENT_SOURCE_DIR}/cga-corpus)
+set_tests_properties(cga-corpus PROPERTIES LABELS golden)
+
 # Golden .sg tests: one ctest test per file, expectations inline (see golden_runner.cpp).
 add_executable(sg_golden golden_runner.cpp)
 target_link_libraries(sg_golden PRIVATE sg_driver)
