@@ -3,7 +3,9 @@ add_library(sg_geometry STATIC
   geometry/geometry.cpp
   geometry/footprint_ops.cpp
   geometry/polygons.cpp
-  geometry/scatter.cpp)
+  geometry/scatter.cpp
+  geometry/primitives.cpp
+  geometry/scope_ops.cpp)
 target_include_directories(sg_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sg_geometry PRIVATE CGAL::CGAL)
 

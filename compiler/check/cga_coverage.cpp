@@ -31,6 +31,7 @@ CgaState StateOf(const RefLine& r) {
   switch (r.kind) {
     case CgaKind::Operation:
       if (ir::FindOperation(name) || ApproximatedCgaOperations().count(name)) return yes;
+      if (NonGeometricCgaOperations().count(name)) return CgaState::SupportedWithDifference;
       return IgnoredCgaOperations().count(name) ? CgaState::Ignored : CgaState::Unsupported;
     case CgaKind::Function:
       return ir::FindBuiltin(name) || ir::FindShapeAttr(name) ? yes : CgaState::Unsupported;

@@ -6,13 +6,10 @@ const std::set<std::string>& IgnoredCgaOperations() {
   static const std::set<std::string> names = {
       "setupProjection", "projectUV",     "texture",       "tileUV",          "scaleUV",
       "translateUV",     "rotateUV",      "normalizeUV",   "deleteUV",        "copyUV",
-      "report",          "label",         "setPivot",      "softenNormals",   "setNormals",
-      "cleanupGeometry", "reduceGeometry", "convexify",    "envelope",        "tag",
-      "deleteTags",      "setTagsFromEdgeAttrs", "trim",   "mirrorScope",     "rectify",
-      "modify",          "resetMaterial", "taper",         "roofRidge",       "union",
-      "subtract",        "intersect",     "deleteHoles",   "reverseNormals",  "alignScopeToGeometry",
-      "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry", "rotate",
-      "translate",       "primitiveCylinder", "primitiveSphere", "primitiveCone", "primitiveDisk",
+      "cleanupGeometry", "reduceGeometry", "convexify",    "envelope", "trim",     "rectify",
+      "modify",         "roofRidge",       "union",
+      "subtract",        "intersect",
+      "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry",
       "setMaterial"};
   return names;
 }
@@ -21,6 +18,12 @@ const std::set<std::string>& ApproximatedCgaOperations() {
   static const std::set<std::string> names = {"splitArea",      "innerRectangle", "shapeL",
                                               "shapeU",         "shapeO",         "setbackPerEdge",
                                               "setbackToArea",  "splitAndSetbackPerimeter", "inline"};
+  return names;
+}
+
+const std::set<std::string>& NonGeometricCgaOperations() {
+  static const std::set<std::string> names = {"report", "label",    "tag",        "deleteTags",
+                                              "setTagsFromEdgeAttrs", "setPivot", "setNormals", "softenNormals"};
   return names;
 }
 

@@ -15,6 +15,11 @@ const std::set<std::string>& IgnoredCgaOperations();
 // first part.
 const std::set<std::string>& ApproximatedCgaOperations();
 
+// CGA operations that change no geometry in CityEngine either (reports,
+// occlusion labels, tags, the pivot, shading normals): accepted without a
+// warning; their arguments are not evaluated.
+const std::set<std::string>& NonGeometricCgaOperations();
+
 // Annotations with no meaning for derivation (CityEngine's Inspector reads
 // them); accepted without a warning.
 const std::set<std::string>& QuietAnnotations();

@@ -1,6 +1,7 @@
 #include "compiler/check/check.h"
 
 #include <algorithm>
+#include <deque>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -686,7 +687,9 @@ class Checker {
     (void)ctx;
     auto x = std::make_unique<ir::Expr>();
     x->op = ir::ExprOp::ShapeAttr;
-    x->type = kind == ir::ShapeAttrKind::CompSel ? Type::String : Type::Float;
+    bool text = kind == ir::ShapeAttrKind::CompSel || kind == ir::ShapeAttrKind::InitialStartRule ||
+                kind == ir::ShapeAttrKind::InitialName;
+    x->type = text ? Type::String : Type::Float;
     x->index = static_cast<uint32_t>(kind);
     x->span = span;
     return x;
@@ -1244,6 +1247,12 @@ class Checker {
       LowerRuleCall(el, rule, body, rc);
       return;
     }
+    if (!qualified && NonGeometricCgaOperations().count(el.name)) {
+      // Their arguments are not evaluated (a report may call what splitgram lacks).
+      in.kind = ir::InstrKind::Ignored;
+      body.instrs.push_back(std::move(in));
+      return;
+    }
     if (!qualified && ApproximatedCgaOperations().count(el.name)) {
       if (!el.has_block) {
         diags_.Emit(DiagKind::MissingBlock, el.name_span, el.name);
@@ -1402,7 +1411,8 @@ class Checker {
       case ir::OpKind::Comp:
         return {"f", "e", "v"};
       case ir::OpKind::Split:
-        return {"adjust", "noAdjust"};
+        // unitSpace and uvSpace come with split(u|v, ...), taken as x and y.
+        return {"adjust", "noAdjust", "unitSpace", "uvSpace"};
       case ir::OpKind::Center:
         return {"x", "y", "z", "xy", "xz", "yz", "xyz"};
       case ir::OpKind::Offset:
@@ -1411,6 +1421,12 @@ class Checker {
         return {"x", "y", "z"};
       case ir::OpKind::Rotate:
         return {"scopeOrigin", "scopeCenter"};
+      case ir::OpKind::TranslateCga:
+      case ir::OpKind::RotateCga:
+        // The runtime reads the indices: 0 rel, 1 abs, 2.. the coordinate systems (3 world).
+        return {"rel", "abs", "scope", "world", "object", "pivot"};
+      case ir::OpKind::AlignScopeToGeometry:
+        return {"yUp", "zUp"};
       case ir::OpKind::Scatter:
         // The runtime reads the indices: 0-2 domains, 3-4 distributions, 5.. the gaussian's centre.
         return {"surface", "volume", "scope", "uniform", "gaussian", "center", "front", "back", "left", "right",
@@ -1445,6 +1461,44 @@ class Checker {
       LowerSet(el, in, body, rc, known, ctx);
       return;
     }
+    // alignScopeToGeometry(up, largest|any|index, longest|any|index): the
+    // keywords become -1 (largest, longest) or 0 (any).
+    std::deque<ast::Arg> replaced;
+    std::vector<const ast::Arg*> args_of;
+    for (size_t i = 0; i < el.args.size(); ++i) {
+      const ast::Expr& v = *el.args[i].value;
+      bool word = op == ir::OpKind::AlignScopeToGeometry && i > 0 && v.kind == ast::ExprKind::Name &&
+                  (v.text == "largest" || v.text == "longest" || v.text == "any" || v.text == "auto" ||
+                   v.text.rfind("world.", 0) == 0);
+      // split(u|v, unitSpace|uvSpace, uvSet): splitgram has no texture
+      // coordinates; u splits along the scope's x, v along its y.
+      bool uv = op == ir::OpKind::Split && i == 0 && v.kind == ast::ExprKind::Name && (v.text == "u" || v.text == "v");
+      if (!word && !uv) {
+        args_of.push_back(&el.args[i]);
+        continue;
+      }
+      if (v.text.rfind("world.", 0) == 0 || v.text == "auto") {
+        diags_.Emit(DiagKind::Approximated, v.span, v.text, "the largest face or the longest edge",
+                    "world-relative and automatic choices are not computed");
+      }
+      if (uv) {
+        diags_.Emit(DiagKind::Approximated, v.span, fmt::format("split({})", v.text),
+                    v.text == "u" ? "a split along the scope's x" : "a split along the scope's y",
+                    "splitgram shapes have no texture coordinates");
+      }
+      ast::Arg& a = replaced.emplace_back();
+      a.span = el.args[i].span;
+      a.value = std::make_unique<ast::Expr>();
+      a.value->span = v.span;
+      if (uv) {
+        a.value->kind = ast::ExprKind::Name;
+        a.value->text = v.text == "u" ? "x" : "y";
+      } else {
+        a.value->kind = ast::ExprKind::Number;
+        a.value->number = v.text == "any" ? 0 : -1;
+      }
+      args_of.push_back(&a);
+    }
     // CGA's r(scopeCenter, x, y, z): a leading pivot keyword.
     // CGA's extrude(world.y, h): a leading direction keyword.
     const char* kinds = op == ir::OpKind::Rotate && argc == 4    ? "knnn"
@@ -1452,12 +1506,20 @@ class Checker {
                                                                  : info.arg_kinds;
     for (int i = 0; i < argc; ++i) {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
-      ok &= LowerArg(op, kind, i, el.args[i], in, ctx);
+      ok &= LowerArg(op, kind, i, *args_of[static_cast<size_t>(i)], in, ctx);
     }
     if (ok && ((op == ir::OpKind::RoofGable && argc > 1) || (op == ir::OpKind::RoofHip && argc > 1))) {
       diags_.Emit(DiagKind::Approximated, el.name_span, info.name,
                   "a roof without overhangs, its ridge along the longer side",
                   "overhangs, `even` and the ridge's edge index are not applied");
+    }
+    if (ok && (op == ir::OpKind::TranslateCga || op == ir::OpKind::RotateCga)) {
+      if (in.args[0].keyword > 1 || in.args[1].keyword < 2) {
+        diags_.Emit(DiagKind::BadAxis, el.args[in.args[0].keyword > 1 ? 0 : 1].span,
+                    KeywordsOf(op)[in.args[in.args[0].keyword > 1 ? 0 : 1].keyword], info.name,
+                    in.args[0].keyword > 1 ? "`rel` or `abs`" : "`scope`, `world`, `object` or `pivot`");
+        ok = false;
+      }
     }
     if (ok && op == ir::OpKind::Scatter) {
       static const char* const kWant[] = {"`surface`, `volume` or `scope`", "", "`uniform` or `gaussian`",

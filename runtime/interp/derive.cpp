@@ -1,5 +1,7 @@
 #include "runtime/interp/derive.h"
+#include "runtime/geometry/primitives.h"
 #include "runtime/geometry/scatter.h"
+#include "runtime/geometry/scope_ops.h"
 #include "runtime/interp/shape_builtins.h"
 
 #include <algorithm>
@@ -375,6 +377,10 @@ Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotC
       return Value::Float(geo::Area(s.geom));
     case A::LotIndex:
       return Value::Float(s.lot);
+    case A::InitialStartRule:
+      return Value::String(p_.rules.empty() ? std::string() : p_.rules[p_.start_rule].name);
+    case A::InitialName:
+      return Value::String(fmt::format("lot{}", s.lot));
     case A::InitialOriginPx:
     case A::InitialOriginPy:
     case A::InitialOriginPz: {
@@ -772,7 +778,7 @@ void Worker::Split(const ir::Instr& in, ShapeState& cur, Task& task, std::vector
     return;
   }
   if (!Check(ctx)) return;
-  bool adjust = in.args.size() < 2 || in.args[1].keyword == 0;
+  bool adjust = in.args.size() < 2 || in.args[1].keyword != 1;
   for (size_t i = 0; i < slots.size(); ++i) {
     const Slot& slot = slots[i];
     ShapeState child = Successor(cur);
@@ -1492,6 +1498,88 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
         attrs->emplace_back(index, std::move(v));
       }
       cur.set_attrs = std::move(attrs);
+      return true;
+    }
+    case ir::OpKind::PrimitiveCylinder:
+    case ir::OpKind::PrimitiveCone:
+    case ir::OpKind::PrimitiveSphere:
+    case ir::OpKind::PrimitiveDisk: {
+      // The first argument (or two, for a sphere) counts sides; the rest set
+      // the scope's size (radius: x and z, height: y).
+      bool sphere = in.op == ir::OpKind::PrimitiveSphere;
+      bool disk = in.op == ir::OpKind::PrimitiveDisk;
+      double n = in.args.empty() ? 16 : arg(0);
+      double m = sphere && in.args.size() > 1 ? arg(1) : 16;
+      size_t sizes = sphere ? 2 : 1;
+      double radius = in.args.size() > sizes ? arg(sizes) : -1;
+      double height = !sphere && !disk && in.args.size() > 2 ? arg(2) : -1;
+      if (!Check(ctx)) return false;
+      if (!(n >= 3 && n <= 4096) || !(m >= 3 && m <= 4096)) {
+        return fail_geometry(fmt::format("needs 3 to 4096 sides, not {}", n < 3 || n > 4096 ? n : m));
+      }
+      if (radius >= 0) {
+        cur.scope.size.x = 2 * radius;
+        (disk ? cur.scope.size.y : cur.scope.size.z) = 2 * radius;
+        if (sphere) cur.scope.size.y = 2 * radius;
+      }
+      if (height >= 0) cur.scope.size.y = height;
+      int sides = static_cast<int>(std::lround(n));
+      cur.geom = in.op == ir::OpKind::PrimitiveCylinder ? geo::Cylinder(cur.scope.size, sides)
+                 : in.op == ir::OpKind::PrimitiveCone   ? geo::Cone(cur.scope.size, sides)
+                 : sphere ? geo::Sphere(cur.scope.size, std::max(2, static_cast<int>(std::lround(n))),
+                                        static_cast<int>(std::lround(m)))
+                          : geo::Disk(cur.scope.size, sides);
+      return true;
+    }
+    case ir::OpKind::Taper: {
+      double h = arg(0);
+      if (!Check(ctx)) return false;
+      cur.geom = geo::Taper(cur.geom, h);
+      geo::FitScope(cur.scope, cur.geom);
+      return true;
+    }
+    case ir::OpKind::ReverseNormals:
+      geo::ReverseNormals(cur.geom);
+      return true;
+    case ir::OpKind::ResetMaterial: {
+      ShapeState fresh;
+      cur.color = fresh.color;
+      cur.material = nullptr;
+      return true;
+    }
+    case ir::OpKind::DeleteHoles:
+      return true;
+    case ir::OpKind::MirrorScope: {
+      bool flip[3];
+      for (int k = 0; k < 3; ++k) {
+        Value v = Eval(*in.args[k].value, ctx);
+        flip[k] = v.truthy();
+      }
+      if (!Check(ctx)) return false;
+      geo::MirrorScope(cur.scope, cur.geom, flip);
+      return true;
+    }
+    case ir::OpKind::TranslateCga:
+    case ir::OpKind::RotateCga: {
+      // KeywordsOf in the checker: rel, abs, scope, world, object, pivot.
+      bool absolute = in.args[0].keyword == 1, world = in.args[1].keyword == 3;
+      Vec3 v{arg(2), arg(3), arg(4)};
+      if (!Check(ctx)) return false;
+      if (in.op == ir::OpKind::TranslateCga) {
+        geo::TranslateScope(cur.scope, absolute, world, v);
+      } else {
+        geo::RotateShape(cur.scope, absolute, world, v);
+      }
+      return true;
+    }
+    case ir::OpKind::AlignScopeToGeometry: {
+      int face = in.args.size() > 1 ? static_cast<int>(std::lround(arg(1))) : -1;
+      int edge = in.args.size() > 2 ? static_cast<int>(std::lround(arg(2))) : -1;
+      if (!Check(ctx)) return false;
+      std::string error;
+      if (!geo::AlignScopeToGeometry(cur.scope, cur.geom, in.args[0].keyword == 1, face, edge, error)) {
+        return fail_geometry(error);
+      }
       return true;
     }
     case ir::OpKind::Print: {
