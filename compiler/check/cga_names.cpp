@@ -6,7 +6,7 @@ const std::set<std::string>& IgnoredCgaOperations() {
   static const std::set<std::string> names = {
       "setupProjection", "projectUV",     "texture",       "tileUV",          "scaleUV",
       "translateUV",     "rotateUV",      "normalizeUV",   "deleteUV",        "copyUV",
-      "cleanupGeometry", "reduceGeometry", "convexify",    "envelope", "trim",     "rectify",
+      "cleanupGeometry", "reduceGeometry",    "envelope", "trim",     "rectify",
       "modify",         "roofRidge",       "union",
       "subtract",        "intersect",
       "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry",

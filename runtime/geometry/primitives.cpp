@@ -1,5 +1,7 @@
 #include "runtime/geometry/primitives.h"
 
+#include "runtime/geometry/polygons.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -101,6 +103,36 @@ Geometry Taper(const Geometry& g, double h) {
     for (uint32_t i = 0; i < f.count; ++i) {
       Vec3 t[3] = {p[i], p[(i + 1) % f.count], apex};
       out.AddFace(t, 3);
+    }
+  }
+  return out;
+}
+
+Geometry Convexify(const Geometry& g) {
+  Geometry out;
+  for (const Face& f : g.faces) {
+    const Vec3* p = g.FaceVerts(f);
+    Vec3 n = PolygonNormal(p, f.count);
+    bool concave = false;
+    for (uint32_t i = 0; i < f.count && !concave; ++i) {
+      Vec3 turn = Cross(p[(i + 1) % f.count] - p[i], p[(i + 2) % f.count] - p[(i + 1) % f.count]);
+      concave = Dot(turn, n) < -1e-12;
+    }
+    std::vector<uint32_t> tris;
+    if (concave) {
+      Vec3 u = Normalized(p[1] - p[0]), v = Cross(n, u);
+      std::vector<Vec2> flat;
+      for (uint32_t i = 0; i < f.count; ++i) flat.push_back({Dot(p[i] - p[0], u), Dot(p[i] - p[0], v)});
+      if (!TriangulatePolygon(flat, tris)) tris.clear();
+    }
+    if (tris.empty()) {
+      out.AddFace(p, f.count, f.tag);
+      continue;
+    }
+    for (size_t t = 0; t + 2 < tris.size(); t += 3) {
+      Vec3 tri[3] = {p[tris[t]], p[tris[t + 1]], p[tris[t + 2]]};
+      if (Dot(Cross(tri[1] - tri[0], tri[2] - tri[0]), n) < 0) std::swap(tri[1], tri[2]);
+      out.AddFace(tri, 3, f.tag);
     }
   }
   return out;

@@ -20,5 +20,8 @@ Geometry Disk(const Vec3& size, int n);
 Geometry Taper(const Geometry& g, double h);
 // The same faces wound the other way.
 void ReverseNormals(Geometry& g);
+// Every concave face cut into triangles (convex faces stay as they are); the
+// surface is unchanged. CityEngine's convexify makes fewer, larger pieces.
+Geometry Convexify(const Geometry& g);
 
 }  // namespace sg::geo

@@ -1538,6 +1538,9 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
       geo::FitScope(cur.scope, cur.geom);
       return true;
     }
+    case ir::OpKind::Convexify:
+      cur.geom = geo::Convexify(cur.geom);
+      return true;
     case ir::OpKind::ReverseNormals:
       geo::ReverseNormals(cur.geom);
       return true;
