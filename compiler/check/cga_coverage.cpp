@@ -100,6 +100,7 @@ std::string CgaCoverageMarkdown() {
       "- **accepted with a warning, no effect**: the file checks and derives, the\n"
       "  operation warns (W0307) and changes nothing;\n"
       "- **not supported**: an error where it is used.\n\n"
+      "What still stops public rule files, by construct, is in `tests/cga-corpus/README.md`.\n\n"
       "## Counts\n\n| | supported | with a difference | accepted, no effect | not supported | all |\n"
       "|---|---|---|---|---|---|\n";
   for (CgaKind k : {CgaKind::Operation, CgaKind::Function, CgaKind::ShapeAttr, CgaKind::Annotation,

@@ -10,7 +10,9 @@ const std::set<std::string>& IgnoredCgaOperations() {
       "modify",         "roofRidge",       "union",
       "subtract",        "intersect",
       "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry",
-      "setMaterial"};
+      "setMaterial",
+      // Older CityEngine names, no longer in the reference.
+      "offsetUV"};
   return names;
 }
 

@@ -132,6 +132,12 @@ class Checker {
       if (d.kind != ast::DeclKind::Import) {
         continue;
       }
+      if (d.text.empty()) {
+        // The parser reported the import's missing path; what it would have
+        // brought is not reported again.
+        FailImport(prefix, d, self_module);
+        continue;
+      }
       // `std:name` names an embedded stdlib module; anything else is a path
       // the project resolves (compiler/base/project.h).
       bool stdlib = d.text.rfind("std:", 0) == 0;
@@ -738,6 +744,11 @@ class Checker {
       }
       if (*b == ir::BuiltinKind::GeometryDu || *b == ir::BuiltinKind::GeometryDv) {
         diags_.Emit(DiagKind::Approximated, e.span, e.text, "the scope's extent in unitSpace and 1 in uvSpace",
+                    "splitgram shapes have no texture coordinates");
+      }
+      if (*b >= ir::BuiltinKind::GeometryUMin && *b <= ir::BuiltinKind::GeometryVMax) {
+        bool low = *b == ir::BuiltinKind::GeometryUMin || *b == ir::BuiltinKind::GeometryVMin;
+        diags_.Emit(DiagKind::Approximated, e.span, e.text, low ? "0" : "1",
                     "splitgram shapes have no texture coordinates");
       }
       if (*b >= ir::BuiltinKind::Inside && *b <= ir::BuiltinKind::MinimumDistance) {

@@ -251,6 +251,14 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       out = Value::Float(space == "uvSpace" ? 1.0 : b == B::GeometryDu ? s.x : second);
       return true;
     }
+    case B::GeometryUMin:
+    case B::GeometryVMin:
+      out = Value::Float(0);
+      return true;
+    case B::GeometryUMax:
+    case B::GeometryVMax:
+      out = Value::Float(1);
+      return true;
     case B::FileExists:
       out = Value::Bool(ResolveAsset(*c.program, c.file, Text(a[0])).ok());
       return true;
