@@ -60,8 +60,9 @@ Project Project::Of(const std::string& grammar_path, const ProjectOptions& optio
 
 Project Project::At(const std::string& root, bool allow_outside) {
   Project p;
-  p.root_ = root;
-  p.name_ = fs::path(root).filename().string();
+  // Canonical, as Of() makes it, so that Contains compares like with like.
+  p.root_ = Canon(root).string();
+  p.name_ = fs::path(p.root_).filename().string();
   p.allow_outside_ = allow_outside;
   return p;
 }

@@ -1945,7 +1945,9 @@ class Checker {
 
   void ChooseStartRule() {
     if (p_->rules.empty()) {
-      bool declares = !c_.files[0].decls.empty();
+      bool declares = std::any_of(c_.files[0].decls.begin(), c_.files[0].decls.end(), [](const ast::Decl& d) {
+        return d.kind == ast::DeclKind::Attr || d.kind == ast::DeclKind::Const || d.kind == ast::DeclKind::Function;
+      });
       if (options_.library_ok && declares) {
         // A CityEngine library file: attrs, consts and functions to import.
         diags_.Emit(DiagKind::LibraryFile, Span{c_.files[0].file_id, 0, 0});

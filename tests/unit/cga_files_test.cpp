@@ -99,10 +99,12 @@ TEST(Check, ALibraryFileWithoutRulesWarnsUnderCheckAndDeriveRefusesIt) {
   EXPECT_EQ(std::string(InfoOf(as_check.diagnostics()[0].kind).code), "W0115");
   CompileText("lib.cga", lib, as_derive);
   EXPECT_TRUE(as_derive.has_errors());
-  // An empty file is no library.
-  DiagnosticEngine empty;
-  CompileText("empty.cga", "", empty, check);
-  EXPECT_TRUE(empty.has_errors());
+  // An empty file, or one with only a version, is no library.
+  for (const char* text : {"", "version \"2023.0\"\n"}) {
+    DiagnosticEngine empty;
+    CompileText("empty.cga", text, empty, check);
+    EXPECT_TRUE(empty.has_errors()) << text;
+  }
 }
 
 ir::Value Call(const char* name, std::vector<ir::Value> args) {
