@@ -85,6 +85,8 @@ std::vector<CgaEntry> CgaCoverage() {
 }
 
 std::string CgaCoverageMarkdown() {
+  static constexpr CgaKind kKinds[] = {CgaKind::Operation, CgaKind::Function, CgaKind::ShapeAttr,
+                                       CgaKind::Annotation, CgaKind::Keyword};
   std::vector<CgaEntry> entries = CgaCoverage();
   std::string md =
       "# CGA coverage\n\n"
@@ -103,8 +105,7 @@ std::string CgaCoverageMarkdown() {
       "What still stops public rule files, by construct, is in `tests/cga-corpus/README.md`.\n\n"
       "## Counts\n\n| | supported | with a difference | accepted, no effect | not supported | all |\n"
       "|---|---|---|---|---|---|\n";
-  for (CgaKind k : {CgaKind::Operation, CgaKind::Function, CgaKind::ShapeAttr, CgaKind::Annotation,
-                    CgaKind::Keyword}) {
+  for (CgaKind k : kKinds) {
     int n[4] = {0, 0, 0, 0}, all = 0;
     for (const CgaEntry& e : entries) {
       if (e.kind != k) continue;
@@ -113,8 +114,7 @@ std::string CgaCoverageMarkdown() {
     }
     md += fmt::format("| {} | {} | {} | {} | {} | {} |\n", NameOf(k), n[0], n[1], n[2], n[3], all);
   }
-  for (CgaKind k : {CgaKind::Operation, CgaKind::Function, CgaKind::ShapeAttr, CgaKind::Annotation,
-                    CgaKind::Keyword}) {
+  for (CgaKind k : kKinds) {
     md += fmt::format("\n## {}\n\n| name | group | state | difference, or what is missing |\n|---|---|---|---|\n",
                       NameOf(k));
     for (const CgaEntry& e : entries) {

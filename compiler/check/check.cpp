@@ -291,7 +291,7 @@ class Checker {
                   DiagKind dup, Make make) {
     auto it = table.find(full);
     if (it != table.end() && d.kind != ast::DeclKind::Attr && d.kind != ast::DeclKind::Const) {
-      const ast::Decl* first = DeclOf(table, it->second.index, d.kind);
+      const ast::Decl* first = DeclOf(it->second.index, d.kind);
       std::string key = fmt::format("{}/{}", full, d.params.size());
       if (first != nullptr && first->params.size() != d.params.size() && !table.count(key)) {
         table[key] = {make(), d.name_span};
@@ -389,9 +389,7 @@ class Checker {
     return other >= 0 ? other : first;
   }
 
-  const ast::Decl* DeclOf(const std::unordered_map<std::string, DeclRef>& table, int index,
-                          ast::DeclKind kind) const {
-    (void)table;
+  const ast::Decl* DeclOf(int index, ast::DeclKind kind) const {
     const auto& decls = kind == ast::DeclKind::Rule ? rule_decls_ : function_decls_;
     return index >= 0 && static_cast<size_t>(index) < decls.size() ? decls[index].first : nullptr;
   }
@@ -659,7 +657,7 @@ class Checker {
       return x;
     }
     if (auto sa = ir::FindShapeAttr(e.text)) {
-      return ShapeAttr(*sa, e.span, ctx);
+      return ShapeAttr(*sa, e.span);
     }
     if (e.text.find('.') != std::string::npos && (e.text.rfind("scope.", 0) == 0 || e.text.rfind("split.", 0) == 0 ||
                                                  e.text.rfind("comp.", 0) == 0)) {
@@ -689,8 +687,7 @@ class Checker {
 
   // In an attr or const, a shape attribute reads the start shape (CGA
   // evaluates both once, before any rule is applied).
-  ir::ExprPtr ShapeAttr(ir::ShapeAttrKind kind, Span span, ExprCtx& ctx) {
-    (void)ctx;
+  ir::ExprPtr ShapeAttr(ir::ShapeAttrKind kind, Span span) {
     auto x = std::make_unique<ir::Expr>();
     x->op = ir::ExprOp::ShapeAttr;
     bool text = kind == ir::ShapeAttrKind::CompSel || kind == ir::ShapeAttrKind::InitialStartRule ||
@@ -704,9 +701,10 @@ class Checker {
   ir::ExprPtr LowerCall(const ast::Expr& e, ExprCtx& ctx) {
     std::vector<ir::ExprPtr> args;
     bool poisoned = false;
+    int f = LookupArity(function_names_, e.text, e.args.size(), *ctx.mod, false);
     // A built-in's keyword argument (`assetInfo(a, sx)`, `inside(inter)`) is
     // its name as a string, unless a user function shadows the built-in.
-    auto keyword_builtin = Lookup(function_names_, e.text, *ctx.mod) < 0 ? ir::FindBuiltin(e.text) : std::nullopt;
+    auto keyword_builtin = f < 0 ? ir::FindBuiltin(e.text) : std::nullopt;
     for (size_t i = 0; i < e.args.size(); ++i) {
       const ast::Expr& a = *e.args[i];
       bool keyword = keyword_builtin && ir::ArgKindAt(ir::InfoOf(*keyword_builtin).args, i) == 'k' &&
@@ -715,7 +713,6 @@ class Checker {
       poisoned |= IsPoison(*args.back());
     }
     int argc = static_cast<int>(args.size());
-    int f = LookupArity(function_names_, e.text, args.size(), *ctx.mod, false);
     if (f >= 0) {
       used_functions_.insert(f);
       const ir::Function& fn = p_->functions[f];
@@ -786,7 +783,7 @@ class Checker {
       return x;
     }
     if (auto sa = ir::FindShapeAttr(e.text); sa && argc == 0) {
-      return ShapeAttr(*sa, e.span, ctx);
+      return ShapeAttr(*sa, e.span);
     }
     if (MayComeFromFailedImport(e.text, *ctx.mod)) return Poison(e.span);
     std::vector<std::string> candidates = NamesOf(function_names_);
@@ -1417,6 +1414,45 @@ class Checker {
 
   // ---- Operations ---------------------------------------------------------------
 
+  // Operations whose keyword arguments each have their own place: the range
+  // of KeywordsOf(op) indices each position takes, and how to say so.
+  struct KeywordPlace {
+    size_t arg;
+    int lo, hi;
+    const char* want;
+  };
+  static std::vector<KeywordPlace> KeywordPlacesOf(ir::OpKind op) {
+    switch (op) {
+      case ir::OpKind::TranslateCga:
+      case ir::OpKind::RotateCga:
+        return {{0, 0, 1, "`rel` or `abs`"}, {1, 2, 5, "`scope`, `world`, `object` or `pivot`"}};
+      case ir::OpKind::Scatter:
+        return {{0, 0, 2, "`surface`, `volume` or `scope`"},
+                {2, 3, 4, "`uniform` or `gaussian`"},
+                {3, 5, 11, "`center`, `front`, `back`, `left`, `right`, `top` or `bottom`"}};
+      case ir::OpKind::Insert:
+        return {{1, 0, 1, "`yUp` or `zUp`"},
+                {2, 2, 4, "`alignSizeAndPosition`, `keepSizeAndPosition` or `keepSizeAlignPosition`"},
+                {3, 5, 6, "`numericalCleanup` or `noCleanup`"}};
+      default:
+        return {};
+    }
+  }
+
+  // Reports every keyword argument out of its place (E0303); true when none is.
+  bool CheckKeywordPlaces(ir::OpKind op, const ast::Element& el, const ir::Instr& in) {
+    bool ok = true;
+    for (const KeywordPlace& place : KeywordPlacesOf(op)) {
+      if (place.arg >= in.args.size()) continue;
+      int k = in.args[place.arg].keyword;
+      if (k < place.lo || k > place.hi) {
+        diags_.Emit(DiagKind::BadAxis, el.args[place.arg].span, KeywordsOf(op)[k], ir::InfoOf(op).name, place.want);
+        ok = false;
+      }
+    }
+    return ok;
+  }
+
   std::vector<std::string> KeywordsOf(ir::OpKind op) const {
     switch (op) {
       case ir::OpKind::Comp:
@@ -1519,45 +1555,12 @@ class Checker {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
       ok &= LowerArg(op, kind, i, *args_of[static_cast<size_t>(i)], in, ctx);
     }
-    if (ok && ((op == ir::OpKind::RoofGable && argc > 1) || (op == ir::OpKind::RoofHip && argc > 1))) {
+    if (ok && (op == ir::OpKind::RoofGable || op == ir::OpKind::RoofHip) && argc > 1) {
       diags_.Emit(DiagKind::Approximated, el.name_span, info.name,
                   "a roof without overhangs, its ridge along the longer side",
                   "overhangs, `even` and the ridge's edge index are not applied");
     }
-    if (ok && (op == ir::OpKind::TranslateCga || op == ir::OpKind::RotateCga)) {
-      if (in.args[0].keyword > 1 || in.args[1].keyword < 2) {
-        diags_.Emit(DiagKind::BadAxis, el.args[in.args[0].keyword > 1 ? 0 : 1].span,
-                    KeywordsOf(op)[in.args[in.args[0].keyword > 1 ? 0 : 1].keyword], info.name,
-                    in.args[0].keyword > 1 ? "`rel` or `abs`" : "`scope`, `world`, `object` or `pivot`");
-        ok = false;
-      }
-    }
-    if (ok && op == ir::OpKind::Scatter) {
-      static const char* const kWant[] = {"`surface`, `volume` or `scope`", "", "`uniform` or `gaussian`",
-                                          "`center`, `front`, `back`, `left`, `right`, `top` or `bottom`", ""};
-      for (size_t i = 0; i < in.args.size(); ++i) {
-        int k = in.args[i].keyword;
-        bool fits = i == 0 ? k <= 2 : i == 2 ? k == 3 || k == 4 : i == 3 ? k >= 5 : true;
-        if (!fits) {
-          diags_.Emit(DiagKind::BadAxis, el.args[i].span, KeywordsOf(op)[k], info.name, kWant[i]);
-          ok = false;
-        }
-      }
-    }
-    if (ok && op == ir::OpKind::Insert) {
-      // i(asset, upAxis, mode): each keyword in its own place.
-      static const char* const kWant[] = {"", "`yUp` or `zUp`",
-                                          "`alignSizeAndPosition`, `keepSizeAndPosition` or `keepSizeAlignPosition`",
-                                          "`numericalCleanup` or `noCleanup`"};
-      for (size_t i = 1; i < in.args.size(); ++i) {
-        int k = in.args[i].keyword;
-        bool fits = i == 1 ? k <= 1 : i == 2 ? k >= 2 && k <= 4 : k >= 5;
-        if (!fits) {
-          diags_.Emit(DiagKind::BadAxis, el.args[i].span, KeywordsOf(op)[k], info.name, kWant[i]);
-          ok = false;
-        }
-      }
-    }
+    if (ok) ok = CheckKeywordPlaces(op, el, in);
     if (!ok) {
       return;
     }

@@ -108,18 +108,22 @@ Geometry Taper(const Geometry& g, double h) {
   return out;
 }
 
+bool IsConcave(const Vec3* p, uint32_t n) {
+  Vec3 nrm = PolygonNormal(p, n);
+  for (uint32_t i = 0; i < n; ++i) {
+    Vec3 turn = Cross(p[(i + 1) % n] - p[i], p[(i + 2) % n] - p[(i + 1) % n]);
+    if (Dot(turn, nrm) < -1e-12) return true;
+  }
+  return false;
+}
+
 Geometry Convexify(const Geometry& g) {
   Geometry out;
   for (const Face& f : g.faces) {
     const Vec3* p = g.FaceVerts(f);
     Vec3 n = PolygonNormal(p, f.count);
-    bool concave = false;
-    for (uint32_t i = 0; i < f.count && !concave; ++i) {
-      Vec3 turn = Cross(p[(i + 1) % f.count] - p[i], p[(i + 2) % f.count] - p[(i + 1) % f.count]);
-      concave = Dot(turn, n) < -1e-12;
-    }
     std::vector<uint32_t> tris;
-    if (concave) {
+    if (IsConcave(p, f.count)) {
       Vec3 u = Normalized(p[1] - p[0]), v = Cross(n, u);
       std::vector<Vec2> flat;
       for (uint32_t i = 0; i < f.count; ++i) flat.push_back({Dot(p[i] - p[0], u), Dot(p[i] - p[0], v)});

@@ -20,6 +20,8 @@ Geometry Disk(const Vec3& size, int n);
 Geometry Taper(const Geometry& g, double h);
 // The same faces wound the other way.
 void ReverseNormals(Geometry& g);
+// True when a polygon has a reflex corner (turns against its normal).
+bool IsConcave(const Vec3* p, uint32_t n);
 // Every concave face cut into triangles (convex faces stay as they are); the
 // surface is unchanged. CityEngine's convexify makes fewer, larger pieces.
 Geometry Convexify(const Geometry& g);

@@ -1,5 +1,6 @@
 #include "runtime/geometry/scope_ops.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sg::geo {
@@ -94,6 +95,17 @@ bool AlignScopeToGeometry(Scope& s, Geometry& g, bool z_up, int face, int edge, 
   s = out;
   FitScope(s, g);
   return true;
+}
+
+std::pair<double, double> WorldHeightRange(const Scope& s, const Geometry& g) {
+  if (g.verts.empty()) return {0, 0};
+  double low = INFINITY, high = -INFINITY;
+  for (const Vec3& v : g.verts) {
+    double y = s.ToWorld(v).y;
+    low = std::min(low, y);
+    high = std::max(high, y);
+  }
+  return {low, high};
 }
 
 }  // namespace sg::geo

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include "runtime/geometry/geometry.h"
 
@@ -28,5 +29,8 @@ void MirrorScope(Scope& s, Geometry& g, const bool flip[3]);
 // the longest edge of it; the scope is then fitted to the geometry. False
 // (with why) for an empty shape or an index past the end.
 bool AlignScopeToGeometry(Scope& s, Geometry& g, bool z_up, int face, int edge, std::string& error);
+
+// The lowest and highest world y of the geometry's vertices ({0, 0} without any).
+std::pair<double, double> WorldHeightRange(const Scope& s, const Geometry& g);
 
 }  // namespace sg::geo

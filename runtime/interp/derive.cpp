@@ -207,6 +207,14 @@ class Worker {
   }
 
   Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotContext* lot);
+  // A repeat's or scatter's count within --max-repeat; else the error is raised.
+  bool WithinCopyLimit(const char* what, double count, Span span) {
+    if (std::isfinite(count) && count <= static_cast<double>(s_.options.limits.max_repeat)) return true;
+    s_.Fail(DiagKind::LimitReached, span,
+            fmt::format("{} count {} is more than the limit of {} (raise it with `--max-repeat`)", what, count,
+                        s_.options.limits.max_repeat));
+    return false;
+  }
   void Tally(const void* construct, Span span, uint64_t copies) {
     PatternTally& t = out_.patterns[construct];
     t.span = span;
@@ -811,12 +819,7 @@ void Worker::Repeat(const ir::Instr& in, ShapeState& cur, Task& task, std::vecto
   double size = Num(*part.size, ctx);
   if (part.kind == ir::SizeKind::Relative) size *= cur.scope.size[k];
   if (!Check(ctx)) return;
-  if (!std::isfinite(count) || count > static_cast<double>(s_.options.limits.max_repeat)) {
-    s_.Fail(DiagKind::LimitReached, in.span,
-            fmt::format("repeat count {} is more than the limit of {} (raise it with `--max-repeat`)", count,
-                        s_.options.limits.max_repeat));
-    return;
-  }
+  if (!WithinCopyLimit("repeat", count, in.span)) return;
   if (count >= 1) Tally(&in, in.span, static_cast<uint64_t>(count));
   for (int64_t i = 0; i < static_cast<int64_t>(count); ++i) {
     double lo = static_cast<double>(i) * step;
@@ -1073,12 +1076,7 @@ void Worker::CompEdgesOrVertices(const ir::Instr& in, ShapeState& cur, Task& tas
   std::vector<int> owner(elements.size(), -1);
   std::vector<int> per_case(in.cases.size(), 0);
   // The shape's lowest and highest world y, for eave and ridge edges.
-  double low = std::numeric_limits<double>::infinity(), high = -low;
-  for (const Vec3& v : cur.geom.verts) {
-    double y = cur.scope.ToWorld(v).y;
-    low = std::min(low, y);
-    high = std::max(high, y);
-  }
+  auto [low, high] = geo::WorldHeightRange(cur.scope, cur.geom);
   for (size_t i = 0; i < elements.size(); ++i) {
     const geo::Element& el = elements[i];
     Vec3 world = cur.scope.DirToWorld(el.normal);
@@ -1124,12 +1122,7 @@ void Worker::Scatter(const ir::Instr& in, ShapeState& cur, Task& task, std::vect
   double count = std::round(Num(*in.args[1].value, ctx));
   double sigma = in.args.size() > 4 ? Num(*in.args[4].value, ctx) : 0.16;
   if (!Check(ctx)) return;
-  if (!std::isfinite(count) || count > static_cast<double>(s_.options.limits.max_repeat)) {
-    s_.Fail(DiagKind::LimitReached, in.span,
-            fmt::format("scatter count {} is more than the limit of {} (raise it with `--max-repeat`)", count,
-                        s_.options.limits.max_repeat));
-    return;
-  }
+  if (!WithinCopyLimit("scatter", count, in.span)) return;
   if (count < 1) return;
   geo::ScatterSpec spec;
   spec.domain = in.args[0].keyword == 0 ? geo::ScatterDomain::Surface : geo::ScatterDomain::Box;
@@ -1526,8 +1519,7 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
       int sides = static_cast<int>(std::lround(n));
       cur.geom = in.op == ir::OpKind::PrimitiveCylinder ? geo::Cylinder(cur.scope.size, sides)
                  : in.op == ir::OpKind::PrimitiveCone   ? geo::Cone(cur.scope.size, sides)
-                 : sphere ? geo::Sphere(cur.scope.size, std::max(2, static_cast<int>(std::lround(n))),
-                                        static_cast<int>(std::lround(m)))
+                 : sphere ? geo::Sphere(cur.scope.size, sides, static_cast<int>(std::lround(m)))
                           : geo::Disk(cur.scope.size, sides);
       return true;
     }

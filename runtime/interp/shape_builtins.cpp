@@ -10,6 +10,8 @@
 
 #include "compiler/base/project.h"
 #include "compiler/ir/eval.h"
+#include "runtime/geometry/primitives.h"
+#include "runtime/geometry/scope_ops.h"
 #include "runtime/interp/derive.h"
 
 namespace sg {
@@ -41,6 +43,10 @@ struct Welded {
   std::vector<std::vector<int>> faces;
   size_t vertices = 0;
   std::map<std::pair<int, int>, int> edge_uses;
+  // Every edge bounds exactly two faces.
+  bool Closed() const {
+    return !edge_uses.empty() && std::all_of(edge_uses.begin(), edge_uses.end(), [](auto& e) { return e.second == 2; });
+  }
 };
 
 Welded Weld(const std::vector<std::vector<Vec3>>& faces, double tol) {
@@ -132,9 +138,7 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       } else if (b == B::GeometryNEdges) {
         out = Value::Float(static_cast<double>(w.edge_uses.size()));
       } else if (b == B::GeometryIsClosedSurface) {
-        bool closed = !w.edge_uses.empty() &&
-                      std::all_of(w.edge_uses.begin(), w.edge_uses.end(), [](auto& e) { return e.second == 2; });
-        out = Value::Bool(closed);
+        out = Value::Bool(w.Closed());
       } else {
         double length = 0;
         for (size_t f = 0; f < faces.size(); ++f) {
@@ -151,22 +155,15 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       return true;
     }
     case B::GeometryHeight: {
-      double lo = INFINITY, hi = -INFINITY;
-      for (const Vec3& v : c.geom->verts) {
-        double y = c.scope->ToWorld(v).y;
-        lo = std::min(lo, y);
-        hi = std::max(hi, y);
-      }
-      out = Value::Float(c.geom->verts.empty() ? 0.0 : hi - lo);
+      auto [low, high] = geo::WorldHeightRange(*c.scope, *c.geom);
+      out = Value::Float(high - low);
       return true;
     }
     case B::GeometryVolume: {
       // Divergence theorem over fan triangles; a surface that does not close
       // has no volume.
       auto faces = WorldFaces(c);
-      Welded w = Weld(faces, Tolerance(c));
-      bool closed = !w.edge_uses.empty() &&
-                    std::all_of(w.edge_uses.begin(), w.edge_uses.end(), [](auto& e) { return e.second == 2; });
+      bool closed = Weld(faces, Tolerance(c)).Closed();
       double v = 0;
       for (const auto& f : faces) {
         for (size_t i = 1; i + 1 < f.size(); ++i) v += geo::Dot(f[0], geo::Cross(f[i], f[i + 1])) / 6.0;
@@ -203,16 +200,9 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       return true;
     }
     case B::GeometryIsConcave: {
-      bool concave = false;
-      for (const geo::Face& f : c.geom->faces) {
-        const Vec3* p = c.geom->FaceVerts(f);
-        Vec3 nrm = geo::PolygonNormal(p, f.count);
-        for (uint32_t i = 0; i < f.count && !concave; ++i) {
-          Vec3 turn = geo::Cross(p[(i + 1) % f.count] - p[i], p[(i + 2) % f.count] - p[(i + 1) % f.count]);
-          concave = geo::Dot(turn, nrm) < -1e-12;
-        }
-      }
-      out = Value::Bool(concave);
+      const geo::Geometry& g = *c.geom;
+      out = Value::Bool(std::any_of(g.faces.begin(), g.faces.end(),
+                                    [&](const geo::Face& f) { return geo::IsConcave(g.FaceVerts(f), f.count); }));
       return true;
     }
     case B::GeometryAngle: {
