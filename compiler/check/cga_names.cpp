@@ -34,7 +34,7 @@ const std::set<std::string>& QuietAnnotations() {
       "Hidden", "Group", "Order", "Handle", "Color", "File", "Directory", "Angle", "Percent", "Distance",
       "Location", "Macro", "InPorts", "OutPorts", "Static", "Dynamic", "Description", "Enum", "Range",
       "StartRule", "Grammar", "Rename", "Tooltip", "CompressedName", "Internal", "StartScope", "StartLot",
-      "Extracted", "Label", "Info", "Placeholder"};
+      "Extracted"};
   return names;
 }
 
