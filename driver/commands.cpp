@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <cstdio>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -22,8 +21,10 @@
 #include "driver/edit.h"
 #include "driver/roundtrip.h"
 #include "driver/suggest.h"
+#include "extractor/city.h"
 #include "extractor/extract.h"
 #include "extractor/guide.h"
+#include "runtime/city/cityjson.h"
 #include "runtime/export/export.h"
 #include "runtime/interp/assets.h"
 #include "runtime/interp/derive.h"
@@ -259,7 +260,8 @@ class Progress {
 };
 
 bool BuildStarts(const DeriveArgs& a, const ir::Program& p, std::vector<StartShape>& starts,
-                 std::vector<std::pair<std::string, ir::Value>>& overrides, std::string& error) {
+                 std::vector<std::pair<std::string, ir::Value>>& overrides, std::string& error,
+                 LotsFrame* frame = nullptr) {
   for (const std::string& kv : a.attrs) {
     size_t eq = kv.find('=');
     if (eq == std::string::npos || eq == 0) {
@@ -291,7 +293,13 @@ bool BuildStarts(const DeriveArgs& a, const ir::Program& p, std::vector<StartSha
     }
     starts.push_back(std::move(s));
   }
-  if (!a.lots_file.empty() && !LoadGeoJsonLots(a.lots_file, p, starts, error)) return false;
+  if (frame != nullptr) {
+    for (size_t k = 0; k < starts.size(); ++k) {
+      frame->ids.push_back(fmt::format("lot{}", k));
+      frame->properties.push_back("{}");
+    }
+  }
+  if (!a.lots_file.empty() && !LoadGeoJsonLots(a.lots_file, p, starts, error, frame)) return false;
   if (starts.empty()) {
     StartShape s;
     if (!a.grammar.scope.empty()) {
@@ -322,7 +330,7 @@ bool BuildStarts(const DeriveArgs& a, const ir::Program& p, std::vector<StartSha
 // Compiles a grammar, builds its start shapes and derives it; an exit code,
 // with `r` filled on success.
 int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lots,
-                  std::unique_ptr<ir::Program>* program = nullptr) {
+                  std::unique_ptr<ir::Program>* program = nullptr, LotsFrame* frame = nullptr) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(a.file, diags, MakeCheckOptions(a.grammar));
   bool errors = Report(diags, c.sources, con);
@@ -331,7 +339,7 @@ int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lo
   std::vector<StartShape> starts;
   std::vector<std::pair<std::string, ir::Value>> overrides;
   std::string error;
-  if (!BuildStarts(a, *c.program, starts, overrides, error)) {
+  if (!BuildStarts(a, *c.program, starts, overrides, error, frame)) {
     con.err << "splitgram: error: " << error << "\n";
     return kExitUsage;
   }
@@ -358,12 +366,37 @@ int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lo
   return kExitOk;
 }
 
+// `derive ... -o X.city.json`: one CityJSON building per lot, in the lots'
+// real-world frame, with LoD2 semantics from the terminals (cityjson.h).
+int DeriveCityJson(const DeriveArgs& a, Console& con) {
+  auto t0 = std::chrono::steady_clock::now();
+  DeriveResult r;
+  size_t lots = 0;
+  LotsFrame frame;
+  if (int code = DeriveGrammar(a, con, r, lots, nullptr, &frame); code != kExitOk) return code;
+  auto t1 = std::chrono::steady_clock::now();
+  std::vector<city::OutBuilding> buildings = city::BuildingsFromMesh(r.mesh, lots, frame.ids, frame.properties);
+  size_t surfaces = 0;
+  for (const city::OutBuilding& b : buildings) surfaces += b.surfaces.size();
+  std::string error;
+  if (!city::WriteCityJson(a.output, buildings, frame.origin, frame.reference_system, error)) {
+    con.err << "splitgram: error: " << error << "\n";
+    return kExitUsage;
+  }
+  auto t2 = std::chrono::steady_clock::now();
+  con.err << fmt::format("wrote {}: {} buildings, {} surfaces from {} shapes; derive {:.2f} s, write {:.2f} s\n", a.output,
+                         buildings.size(), surfaces, r.shapes, std::chrono::duration<double>(t1 - t0).count(),
+                         std::chrono::duration<double>(t2 - t1).count());
+  return kExitOk;
+}
+
 int RunDerive(const DeriveArgs& a, Console& con) {
   auto t0 = std::chrono::steady_clock::now();
+  if (city::LooksLikeCityJson(a.output)) return DeriveCityJson(a, con);
   std::optional<MeshFormat> format = FormatFromPath(a.output);
   if (!format) {
-    con.err << fmt::format("splitgram: error: cannot tell the format of `{}`; use .glb, .gltf, .obj or .ply\n",
-                           a.output);
+    con.err << fmt::format(
+        "splitgram: error: cannot tell the format of `{}`; use .glb, .gltf, .obj, .ply or .city.json\n", a.output);
     return kExitUsage;
   }
   DeriveResult r;
@@ -455,8 +488,47 @@ struct ExtractArgs {
   std::string target, weights, from;
   std::string form = "auto";
   int max_evaluations = 1000;
+  double city_tolerance = 1;
   DeriveLimits limits;
 };
+
+// `extract CITY.city.json -o DIR`: the city's building library (city.h).
+int RunExtractCity(const ExtractArgs& a, Console& con) {
+  extract::CityOptions o;
+  o.limits = {a.limits.max_mesh_bytes, a.limits.max_mesh_vertices};
+  o.max_hausdorff = a.city_tolerance / 100;
+  extract::CityExtraction e;
+  std::string error;
+  std::error_code ec;
+  std::filesystem::create_directories(a.out_dir, ec);
+  if (ec) {
+    con.err << fmt::format("splitgram extract: error: cannot create `{}`: {}\n", a.out_dir, ec.message());
+    return kExitUsage;
+  }
+  if (!extract::ExtractCity(a.model, a.out_dir, o, e, error)) {
+    con.err << "splitgram extract: error: " << error << "\n";
+    return kExitUsage;
+  }
+  for (const std::string& w : e.city.warnings) con.err << "splitgram extract: warning: " << a.model << ": " << w << "\n";
+  const extract::CityReport& r = e.report;
+  if (a.json) {
+    con.out << extract::CityReportJson(e);
+    return kExitOk;
+  }
+  std::string types;
+  for (const auto& [n, k] : r.types) types += fmt::format("{}{} {}", types.empty() ? "" : ", ", k, n);
+  con.out << fmt::format("{} buildings, {} parts, {} lots: {}\n", r.buildings, r.parts, r.lots, types);
+  con.out << fmt::format("polygons: {} -> {} ({:.1f} % fewer); bytes: {} + {} texture -> {} grammar + {} lots + {} assets "
+                         "({:.1f} % fewer)\n",
+                         r.input_polygons, r.output_polygons, 100 * r.polygon_reduction(), r.input_bytes,
+                         r.texture_bytes, r.grammar_bytes, r.lots_bytes, r.asset_bytes, 100 * r.byte_reduction());
+  con.out << fmt::format("derived again: {} of {} buildings within Hausdorff {:.0f} % of their diagonal (worst {:.2f} %, "
+                         "median {:.3f} %); {:.2f} s\n",
+                         r.buildings_within, r.buildings, 100 * o.max_hausdorff, 100 * r.worst_hausdorff_ratio,
+                         100 * r.median_hausdorff_ratio, r.seconds);
+  con.err << fmt::format("wrote {}/city.sg, {} type grammars, lots.geojson, report.json\n", a.out_dir, r.types.size() - (r.asset_parts > 0));
+  return kExitOk;
+}
 
 int RunExtract(const ExtractArgs& a, Console& con) {
   if (a.list_params) {
@@ -467,6 +539,7 @@ int RunExtract(const ExtractArgs& a, Console& con) {
     con.err << "splitgram extract: error: give a model and `-o DIR`\n";
     return kExitUsage;
   }
+  if (city::LooksLikeCityJson(a.model)) return RunExtractCity(a, con);
   extract::ExtractOptions o;
   o.load.up = a.up;
   o.massing = a.form != "placement";
@@ -644,13 +717,19 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   ExtractArgs ea;
   CLI::App* extract_cmd =
       app.add_subcommand("extract", "Turn a mesh (OBJ, PLY, OFF, STL, glTF/GLB) into a grammar and its assets");
-  extract_cmd->add_option("model", ea.model, "Mesh file");
+  extract_cmd->add_option("model", ea.model, "Mesh file, or a CityJSON city (.json): a building library");
   extract_cmd->add_option("-o,--output", ea.out_dir, "Output folder: DIR/<model>.sg and DIR/assets/<model>/");
   extract_cmd->add_option("--param", ea.params, "Set a parameter of Θ: NAME=VALUE (repeatable; see --list-params)");
   extract_cmd->add_option("--up", ea.up, "The file's up axis (auto: z for OFF, PLY and STL, else y)")
       ->check(CLI::IsMember({"auto", "y", "z"}))
       ->capture_default_str();
   extract_cmd->add_flag("--explain", ea.explain, "Print which components went to which rule");
+  extract_cmd
+      ->add_option("--city-tolerance", ea.city_tolerance,
+                   "CityJSON input: how far (percent of its building's diagonal) a part's massing may lie from it "
+                   "before the part is kept as an asset")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   extract_cmd->add_option("--form", ea.form,
                           "auto: the massing form (extrude, comp(f), splits, roof) when it derives the model, else the "
                           "placement form; placement; massing: the massing form whenever one is found")

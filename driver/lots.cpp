@@ -5,7 +5,6 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
-#include <nlohmann/json.hpp>
 
 #include "compiler/check/check.h"
 
@@ -192,94 +191,6 @@ std::optional<std::array<double, 3>> KnownScope(const std::string& scope) {
   std::string error;
   if (scope.empty() || !ParseScope(scope, v, error)) return std::nullopt;
   return std::array<double, 3>{v.x, v.y, v.z};
-}
-
-bool LoadGeoJsonLots(const std::string& path, const ir::Program& program, std::vector<StartShape>& out,
-                     std::string& error) {
-  std::string text;
-  if (!ReadFile(path, text, error, 512ull << 20)) {
-    error = fmt::format("cannot read `{}`: {}", path, error);
-    return false;
-  }
-  nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
-  if (doc.is_discarded()) {
-    error = fmt::format("`{}` is not valid JSON", path);
-    return false;
-  }
-  std::vector<nlohmann::json> features;
-  if (doc.value("type", "") == "FeatureCollection" && doc.contains("features") && doc["features"].is_array()) {
-    features = doc["features"].get<std::vector<nlohmann::json>>();
-  } else if (doc.value("type", "") == "Feature") {
-    features.push_back(doc);
-  } else {
-    error = fmt::format("`{}` is not a GeoJSON FeatureCollection or Feature", path);
-    return false;
-  }
-  for (size_t fi = 0; fi < features.size(); ++fi) {
-    const nlohmann::json& f = features[fi];
-    if (!f.contains("geometry") || !f["geometry"].is_object()) continue;
-    const nlohmann::json& g = f["geometry"];
-    std::string type = g.value("type", "");
-    std::vector<nlohmann::json> polygons;
-    if (type == "Polygon") {
-      polygons.push_back(g["coordinates"]);
-    } else if (type == "MultiPolygon") {
-      for (const auto& p : g["coordinates"]) polygons.push_back(p);
-    } else {
-      continue;
-    }
-    StartShape base;
-    if (f.contains("properties") && f["properties"].is_object()) {
-      for (auto& [key, val] : f["properties"].items()) {
-        int a = program.FindAttr(key);
-        if (a < 0 || program.attrs[a].is_const) continue;
-        ir::Value v;
-        if (val.is_number()) {
-          v = ir::Value::Float(val.get<double>());
-        } else if (val.is_boolean()) {
-          v = ir::Value::Bool(val.get<bool>());
-        } else if (val.is_string()) {
-          std::string why;
-          if (!ParseAttrValue(program.attrs[a], val.get<std::string>(), v, why)) {
-            error = fmt::format("`{}` feature {}: {}", path, fi, why);
-            return false;
-          }
-        } else {
-          continue;
-        }
-        base.attrs.emplace_back(key, v);
-      }
-    }
-    for (const auto& poly : polygons) {
-      if (!poly.is_array() || poly.empty() || !poly[0].is_array()) {
-        error = fmt::format("`{}` feature {}: a polygon has no outer ring", path, fi);
-        return false;
-      }
-      StartShape lot = base;
-      for (const auto& c : poly[0]) {
-        if (!c.is_array() || c.size() < 2 || !c[0].is_number() || !c[1].is_number()) {
-          error = fmt::format("`{}` feature {}: a coordinate is not [x, y]", path, fi);
-          return false;
-        }
-        lot.footprint.push_back({c[0].get<double>(), 0.0, -c[1].get<double>()});
-      }
-      if (lot.footprint.size() > 1) {
-        const geo::Vec3& a = lot.footprint.front();
-        const geo::Vec3& b = lot.footprint.back();
-        if (a.x == b.x && a.z == b.z) lot.footprint.pop_back();
-      }
-      if (lot.footprint.size() < 3) {
-        error = fmt::format("`{}` feature {}: a polygon needs at least 3 distinct points", path, fi);
-        return false;
-      }
-      out.push_back(std::move(lot));
-    }
-  }
-  if (out.empty()) {
-    error = fmt::format("`{}` has no Polygon or MultiPolygon features", path);
-    return false;
-  }
-  return true;
 }
 
 }  // namespace sg

@@ -1,7 +1,6 @@
 // Start shapes from the command line: `--lot "x,z x,z ..."` (coordinates may be
 // arithmetic over numbers and numeric attrs, e.g. `3*tiles`), `--lots
-// FILE.geojson` (one lot per polygon; feature properties override attrs) and
-// `--scope WxHxD`.
+// FILE.geojson` (runtime/interp/lots_geojson.h) and `--scope WxHxD`.
 #pragma once
 
 #include <array>
@@ -11,6 +10,7 @@
 
 #include "compiler/ir/ir.h"
 #include "runtime/interp/derive.h"
+#include "runtime/interp/lots_geojson.h"
 
 namespace sg {
 
@@ -27,8 +27,6 @@ bool ParseLot(const std::string& text, const AttrLookup& attrs, std::vector<geo:
 bool ParseScope(const std::string& text, geo::Vec3& out, std::string& error);
 // The start scope's size for the checker's split-fit analysis, when `--scope` gave one.
 std::optional<std::array<double, 3>> KnownScope(const std::string& scope);
-// GeoJSON x (east), y (north) become world x and -z, so north is -z as in glTF.
-bool LoadGeoJsonLots(const std::string& path, const ir::Program& program, std::vector<StartShape>& out,
-                     std::string& error);
+
 
 }  // namespace sg

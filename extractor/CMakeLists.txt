@@ -12,6 +12,8 @@ add_library(sg_extractor STATIC
   massing.cpp
   evaluate.cpp
   guide.cpp
+  city.cpp
+  city_grammar.cpp
   extract.cpp)
 find_package(NLopt REQUIRED CONFIG)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

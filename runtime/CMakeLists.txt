@@ -1,8 +1,10 @@
-# Geometry kernels. polygons.cpp is the only file that includes CGAL.
+# Geometry kernels. polygons.cpp and polygon_union.cpp are the only files that
+# include CGAL.
 add_library(sg_geometry STATIC
   geometry/geometry.cpp
   geometry/footprint_ops.cpp
   geometry/polygons.cpp
+  geometry/polygon_union.cpp
   geometry/scatter.cpp
   geometry/primitives.cpp
   geometry/scope_ops.cpp
@@ -14,8 +16,11 @@ add_library(sg_runtime STATIC
   interp/derive.cpp
   interp/shape_builtins.cpp
   interp/start.cpp
+  interp/lots_geojson.cpp
   interp/assets.cpp
   interp/work_pool.cpp
+  city/cityjson.cpp
+  city/from_mesh.cpp
   mesh/mesh.cpp
   mesh/texture.cpp
   export/export.cpp)

@@ -962,6 +962,20 @@ class Checker {
     ReportAttrCycles();
   }
 
+  // Whether a roof's overhangs or `even` are given as anything but 0 and
+  // false (roofGable: arguments 2 to 4; roofHip: 2 and 3); the ridge edge
+  // (roofGable's fifth) is applied.
+  static bool RoofExtrasSet(ir::OpKind op, const ir::Instr& in) {
+    size_t last = op == ir::OpKind::RoofGable ? 3 : 2;
+    for (size_t i = 1; i <= last && i < in.args.size(); ++i) {
+      const ir::Expr* v = in.args[i].value.get();
+      if (v == nullptr) continue;
+      if (v->op != ir::ExprOp::Const) return true;
+      if (v->constant.num != 0) return true;
+    }
+    return false;
+  }
+
   // CGA's import semantics: an attr of an imported file takes the value of the
   // importing file's attr of the same name, unless the import protects it
   // (`(name)`, or `()` for all) or sets it (`(name = expr)`, evaluated in the
@@ -1574,10 +1588,9 @@ class Checker {
       char kind = ir::ArgKindAt(kinds, static_cast<size_t>(i));
       ok &= LowerArg(op, kind, i, *args_of[static_cast<size_t>(i)], in, ctx);
     }
-    if (ok && (op == ir::OpKind::RoofGable || op == ir::OpKind::RoofHip) && argc > 1) {
-      diags_.Emit(DiagKind::Approximated, el.name_span, info.name,
-                  "a roof without overhangs, its ridge along the longer side",
-                  "overhangs, `even` and the ridge's edge index are not applied");
+    if (ok && (op == ir::OpKind::RoofGable || op == ir::OpKind::RoofHip) && RoofExtrasSet(op, in)) {
+      diags_.Emit(DiagKind::Approximated, el.name_span, info.name, "a roof without overhangs",
+                  "overhangs and `even` are not applied");
     }
     if (ok) WarnUvSet(op, el, in);
     if (ok) ok = CheckKeywordPlaces(op, el, in);

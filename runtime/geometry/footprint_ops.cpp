@@ -153,14 +153,16 @@ bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& e
   });
 }
 
-bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error) {
+bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error, int ridge_edge) {
   double slope = std::tan(angle_deg * M_PI / 180.0);
   return ForEachFace(in, error, [&](const Frame2& f, const std::vector<Vec2>& p) {
     if (IsRectangle(p)) {
-      // Ridge along the longer pair of sides (the first edge when square).
+      // Ridge along the longer pair of sides (the first edge when square),
+      // or along the edge asked for. Turning the polygon counter-clockwise
+      // keeps the parity of a quadrilateral's edge numbers.
       double l0 = std::hypot(p[1].x - p[0].x, p[1].y - p[0].y);
       double l1 = std::hypot(p[2].x - p[1].x, p[2].y - p[1].y);
-      int s = l1 > l0 + 1e-9 ? 1 : 0;
+      int s = ridge_edge >= 0 ? ridge_edge % 2 : l1 > l0 + 1e-9 ? 1 : 0;
       const Vec2 &a = p[s], &b = p[(s + 1) % 4], &c = p[(s + 2) % 4], &d = p[(s + 3) % 4];
       double half = 0.5 * (s == 0 ? l1 : l0);
       double h = half * slope;

@@ -14,7 +14,10 @@ namespace sg::geo {
 // Each returns false with a reason when a face cannot be processed; `out`
 // receives the new faces in the same local coordinates as `in`.
 bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& error);
-bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error);
+// roofGable: on a rectangle the ridge runs along the longer sides, or along
+// edge `ridge_edge` (CGA's index) when it is not negative; other faces take
+// their gable ends from the straight skeleton's triangular faces.
+bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error, int ridge_edge = -1);
 bool RoofPyramid(const Geometry& in, double angle_deg, Geometry& out, std::string& error);
 bool RoofShed(const Geometry& in, double angle_deg, int edge, Geometry& out, std::string& error);
 

@@ -39,4 +39,13 @@ bool StraightSkeleton(const std::vector<Vec2>& ccw, std::vector<SkeletonFace>& f
 // several polygons, or none when the polygon vanishes.
 bool InsetPolygon(const std::vector<Vec2>& ccw, double d, std::vector<std::vector<Vec2>>& out, std::string& error);
 
+// The union of polygons (any winding; those that are not simple are left
+// out), with coordinates snapped to `snap` first so that pieces that meet
+// within it join. `outer` receives the largest piece's outline
+// (counter-clockwise), `holes` its holes larger than `min_hole_area`
+// (clockwise), `pieces` how many pieces the union has. In
+// polygon_union.cpp (CGAL's exact Boolean operations).
+bool UnionOutline(const std::vector<std::vector<Vec2>>& polygons, double snap, double min_hole_area,
+                  std::vector<Vec2>& outer, std::vector<std::vector<Vec2>>& holes, size_t& pieces, std::string& error);
+
 }  // namespace sg::geo

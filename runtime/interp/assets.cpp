@@ -21,6 +21,7 @@
 
 #include <fmt/format.h>
 
+#include "runtime/city/cityjson.h"
 #include "runtime/mesh/texture.h"
 
 extern char** environ;
@@ -548,6 +549,18 @@ std::vector<bool> LoadIndexedMeshes(const std::vector<std::string>& paths, std::
     if (paths[i].find('\n') != std::string::npos) {
       errors[i] = "the path has a line break in it";
     } else if (Admissible(paths[i], limits, errors[i])) {
+      if (city::LooksLikeCityJson(paths[i])) {
+        // CityJSON is read here, by our own parser (no assimp to isolate).
+        city::City c;
+        ok[i] = city::ReadCityJson(paths[i], c, errors[i], {limits.max_bytes, limits.max_vertices});
+        if (ok[i]) city::ToIndexedMesh(c, out[i]);
+        if (ok[i] && out[i].face_first.empty()) {
+          ok[i] = false;
+          errors[i] = fmt::format("{}: no CityObject has surfaces", paths[i]);
+        }
+        answered[i] = true;
+        continue;
+      }
       readable.push_back(i);
     }
     if (!errors[i].empty()) answered[i] = true;

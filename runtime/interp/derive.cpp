@@ -110,8 +110,9 @@ struct Arena {
   // faces): the vertex (chunk-local) and its u, v.
   BlockBuffer<uint32_t> uv_vertex;
   BlockBuffer<float> uv_value;
-  // First vertex (chunk-local) of each terminal instance with geometry.
-  BlockBuffer<uint32_t> instances;
+  // First vertex (chunk-local) of each terminal instance with geometry, and
+  // the start shape (lot) it grew from.
+  BlockBuffer<uint32_t> instances, instance_lots;
 };
 
 // Where one chunk's output lies in its thread's arena.
@@ -1558,11 +1559,13 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
     case ir::OpKind::RoofShed: {
       double angle = arg(0);
       int edge = static_cast<int>(arg(1));
+      // roofGable's ridge edge is its fifth argument.
+      int ridge = in.op == ir::OpKind::RoofGable && in.args.size() > 4 ? static_cast<int>(arg(4)) : -1;
       if (!Check(ctx)) return false;
       if (!(angle > 0 && angle < 90)) return fail_geometry(fmt::format("roof angle {} is not between 0 and 90 degrees", angle));
       Geometry out;
       std::string error;
-      bool ok = in.op == ir::OpKind::RoofGable   ? geo::RoofGable(cur.geom, angle, out, error)
+      bool ok = in.op == ir::OpKind::RoofGable   ? geo::RoofGable(cur.geom, angle, out, error, ridge < 0 ? -1 : ridge)
                 : in.op == ir::OpKind::RoofHip   ? geo::RoofHip(cur.geom, angle, out, error)
                 : in.op == ir::OpKind::RoofPyramid ? geo::RoofPyramid(cur.geom, angle, out, error)
                                                  : geo::RoofShed(cur.geom, angle, edge, out, error);
@@ -1759,6 +1762,7 @@ void Worker::Emit(const ShapeState& shape, uint32_t symbol, Span span) {
   const Scope& sc = shape.scope;
   uint64_t tris = 0;
   arena_.instances.push_back(static_cast<uint32_t>((arena_.positions.size() - out_.begin.positions) / 3));
+  arena_.instance_lots.push_back(shape.lot);
   for (const geo::Face& f : shape.geom.faces) {
     const Vec3* p = shape.geom.FaceVerts(f);
     Vec3 n = geo::PolygonNormal(p, f.count);
@@ -1903,6 +1907,7 @@ void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& 
                             [&group_map](uint32_t g) { return group_map[g]; });
       a.instances.CopyRange(c->begin.instances, c->end.instances, mesh.instance_starts,
                             [base](uint32_t v) { return v + base; });
+      a.instance_lots.CopyRange(c->begin.instances, c->end.instances, mesh.instance_lots);
       if (c->end.uvs > c->begin.uvs) {
         // Texture coordinates are kept for every vertex once any has them.
         mesh.uvs.resize(2 * static_cast<size_t>(mesh.positions.size() / 3), 0.0f);

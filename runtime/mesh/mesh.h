@@ -64,6 +64,9 @@ struct Mesh {
   // instance's vertices and triangles are contiguous, so this separates
   // touching copies of one terminal (export can write one node per instance).
   BigVector<uint32_t> instance_starts;
+  // The start shape (lot, in the order given) each of those instances grew
+  // from; empty for a mesh that was not derived.
+  BigVector<uint32_t> instance_lots;
 
   size_t vertex_count() const { return positions.size() / 3; }
   size_t triangle_count() const { return indices.size() / 3; }

@@ -1,0 +1,213 @@
+#include "extractor/city_grammar.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+
+#include "runtime/export/export.h"
+
+namespace sg::extract {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+double Median(std::vector<double> v, double fallback) {
+  if (v.empty()) return fallback;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string Num(double v) {
+  std::string s = fmt::format("{:.3f}", v);
+  while (!s.empty() && s.back() == '0') s.pop_back();
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
+}
+
+const char* RoofLine(CityType t) {
+  switch (t) {
+    case CityType::Shed: return "roofShed(roof_pitch, shed_edge)";
+    case CityType::Gable: return "roofGable(roof_pitch, 0, 0, false, ridge_edge)";
+    case CityType::Hip: return "roofHip(roof_pitch)";
+    case CityType::Pyramid: return "roofPyramid(roof_pitch)";
+    default: return "";
+  }
+}
+
+}  // namespace
+
+void FootprintMeasures(const std::vector<geo::Vec3>& f, double& ln_area, double& ln_aspect) {
+  double area = 0;
+  for (size_t i = 0; i < f.size(); ++i) {
+    const geo::Vec3 &a = f[i], &b = f[(i + 1) % f.size()];
+    area += a.x * b.z - b.x * a.z;
+  }
+  area = std::fabs(area) / 2;
+  geo::Vec3 x = f.size() > 1 ? geo::Normalized(f[1] - f[0]) : geo::Vec3{1, 0, 0};
+  geo::Vec3 z{-x.z, 0, x.x};
+  double x0 = INFINITY, x1 = -INFINITY, z0 = INFINITY, z1 = -INFINITY;
+  for (const geo::Vec3& p : f) {
+    double u = geo::Dot(p - f[0], x), w = geo::Dot(p - f[0], z);
+    x0 = std::min(x0, u);
+    x1 = std::max(x1, u);
+    z0 = std::min(z0, w);
+    z1 = std::max(z1, w);
+  }
+  double sx = x1 - x0, sz = z1 - z0;
+  ln_area = std::log(std::max(area, 0.01));
+  ln_aspect = std::log(std::max(sx, sz) / std::max(std::min(sx, sz), 0.01));
+}
+
+std::string TypeGrammarText(CityType t, const TypeDefaults& d, const std::string& source, size_t buildings) {
+  std::string s;
+  std::string name = CityTypeName(t);
+  s += fmt::format("// Building type `{}`", name);
+  if (d.parts > 0) {
+    s += fmt::format(" of {}: {} part{} of {} building{}", fs::path(source).filename().string(), d.parts,
+                     d.parts == 1 ? "" : "s", buildings, buildings == 1 ? "" : "s");
+  }
+  s += ".\n// Defaults are the type's medians; each lot of lots.geojson carries its own.\n";
+  s += fmt::format("//   splitgram derive {}.sg --lot \"0,0 12,0 12,9 0,9\" -o {}.glb\n", name, name);
+  s += "version \"2023.0\"\n\n";
+  if (t != CityType::Dormer) {
+    s += "// Height of the walls, from the ground to the eaves (m).\n@Range(0.2, 300)\n";
+    s += fmt::format("attr eave_height = {}\n\n", Num(d.eave_height));
+  }
+  if (t != CityType::Flat && t != CityType::Dormer) {
+    s += "// Pitch of the roof planes (degrees).\n@Range(1, 85)\n";
+    s += fmt::format("attr roof_pitch = {}\n\n", Num(d.roof_pitch));
+  }
+  if (t == CityType::Gable) {
+    s += "// The footprint edge the ridge runs along on a four-sided footprint (-1: the longer sides).\n";
+    s += "@Range(-1, 3)\nattr ridge_edge = -1\n\n";
+  }
+  if (t == CityType::Shed) {
+    s += "// The footprint edge the roof rises from.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
+  }
+  s += "// Whether the building has a floor surface (GroundSurface).\nattr ground = true\n\n";
+  s += "// Where each side's wall starts, one item per footprint edge: metres above\n"
+       "// the ground, or `-` for none (a side against another part); empty: every\n"
+       "// wall from the ground.\n";
+  s += "attr wall_base = \"\"\n\n";
+  if (t == CityType::Dormer) {
+    s += "// Height of the top above the foot of the front wall (m).\n@Range(0.2, 50)\n";
+    s += fmt::format("attr eave_height = {}\n\n", Num(d.eave_height));
+    s += "// Pitch of the roof the dormer sits on (degrees): its sides are triangles\n// at this slope.\n@Range(1, 85)\n";
+    s += fmt::format("attr roof_pitch = {}\n\n", Num(d.roof_pitch));
+    s += "// The edge of the top at the back, where the dormer meets the roof.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
+    s += "@StartRule\nLot --> extrude(eave_height) comp(f) { top : Top }\n\n";
+    s += "// The top, and under it a shed roof hanging down: its walls are the dormer's.\n";
+    s += "Top --> [ Roof. ] reverseNormals roofShed(roof_pitch, shed_edge) comp(f) { vertical : Wall. | all : NIL }\n";
+    return s;
+  }
+  s += "@StartRule\nLot --> extrude(eave_height) Mass\n\n";
+  if (t == CityType::Flat) {
+    s += "Mass --> comp(f) { top : Roof. | bottom : Bottom | side : Side(listItem(wall_base, comp.index)) }\n\n";
+  } else {
+    s += "Mass --> comp(f) { top : Top | bottom : Bottom | side : Side(listItem(wall_base, comp.index)) }\n\n";
+    s += fmt::format("Top --> {} RoofShape\n\n", RoofLine(t));
+    s += "RoofShape --> comp(f) { vertical : Wall. | all : Roof. }\n\n";
+  }
+  s += "Side(base) -->\n  case base == \"-\" : NIL\n  case base == \"\" || float(base) <= 0 : Wall.\n"
+       "  else : split(y) { float(base) : NIL | ~1 : Wall. }\n\n";
+  s += "Bottom --> case ground : Ground. else : NIL\n";
+  return s;
+}
+
+bool WriteCityLibrary(const std::string& dir, const std::string& source, const CityExtraction& e, std::string& error) {
+  struct Stats {
+    std::vector<double> eave, pitch, area, aspect;
+    std::map<std::string, bool> buildings;
+  };
+  std::map<CityType, Stats> types;
+  for (const CityLot& l : e.lots) {
+    if (l.type == CityType::Asset) continue;
+    Stats& st = types[l.type];
+    st.eave.push_back(l.eave_height);
+    st.pitch.push_back(l.roof_pitch);
+    double a, r;
+    FootprintMeasures(l.footprint, a, r);
+    st.area.push_back(a);
+    st.aspect.push_back(r);
+    st.buildings[l.building] = true;
+  }
+  bool assets = std::any_of(e.lots.begin(), e.lots.end(), [](const CityLot& l) { return l.type == CityType::Asset; });
+  // The type grammars.
+  for (auto& [t, st] : types) {
+    TypeDefaults d;
+    d.eave_height = Median(st.eave, 6);
+    d.roof_pitch = Median(st.pitch, 30);
+    d.parts = st.eave.size();
+    std::string text = TypeGrammarText(t, d, source, st.buildings.size());
+    if (!WriteFileAtomic((fs::path(dir) / (std::string(CityTypeName(t)) + ".sg")).string(), text, error)) return false;
+  }
+  // city.sg.
+  std::string s;
+  s += fmt::format("// The building library of {}: {} parts of {} buildings, in {} type{}{}.\n",
+                   fs::path(source).filename().string(), e.lots.size(), e.buildings.size(), types.size(),
+                   types.size() == 1 ? "" : "s", assets ? " and the assets no type derives" : "");
+  s += "// A lot of lots.geojson names its type and carries its measurements; a lot\n";
+  s += "// that names no type gets the type whose footprints are most like its own\n";
+  s += "// (area and aspect), with that type's typical measurements.\n";
+  s += "//   splitgram derive city.sg --lots lots.geojson -o city.glb\n";
+  s += "version \"2023.0\"\n\n";
+  for (auto& [t, st] : types) {
+    std::string n = CityTypeName(t);
+    std::vector<std::string> args;
+    args.push_back(fmt::format("eave_height = measured(eave_height, {})", Num(Median(st.eave, 6))));
+    if (t != CityType::Flat) args.push_back(fmt::format("roof_pitch = measured(roof_pitch, {})", Num(Median(st.pitch, 30))));
+    s += fmt::format("import {} : \"{}.sg\" ({})\n", n, n, fmt::join(args, ", "));
+  }
+  s += "\n@Enum(\"\"";
+  for (auto& [t, st] : types) s += fmt::format(", \"{}\"", CityTypeName(t));
+  if (assets) s += ", \"asset\"";
+  s += ")\nattr type = \"\"\n\n";
+  s += "// 0: the type's typical value.\nattr eave_height = 0\nattr roof_pitch = 0\n\n";
+  s += "attr ridge_edge = -1\nattr shed_edge = 0\nattr ground = true\nattr wall_base = \"\"\n\n";
+  if (assets) s += "// A part kept as it was: its mesh, in its box.\nattr asset = \"\"\nattr asset_height = 0\n\n";
+  s += "measured(value, typical) = case value > 0 : value else : typical\n\n";
+  if (types.size() > 1) {
+    s += "sq(x) = x * x\n\n";
+    s += "// How unlike a type's typical footprint (ln area, ln aspect) the lot's is.\n";
+    s += "unlike(ln_area, ln_aspect) =\n  sq(ln(max(geometry.area, 0.01)) - ln_area) +\n";
+    s += "  sq(ln(max(scope.sx, scope.sz) / max(min(scope.sx, scope.sz), 0.01)) - ln_aspect)\n\n";
+  }
+  s += "@StartRule\nLot -->\n";
+  for (auto& [t, st] : types) s += fmt::format("  case type == \"{}\" : {}.Lot\n", CityTypeName(t), CityTypeName(t));
+  if (assets) s += "  case type == \"asset\" : Asset\n";
+  s += "  else : Fitted\n\n";
+  if (assets) s += "Asset --> s('1, asset_height, '1) i(asset)\n\n";
+  // Nearest type by footprint.
+  std::vector<std::pair<CityType, std::string>> costs;
+  for (auto& [t, st] : types) {
+    double a = 0, r = 0;
+    for (double v : st.area) a += v;
+    for (double v : st.aspect) r += v;
+    a /= std::max<size_t>(1, st.area.size());
+    r /= std::max<size_t>(1, st.aspect.size());
+    costs.push_back({t, fmt::format("unlike({}, {})", Num(a), Num(r))});
+  }
+  s += "Fitted -->\n";
+  for (size_t i = 0; i + 1 < costs.size(); ++i) {
+    std::string cond;
+    for (size_t j = 0; j < costs.size(); ++j) {
+      if (j == i) continue;
+      if (!cond.empty()) cond += " && ";
+      cond += costs[i].second + " <= " + costs[j].second;
+    }
+    s += fmt::format("  case {} : {}.Lot\n", cond, CityTypeName(costs[i].first));
+  }
+  s += costs.empty() ? "  NIL\n" : fmt::format("  else : {}.Lot\n", CityTypeName(costs.back().first));
+  if (costs.size() == 1) {
+    // A single type: no case needed.
+    size_t at = s.rfind("Fitted -->\n");
+    s = s.substr(0, at) + fmt::format("Fitted --> {}.Lot\n", CityTypeName(costs[0].first));
+  }
+  return WriteFileAtomic((fs::path(dir) / "city.sg").string(), s, error);
+}
+
+}  // namespace sg::extract
