@@ -25,3 +25,7 @@ target_compile_definitions(resize_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_
 add_executable(grammar_recovery grammar_recovery.cpp)
 target_link_libraries(grammar_recovery PRIVATE sg_driver sg_extractor sg_runtime)
 target_compile_definitions(grammar_recovery PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(city_bench city_bench.cpp)
+target_link_libraries(city_bench PRIVATE sg_extractor sg_runtime)
+target_compile_definitions(city_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

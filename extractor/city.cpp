@@ -54,11 +54,18 @@ struct Unit {
   // Roof measurements: the lowest and highest roof point, the area-weighted
   // mean roof height and slope (degrees, of the pitched triangles).
   double roof_low = INFINITY, roof_high = -INFINITY, roof_mean = 0, pitch = 0;
-  bool has_ground = false;
   std::vector<geo::Vec2> outline;  // east, north; counter-clockwise
-  // The roof surfaces that are level (height, outline), and whether any is not.
-  std::vector<std::pair<double, std::vector<geo::Vec2>>> level_roofs;
-  bool pitched = false;
+  // The outline of its floor surfaces where it has them (walls stand on it;
+  // the roof may reach past it), else empty.
+  std::vector<geo::Vec2> ground_outline;
+  // Each roof surface: its outer ring, whether it is level, and its outline
+  // seen from above (east, north; counter-clockwise).
+  struct Roof {
+    std::vector<geo::Vec3> ring;
+    bool level = false;
+    std::vector<geo::Vec2> outline;
+  };
+  std::vector<Roof> roofs;
 };
 
 double SignedArea(const std::vector<geo::Vec2>& p) {
@@ -78,7 +85,7 @@ Unit MakeUnit(const city::CityObject& o) {
   u.building = o.parents.empty() ? o.id : o.parents[0];
   std::vector<geo::Vec3> tris;
   double roof_area = 0, pitched_area = 0, slope_sum = 0, height_sum = 0;
-  std::vector<std::vector<geo::Vec2>> shadows;
+  std::vector<std::vector<geo::Vec2>> shadows, floors;
   for (const city::Surface& s : o.surfaces) {
     size_t first = tris.size();
     city::TriangulateSurface(s, tris);
@@ -87,22 +94,20 @@ Unit MakeUnit(const city::CityObject& o) {
     if (len < 1e-12) continue;
     n = n * (1.0 / len);
     bool roof = s.role == city::SurfaceRole::Roof || (s.role == city::SurfaceRole::Unknown && n.y > 0.1);
-    if (s.role == city::SurfaceRole::Ground || (s.role == city::SurfaceRole::Unknown && n.y < -0.9)) u.has_ground = true;
     // The footprint is the union of what the roofs and floors cover.
     if (std::fabs(n.y) > 0.05) {
       std::vector<geo::Vec2> shadow;
       for (const geo::Vec3& p : s.rings[0]) shadow.push_back({p.x, -p.z});
+      if (s.role == city::SurfaceRole::Ground || (s.role == city::SurfaceRole::Unknown && n.y < -0.9)) floors.push_back(shadow);
       shadows.push_back(std::move(shadow));
     }
     if (!roof) continue;
-    if (n.y > 0.9995) {
-      std::vector<geo::Vec2> ring;
-      for (const geo::Vec3& p : s.rings[0]) ring.push_back({p.x, -p.z});
-      if (SignedArea(ring) < 0) std::reverse(ring.begin(), ring.end());
-      u.level_roofs.push_back({s.rings[0][0].y, std::move(ring)});
-    } else {
-      u.pitched = true;
-    }
+    Unit::Roof r;
+    r.ring = s.rings[0];
+    r.level = n.y > 0.9995;
+    for (const geo::Vec3& p : s.rings[0]) r.outline.push_back({p.x, -p.z});
+    if (SignedArea(r.outline) < 0) std::reverse(r.outline.begin(), r.outline.end());
+    u.roofs.push_back(std::move(r));
     for (size_t t = first; t + 2 < tris.size(); t += 3) {
       geo::Vec3 c = geo::Cross(tris[t + 1] - tris[t], tris[t + 2] - tris[t]);
       double area = 0.5 * geo::Length(c);
@@ -134,6 +139,10 @@ Unit MakeUnit(const city::CityObject& o) {
   if (geo::UnionOutline(shadows, 0.01, 0.25, u.outline, holes, pieces, why) && (!holes.empty() || pieces != 1)) {
     // A courtyard or separate pieces: not one extrusion of one footprint.
     u.outline.clear();
+  }
+  if (!floors.empty() && (!geo::UnionOutline(floors, 0.01, 0.25, u.ground_outline, holes, pieces, why) ||
+                          !holes.empty() || pieces != 1)) {
+    u.ground_outline.clear();
   }
   return u;
 }
@@ -223,9 +232,27 @@ struct Candidate {
   CityType type = CityType::Flat;
   double eave = 0, pitch = 30;
   int ridge = -1, shed = 0;
-  std::string wall_base;
+  std::string wall_base, roof_sides;
+  // Whether the lot has a floor (the input has one at the lot's height).
+  bool ground = false;
+  // How far the roof reaches past the walls, on its plane (gable, hip).
+  double overhang = 0;
   double score = INFINITY;
 };
+
+// Whether the input has a floor at the footprint's height: most of the
+// centroid and the points halfway from it to each corner lie within reach.
+bool GroundOn(const std::vector<geo::Vec3>& f, const SurfaceDistance& input) {
+  geo::Vec3 c;
+  for (const geo::Vec3& p : f) c = c + p * (1.0 / static_cast<double>(f.size()));
+  int near = input.To(c.x, c.y, c.z) < 0.15, tried = 1;
+  for (const geo::Vec3& p : f) {
+    geo::Vec3 q = (c + p) * 0.5;
+    near += input.To(q.x, q.y, q.z) < 0.15;
+    ++tried;
+  }
+  return 2 * near > tried;
+}
 
 // Where the input has a wall along each footprint edge: the lowest height
 // above the ground (from 0.3 m, below the eaves) at which most of three
@@ -271,23 +298,62 @@ class Fitter {
   Fitter(const std::vector<std::unique_ptr<ir::Program>>& programs) : programs_(programs) {}
 
   // The start shape a candidate derives from (what lots.geojson will say).
-  static StartShape Start(const std::vector<geo::Vec3>& footprint, const Candidate& c, bool ground) {
+  static StartShape Start(const std::vector<geo::Vec3>& footprint, const Candidate& c) {
     StartShape s;
     s.footprint = footprint;
     s.attrs = {{"eave_height", ir::Value::Float(c.eave)}, {"roof_pitch", ir::Value::Float(c.pitch)},
                {"ridge_edge", ir::Value::Float(c.ridge)}, {"shed_edge", ir::Value::Float(c.shed)},
-               {"ground", ir::Value::Bool(ground)}, {"wall_base", ir::Value::String(c.wall_base)}};
+               {"ground", ir::Value::Bool(c.ground)}, {"wall_base", ir::Value::String(c.wall_base)},
+               {"roof_sides", ir::Value::String(c.roof_sides)}, {"overhang", ir::Value::Float(c.overhang)}};
     return s;
   }
 
   // What the type grammar derives for a candidate (empty if it fails).
-  std::vector<double> Triangles(const Unit& u, const std::vector<geo::Vec3>& footprint, const Candidate& c) const {
+  bool DeriveMesh(const Unit& u, const std::vector<geo::Vec3>& footprint, const Candidate& c, Mesh& out) const {
     DeriveOptions o;
     o.threads = 1;
     o.limits.max_seconds = 10;
-    DeriveResult r = Derive(*programs_[static_cast<size_t>(c.type)], {Start(footprint, c, u.has_ground)}, o);
-    if (!r.ok()) return {};
-    return TrianglesOf(r.mesh);
+    DeriveResult r = Derive(*programs_[static_cast<size_t>(c.type)], {Start(footprint, c)}, o);
+    if (!r.ok()) return false;
+    out = std::move(r.mesh);
+    return true;
+  }
+
+  std::vector<double> Triangles(const Unit& u, const std::vector<geo::Vec3>& footprint, const Candidate& c) const {
+    Mesh m;
+    if (!DeriveMesh(u, footprint, c, m)) return {};
+    return TrianglesOf(m);
+  }
+
+  // Which upright roof faces the input has (`roof_sides`): each GableWall
+  // instance, in derivation order (its comp.index), kept when its corners,
+  // edge midpoints and centroids all lie within reach of the input.
+  std::string RoofSides(const Unit& u, const std::vector<geo::Vec3>& footprint, Candidate c,
+                        const SurfaceDistance& input) const {
+    if (c.type == CityType::Flat || c.type == CityType::Dormer) return "";
+    c.roof_sides.clear();
+    Mesh m;
+    if (!DeriveMesh(u, footprint, c, m)) return "";
+    std::string out;
+    bool all = true;
+    size_t t = 0;
+    for (size_t i = 0; i < m.instance_starts.size(); ++i) {
+      uint32_t end = i + 1 < m.instance_starts.size() ? m.instance_starts[i + 1] : static_cast<uint32_t>(m.vertex_count());
+      std::vector<double> tris;
+      bool gable = false;
+      for (; t < m.triangle_count() && m.indices[3 * t] < end; ++t) {
+        gable = m.symbols[m.groups[m.triangle_group[t]].symbol].name == "GableWall";
+        for (int k = 0; k < 3; ++k) {
+          uint32_t v = m.indices[3 * t + k];
+          tris.insert(tris.end(), {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
+        }
+      }
+      if (!gable) continue;
+      bool on = input.FarthestOf(tris) < 0.15;
+      all &= on;
+      out += on ? "0;" : "-;";
+    }
+    return all ? std::string() : out;
   }
 
   void Score(const Unit& u, const std::vector<geo::Vec3>& footprint, const SurfaceDistance& input, Candidate& c) const {
@@ -299,15 +365,21 @@ class Fitter {
   }
 
   // Pattern search over pitch and eave height from a start.
+  // Pattern search over pitch, eave height and (gable, hip) overhang.
   Candidate Refine(const Unit& u, const std::vector<geo::Vec3>& footprint, const SurfaceDistance& input, Candidate best) const {
-    double dp = best.type == CityType::Flat ? 0 : 4, de = 0.5;
-    for (int iter = 0; iter < 60 && de >= 0.02; ++iter) {
+    bool overhangs = best.type == CityType::Gable || best.type == CityType::Hip;
+    double dp = best.type == CityType::Flat ? 0 : 4, de = 0.5, dov = overhangs ? 0.2 : 0;
+    struct Step {
+      int p, e, o;
+    };
+    for (int iter = 0; iter < 80 && de >= 0.02; ++iter) {
       bool improved = false;
-      for (auto [sp, se] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
-        if (sp != 0 && dp == 0) continue;
+      for (Step st : {Step{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}}) {
+        if ((st.p != 0 && dp == 0) || (st.o != 0 && dov == 0)) continue;
         Candidate c = best;
-        c.pitch = std::clamp(best.pitch + sp * dp, 1.0, 85.0);
-        c.eave = std::max(0.2, best.eave + se * de);
+        c.pitch = std::clamp(best.pitch + st.p * dp, 1.0, 85.0);
+        c.eave = std::max(0.2, best.eave + st.e * de);
+        c.overhang = std::max(0.0, best.overhang + st.o * dov);
         Score(u, footprint, input, c);
         if (c.score < best.score - 1e-6) {
           best = c;
@@ -317,12 +389,15 @@ class Fitter {
       if (!improved) {
         dp /= 2;
         de /= 2;
+        dov /= 2;
       }
     }
     return best;
   }
 
-  Candidate Fit(const Unit& u, const std::vector<geo::Vec3>& footprint) const {
+  // The best candidate on this footprint; `reach` is how far (horizontally)
+  // the roof's outline lies past it on average (overhangs).
+  Candidate Fit(const Unit& u, const std::vector<geo::Vec3>& footprint, double reach) const {
     SurfaceDistance input(u.triangles);
     double ground = footprint[0].y;
     std::vector<Candidate> starts;
@@ -331,7 +406,11 @@ class Fitter {
     flat.eave = u.roof_mean - ground;
     starts.push_back(flat);
     double pitch = u.pitch > 0 ? u.pitch : 30;
+    double slope = std::tan(pitch * M_PI / 180);
     double eave = std::max(0.2, u.roof_low - ground);
+    // With overhangs the roof's lowest points lie past the walls, below the eaves.
+    double eave_over = std::max(0.2, u.roof_low - ground + reach * slope);
+    double overhang = reach / std::cos(pitch * M_PI / 180);
     if (u.roof_high - u.roof_low > 0.3) {
       for (CityType t : {CityType::Gable, CityType::Hip, CityType::Pyramid}) {
         Candidate c;
@@ -339,12 +418,18 @@ class Fitter {
         c.eave = eave;
         c.pitch = pitch;
         starts.push_back(c);
+        if (t != CityType::Pyramid && reach > 0.05) {
+          c.eave = eave_over;
+          c.overhang = overhang;
+          starts.push_back(c);
+        }
       }
       if (footprint.size() == 4) {
         for (int r : {0, 1}) {
           Candidate c;
           c.type = CityType::Gable;
-          c.eave = eave;
+          c.eave = reach > 0.05 ? eave_over : eave;
+          c.overhang = reach > 0.05 ? overhang : 0;
           c.pitch = pitch;
           c.ridge = r;
           starts.push_back(c);
@@ -376,16 +461,22 @@ class Fitter {
       c.pitch = std::clamp(std::atan((u.hi.y - u.lo.y) / depth) * 180 / M_PI, 1.0, 85.0);
       starts.push_back(c);
     }
+    bool floor = GroundOn(footprint, input);
     for (Candidate& c : starts) {
       c.wall_base = c.type == CityType::Flat ? flat_walls : walls;
+      c.ground = floor;
       Score(u, footprint, input, c);
     }
     std::sort(starts.begin(), starts.end(), [](const Candidate& a, const Candidate& b) { return a.score < b.score; });
-    // Refine the two best starts; keep the better.
+    // Refine the two best starts, with the roof's upright faces the input
+    // has; keep the better.
     Candidate best = starts[0];
     for (size_t k = 0; k < starts.size() && k < 2; ++k) {
       if (!std::isfinite(starts[k].score)) continue;
-      Candidate r = Refine(u, footprint, input, starts[k]);
+      Candidate c = starts[k];
+      c.roof_sides = RoofSides(u, footprint, c, input);
+      Score(u, footprint, input, c);
+      Candidate r = Refine(u, footprint, input, c.score < starts[k].score ? c : starts[k]);
       if (r.score < best.score) best = r;
     }
     return best;
@@ -425,53 +516,122 @@ void SplitAtJunctions(std::vector<std::vector<geo::Vec2>>& rings, double tol) {
   }
 }
 
-// The one lot of a part's massing: its footprint and the best candidate.
+double Perimeter(const std::vector<geo::Vec2>& p) {
+  double l = 0;
+  for (size_t i = 0; i < p.size(); ++i) l += std::hypot(p[(i + 1) % p.size()].x - p[i].x, p[(i + 1) % p.size()].y - p[i].y);
+  return l;
+}
+
+// The one lot of a part's massing: its footprint (the floor's outline where
+// it has one, the walls standing on it and the roof reaching past; else what
+// the roofs cover) and the best candidate on it.
 std::vector<CityLot> SingleLot(const Unit& u, const Fitter& fitter, const CityLot& base) {
-  std::vector<geo::Vec2> outline = u.outline;
-  Simplify(outline, 0.05);
-  if (outline.size() < 3) return {};
   CityLot l = base;
-  l.footprint = FootprintOf(outline, u.lo.y);
-  Candidate c = fitter.Fit(u, l.footprint);
+  Candidate c;
+  for (const std::vector<geo::Vec2>* o : {&u.ground_outline, &u.outline}) {
+    std::vector<geo::Vec2> outline = *o;
+    Simplify(outline, 0.05);
+    if (outline.size() < 3) continue;
+    double reach = o == &u.ground_outline && !u.outline.empty()
+                       ? std::max(0.0, (std::fabs(SignedArea(u.outline)) - std::fabs(SignedArea(outline))) / Perimeter(outline))
+                       : 0.0;
+    std::vector<geo::Vec3> footprint = FootprintOf(outline, u.lo.y);
+    Candidate t = fitter.Fit(u, footprint, reach);
+    if (t.score < c.score) {
+      c = t;
+      l.footprint = footprint;
+    }
+  }
+  if (l.footprint.empty()) return {};
   l.type = c.type;
   l.eave_height = c.eave;
   l.roof_pitch = c.pitch;
   l.ridge_edge = c.ridge;
   l.shed_edge = c.shed;
   l.wall_base = c.wall_base;
+  l.ground = c.ground;
+  l.roof_sides = c.roof_sides;
+  l.overhang = c.overhang;
   l.fit_distance = c.score;
   return {l};
 }
 
-// Level roofs at several heights: one flat lot per roof, side by side, each
-// wall from where the input's starts (none between two of them).
-std::vector<CityLot> SteppedLots(const Unit& u, const Fitter& fitter, const CityLot& base) {
-  if (u.pitched || u.level_roofs.size() < 2) return {};
+// One roof plane over its own outline: flat when level, else a shed from
+// whichever edge makes the derived plane lie on the input's (every edge is
+// tried); walls and upright roof faces where the input has them.
+Candidate PlanePiece(const Unit& u, const Unit::Roof& roof, const std::vector<geo::Vec3>& footprint,
+                     const Fitter& fitter, const SurfaceDistance& input) {
+  Candidate c;
+  double low = INFINITY;
+  for (const geo::Vec3& p : roof.ring) low = std::min(low, p.y);
+  c.eave = std::max(0.05, low - u.lo.y);
+  c.type = roof.level ? CityType::Flat : CityType::Shed;
+  c.wall_base = WallBase(footprint, c.eave, input);
+  c.ground = GroundOn(footprint, input);
+  if (roof.level) return c;
+  geo::Vec3 n = geo::Normalized(geo::PolygonNormal(roof.ring.data(), static_cast<uint32_t>(roof.ring.size())));
+  c.pitch = std::clamp(std::acos(std::clamp(std::fabs(n.y), 0.0, 1.0)) * 180 / M_PI, 1.0, 85.0);
+  city::Surface surface;
+  surface.rings = {roof.ring};
+  std::vector<geo::Vec3> corners;
+  city::TriangulateSurface(surface, corners);
+  std::vector<double> plane;
+  for (const geo::Vec3& p : corners) plane.insert(plane.end(), {p.x, p.y, p.z});
+  SurfaceDistance target(plane);
+  Candidate best = c;
+  best.score = INFINITY;
+  for (int e = 0; e < static_cast<int>(footprint.size()) && e < 32; ++e) {
+    Candidate t = c;
+    t.shed = e;
+    Mesh m;
+    if (!fitter.DeriveMesh(u, footprint, t, m)) continue;
+    std::vector<double> roof_tris;
+    for (size_t k = 0; k < m.triangle_count(); ++k) {
+      if (m.symbols[m.groups[m.triangle_group[k]].symbol].name != "Roof") continue;
+      for (int j = 0; j < 3; ++j) {
+        uint32_t v = m.indices[3 * k + j];
+        roof_tris.insert(roof_tris.end(), {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
+      }
+    }
+    if (roof_tris.empty()) continue;
+    t.score = target.FarthestOf(roof_tris);
+    if (t.score < best.score) best = t;
+  }
+  best.roof_sides = fitter.RoofSides(u, footprint, best, input);
+  return best;
+}
+
+// The part as one lot per roof surface, side by side: level roofs at several
+// heights (a stepped block), or roof planes no single roof operation gives.
+// Edges where two outlines meet are split first, so that each wall is wholly
+// inside or outside.
+std::vector<CityLot> PlaneLots(const Unit& u, const Fitter& fitter, const CityLot& base) {
+  if (u.roofs.size() < 2) return {};
   std::vector<CityLot> pieces;
   std::vector<double> derived;
   SurfaceDistance input(u.triangles);
   std::vector<std::vector<geo::Vec2>> rings;
-  for (const auto& [height, ring] : u.level_roofs) {
-    rings.push_back(ring);
+  for (const Unit::Roof& r : u.roofs) {
+    rings.push_back(r.outline);
     Simplify(rings.back(), 0.05);
   }
   SplitAtJunctions(rings, 0.01);
-  for (size_t k = 0; k < u.level_roofs.size(); ++k) {
-    const std::vector<geo::Vec2>& ring = rings[k];
-    if (ring.size() < 3) continue;
-    Candidate c;
-    c.type = CityType::Flat;
-    c.eave = u.level_roofs[k].first - u.lo.y;
-    std::vector<geo::Vec3> footprint = FootprintOf(ring, u.lo.y);
-    c.wall_base = WallBase(footprint, c.eave, input);
+  for (size_t k = 0; k < u.roofs.size(); ++k) {
+    if (rings[k].size() < 3 || std::fabs(SignedArea(rings[k])) < 0.05) continue;
+    std::vector<geo::Vec3> footprint = FootprintOf(rings[k], u.lo.y);
+    Candidate c = PlanePiece(u, u.roofs[k], footprint, fitter, input);
     std::vector<double> tris = fitter.Triangles(u, footprint, c);
     derived.insert(derived.end(), tris.begin(), tris.end());
     CityLot piece = base;
     piece.id = fmt::format("{}-{}", base.id, k);
-    piece.type = CityType::Flat;
+    piece.type = c.type;
     piece.footprint = footprint;
     piece.eave_height = c.eave;
+    piece.roof_pitch = c.pitch;
+    piece.shed_edge = c.shed;
     piece.wall_base = c.wall_base;
+    piece.ground = c.ground;
+    piece.roof_sides = c.roof_sides;
     piece.input_polygons = pieces.empty() ? base.input_polygons : 0;
     if (!pieces.empty()) piece.attributes = "{}";  // the part's attributes once
     pieces.push_back(piece);
@@ -483,7 +643,7 @@ std::vector<CityLot> SteppedLots(const Unit& u, const Fitter& fitter, const City
   return pieces;
 }
 
-// A part's lots: the better of its massing and its level roofs when it lies
+// A part's lots: the better of its massing and its roof planes when it lies
 // within `limit`, else one asset lot (placed when the assets are written).
 std::vector<CityLot> LotsOfUnit(const Unit& u, const Fitter& fitter, double limit) {
   CityLot base;
@@ -491,13 +651,19 @@ std::vector<CityLot> LotsOfUnit(const Unit& u, const Fitter& fitter, double limi
   base.building = u.building;
   base.attributes = u.object->attributes;
   base.input_polygons = u.object->surfaces.size();
-  base.ground = u.has_ground;
+  base.limit = limit;
   std::vector<CityLot> best = SingleLot(u, fitter, base);
-  std::vector<CityLot> stepped = SteppedLots(u, fitter, base);
-  if (!stepped.empty() && (best.empty() || stepped[0].fit_distance < best[0].fit_distance)) best = std::move(stepped);
+  std::vector<CityLot> planes = PlaneLots(u, fitter, base);
+  base.massing_distance = best.empty() ? INFINITY : best[0].fit_distance;
+  base.planes_distance = planes.empty() ? INFINITY : planes[0].fit_distance;
+  if (!planes.empty() && (best.empty() || planes[0].fit_distance < best[0].fit_distance)) best = std::move(planes);
+  for (CityLot& l : best) {
+    l.massing_distance = base.massing_distance;
+    l.planes_distance = base.planes_distance;
+  }
   if (!best.empty() && best[0].fit_distance <= limit) return best;
   base.type = CityType::Asset;
-  base.fit_distance = best.empty() ? INFINITY : best[0].fit_distance;
+  base.fit_distance = std::min(base.massing_distance, base.planes_distance);
   return {base};
 }
 
@@ -558,8 +724,7 @@ json Feature(const std::string& id, json props, const std::vector<geo::Vec3>& fo
 std::string LotsGeoJson(const CityExtraction& e) {
   std::vector<json> features;
   for (const CityLot& l : e.lots) {
-    json props = {{"id", l.id}, {"building", l.building}, {"type", CityTypeName(l.type)}, {"ground", l.ground},
-                  {"fit_distance", Round(l.fit_distance, 0.001)}};
+    json props = {{"id", l.id}, {"building", l.building}, {"type", CityTypeName(l.type)}, {"ground", l.ground}};
     if (l.type == CityType::Asset) {
       props["asset"] = l.asset;
       props["asset_height"] = Round(l.asset_height, 0.001);
@@ -569,6 +734,8 @@ std::string LotsGeoJson(const CityExtraction& e) {
       if (l.type == CityType::Gable) props["ridge_edge"] = l.ridge_edge;
       if (l.type == CityType::Shed || l.type == CityType::Dormer) props["shed_edge"] = l.shed_edge;
       if (!l.wall_base.empty()) props["wall_base"] = l.wall_base;
+      if (!l.roof_sides.empty()) props["roof_sides"] = l.roof_sides;
+      if (l.overhang > 0) props["overhang"] = Round(l.overhang, 0.001);
     }
     json attrs = json::parse(l.attributes, nullptr, false);
     if (attrs.is_object() && !attrs.empty()) props["cityjson"] = attrs;
@@ -926,6 +1093,19 @@ std::string CityReportJson(const CityExtraction& e) {
                          {"hausdorff", b.hausdorff},
                          {"hausdorff_ratio", b.diagonal > 0 ? b.hausdorff / b.diagonal : 0.0}});
   }
+  // Why each part became what it is: how near its best massing (one lot) and
+  // its roof planes (one lot each) came, against the limit.
+  json lots = json::array();
+  auto finite = [](double v) { return std::isfinite(v) ? json(Round(v, 0.001)) : json(nullptr); };
+  for (const CityLot& l : e.lots) {
+    lots.push_back({{"id", l.id},
+                    {"building", l.building},
+                    {"type", CityTypeName(l.type)},
+                    {"input_polygons", l.input_polygons},
+                    {"massing_distance", finite(l.massing_distance)},
+                    {"planes_distance", finite(l.planes_distance)},
+                    {"limit", finite(l.limit)}});
+  }
   json doc = {
       {"buildings", r.buildings},
       {"parts", r.parts},
@@ -949,7 +1129,8 @@ std::string CityReportJson(const CityExtraction& e) {
         {"median_hausdorff_ratio", r.median_hausdorff_ratio},
         {"max_chamfer_ratio", r.max_chamfer_ratio}}},
       {"seconds", r.seconds},
-      {"per_building", buildings}};
+      {"per_building", buildings},
+      {"per_lot", lots}};
   return doc.dump(1) + "\n";
 }
 

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,10 @@ struct CityLot {
   // Where each side's wall starts (city.sg's `wall_base`), empty for all
   // from the ground.
   std::string wall_base;
+  // Which upright faces of the roof are walls (city.sg's `roof_sides`).
+  std::string roof_sides;
+  // How far a gable or hip roof reaches past the walls, on its plane.
+  double overhang = 0;
   bool ground = false;
   // For assets: the file (relative to the library) and its box height.
   std::string asset;
@@ -44,8 +49,10 @@ struct CityLot {
   // The input's surfaces of this part.
   size_t input_polygons = 0;
   // How far the lot's massing lay from the part when it was chosen, in
-  // metres (largest corner/midpoint distance, both ways).
-  double fit_distance = 0;
+  // metres (largest corner/midpoint distance, both ways); how far the best
+  // single lot and the lots of its roof planes came, and the limit (1 % of
+  // its building's diagonal): the report says why a part is an asset.
+  double fit_distance = 0, massing_distance = INFINITY, planes_distance = INFINITY, limit = 0;
   std::string attributes = "{}";
 };
 

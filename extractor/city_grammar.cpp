@@ -31,8 +31,8 @@ std::string Num(double v) {
 const char* RoofLine(CityType t) {
   switch (t) {
     case CityType::Shed: return "roofShed(roof_pitch, shed_edge)";
-    case CityType::Gable: return "roofGable(roof_pitch, 0, 0, false, ridge_edge)";
-    case CityType::Hip: return "roofHip(roof_pitch)";
+    case CityType::Gable: return "roofGable(roof_pitch, overhang, overhang, false, ridge_edge)";
+    case CityType::Hip: return "roofHip(roof_pitch, overhang)";
     case CityType::Pyramid: return "roofPyramid(roof_pitch)";
     default: return "";
   }
@@ -62,22 +62,29 @@ void FootprintMeasures(const std::vector<geo::Vec3>& f, double& ln_area, double&
   ln_aspect = std::log(std::max(sx, sz) / std::max(std::min(sx, sz), 0.01));
 }
 
-std::string TypeGrammarText(CityType t, const TypeDefaults& d, const std::string& source, size_t buildings) {
+namespace {
+
+// A dormer: its top, and under it a shed roof hanging down whose upright
+// faces are the dormer's front and sides.
+std::string DormerBody(const TypeDefaults& d) {
   std::string s;
-  std::string name = CityTypeName(t);
-  s += fmt::format("// Building type `{}`", name);
-  if (d.parts > 0) {
-    s += fmt::format(" of {}: {} part{} of {} building{}", fs::path(source).filename().string(), d.parts,
-                     d.parts == 1 ? "" : "s", buildings, buildings == 1 ? "" : "s");
-  }
-  s += ".\n// Defaults are the type's medians; each lot of lots.geojson carries its own.\n";
-  s += fmt::format("//   splitgram derive {}.sg --lot \"0,0 12,0 12,9 0,9\" -o {}.glb\n", name, name);
-  s += "version \"2023.0\"\n\n";
-  if (t != CityType::Dormer) {
-    s += "// Height of the walls, from the ground to the eaves (m).\n@Range(0.2, 300)\n";
-    s += fmt::format("attr eave_height = {}\n\n", Num(d.eave_height));
-  }
-  if (t != CityType::Flat && t != CityType::Dormer) {
+  s += "// Height of the top above the foot of the front wall (m).\n@Range(0.2, 50)\n";
+  s += fmt::format("attr eave_height = {}\n\n", Num(d.eave_height));
+  s += "// Pitch of the roof the dormer sits on (degrees): its sides are triangles\n// at this slope.\n@Range(1, 85)\n";
+  s += fmt::format("attr roof_pitch = {}\n\n", Num(d.roof_pitch));
+  s += "// The edge of the top at the back, where the dormer meets the roof.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
+  s += "@StartRule\nLot --> extrude(eave_height) comp(f) { top : Top }\n\n";
+  s += "Top --> [ Roof. ] reverseNormals roofShed(roof_pitch, shed_edge) comp(f) { vertical : Wall. | all : NIL }\n";
+  return s;
+}
+
+// A mass extruded to the eaves, its walls where the input has them, and a
+// roof operation on top (none for flat).
+std::string MassBody(CityType t, const TypeDefaults& d) {
+  std::string s;
+  s += "// Height of the walls, from the ground to the eaves (m).\n@Range(0.2, 300)\n";
+  s += fmt::format("attr eave_height = {}\n\n", Num(d.eave_height));
+  if (t != CityType::Flat) {
     s += "// Pitch of the roof planes (degrees).\n@Range(1, 85)\n";
     s += fmt::format("attr roof_pitch = {}\n\n", Num(d.roof_pitch));
   }
@@ -85,37 +92,47 @@ std::string TypeGrammarText(CityType t, const TypeDefaults& d, const std::string
     s += "// The footprint edge the ridge runs along on a four-sided footprint (-1: the longer sides).\n";
     s += "@Range(-1, 3)\nattr ridge_edge = -1\n\n";
   }
-  if (t == CityType::Shed) {
-    s += "// The footprint edge the roof rises from.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
+  if (t == CityType::Shed) s += "// The footprint edge the roof rises from.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
+  if (t == CityType::Gable || t == CityType::Hip) {
+    s += "// How far the roof reaches past the walls, measured on the roof (m).\n@Range(0, 5)\nattr overhang = 0\n\n";
   }
   s += "// Whether the building has a floor surface (GroundSurface).\nattr ground = true\n\n";
   s += "// Where each side's wall starts, one item per footprint edge: metres above\n"
        "// the ground, or `-` for none (a side against another part); empty: every\n"
        "// wall from the ground.\n";
   s += "attr wall_base = \"\"\n\n";
-  if (t == CityType::Dormer) {
-    s += "// Height of the top above the foot of the front wall (m).\n@Range(0.2, 50)\n";
-    s += fmt::format("attr eave_height = {}\n\n", Num(d.eave_height));
-    s += "// Pitch of the roof the dormer sits on (degrees): its sides are triangles\n// at this slope.\n@Range(1, 85)\n";
-    s += fmt::format("attr roof_pitch = {}\n\n", Num(d.roof_pitch));
-    s += "// The edge of the top at the back, where the dormer meets the roof.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
-    s += "@StartRule\nLot --> extrude(eave_height) comp(f) { top : Top }\n\n";
-    s += "// The top, and under it a shed roof hanging down: its walls are the dormer's.\n";
-    s += "Top --> [ Roof. ] reverseNormals roofShed(roof_pitch, shed_edge) comp(f) { vertical : Wall. | all : NIL }\n";
-    return s;
+  if (t != CityType::Flat) {
+    s += "// Which upright faces of the roof (gable ends, the high side of a shed) are\n"
+         "// walls, one item per face: `-` for none (against another part); empty: all.\n";
+    s += "attr roof_sides = \"\"\n\n";
   }
   s += "@StartRule\nLot --> extrude(eave_height) Mass\n\n";
-  if (t == CityType::Flat) {
-    s += "Mass --> comp(f) { top : Roof. | bottom : Bottom | side : Side(listItem(wall_base, comp.index)) }\n\n";
-  } else {
-    s += "Mass --> comp(f) { top : Top | bottom : Bottom | side : Side(listItem(wall_base, comp.index)) }\n\n";
+  std::string top = t == CityType::Flat ? "Roof." : "Top";
+  s += fmt::format("Mass --> comp(f) {{ top : {} | bottom : Bottom | side : Side(listItem(wall_base, comp.index)) }}\n\n", top);
+  if (t != CityType::Flat) {
     s += fmt::format("Top --> {} RoofShape\n\n", RoofLine(t));
-    s += "RoofShape --> comp(f) { vertical : Wall. | all : Roof. }\n\n";
+    s += "RoofShape --> comp(f) { vertical : RoofSide(listItem(roof_sides, comp.index)) | all : Roof. }\n\n";
+    s += "RoofSide(keep) --> case keep == \"-\" : NIL else : GableWall.\n\n";
   }
   s += "Side(base) -->\n  case base == \"-\" : NIL\n  case base == \"\" || float(base) <= 0 : Wall.\n"
        "  else : split(y) { float(base) : NIL | ~1 : Wall. }\n\n";
   s += "Bottom --> case ground : Ground. else : NIL\n";
   return s;
+}
+
+}  // namespace
+
+std::string TypeGrammarText(CityType t, const TypeDefaults& d, const std::string& source, size_t buildings) {
+  std::string name = CityTypeName(t);
+  std::string s = fmt::format("// Building type `{}`", name);
+  if (d.parts > 0) {
+    s += fmt::format(" of {}: {} lot{} of {} building{}", fs::path(source).filename().string(), d.parts,
+                     d.parts == 1 ? "" : "s", buildings, buildings == 1 ? "" : "s");
+  }
+  s += ".\n// Defaults are the type's medians; each lot of lots.geojson carries its own.\n";
+  s += fmt::format("//   splitgram derive {}.sg --lot \"0,0 12,0 12,9 0,9\" -o {}.glb\n", name, name);
+  s += "version \"2023.0\"\n\n";
+  return s + (t == CityType::Dormer ? DormerBody(d) : MassBody(t, d));
 }
 
 bool WriteCityLibrary(const std::string& dir, const std::string& source, const CityExtraction& e, std::string& error) {
@@ -167,7 +184,8 @@ bool WriteCityLibrary(const std::string& dir, const std::string& source, const C
   if (assets) s += ", \"asset\"";
   s += ")\nattr type = \"\"\n\n";
   s += "// 0: the type's typical value.\nattr eave_height = 0\nattr roof_pitch = 0\n\n";
-  s += "attr ridge_edge = -1\nattr shed_edge = 0\nattr ground = true\nattr wall_base = \"\"\n\n";
+  s += "attr ridge_edge = -1\nattr shed_edge = 0\nattr ground = true\nattr wall_base = \"\"\nattr roof_sides = \"\"\n"
+       "attr overhang = 0\n\n";
   if (assets) s += "// A part kept as it was: its mesh, in its box.\nattr asset = \"\"\nattr asset_height = 0\n\n";
   s += "measured(value, typical) = case value > 0 : value else : typical\n\n";
   if (types.size() > 1) {

@@ -962,18 +962,14 @@ class Checker {
     ReportAttrCycles();
   }
 
-  // Whether a roof's overhangs or `even` are given as anything but 0 and
-  // false (roofGable: arguments 2 to 4; roofHip: 2 and 3); the ridge edge
-  // (roofGable's fifth) is applied.
+  // Whether a roof's `even` is given as anything but false (roofGable's
+  // fourth argument, roofHip's third); overhangs and the ridge edge are
+  // applied.
   static bool RoofExtrasSet(ir::OpKind op, const ir::Instr& in) {
-    size_t last = op == ir::OpKind::RoofGable ? 3 : 2;
-    for (size_t i = 1; i <= last && i < in.args.size(); ++i) {
-      const ir::Expr* v = in.args[i].value.get();
-      if (v == nullptr) continue;
-      if (v->op != ir::ExprOp::Const) return true;
-      if (v->constant.num != 0) return true;
-    }
-    return false;
+    size_t i = op == ir::OpKind::RoofGable ? 3 : 2;
+    if (i >= in.args.size() || in.args[i].value == nullptr) return false;
+    const ir::Expr& v = *in.args[i].value;
+    return v.op != ir::ExprOp::Const || v.constant.num != 0;
   }
 
   // CGA's import semantics: an attr of an imported file takes the value of the
@@ -1589,8 +1585,8 @@ class Checker {
       ok &= LowerArg(op, kind, i, *args_of[static_cast<size_t>(i)], in, ctx);
     }
     if (ok && (op == ir::OpKind::RoofGable || op == ir::OpKind::RoofHip) && RoofExtrasSet(op, in)) {
-      diags_.Emit(DiagKind::Approximated, el.name_span, info.name, "a roof without overhangs",
-                  "overhangs and `even` are not applied");
+      diags_.Emit(DiagKind::Approximated, el.name_span, info.name, "a roof whose ridges follow the skeleton",
+                  "`even` is not applied");
     }
     if (ok) WarnUvSet(op, el, in);
     if (ok) ok = CheckKeywordPlaces(op, el, in);

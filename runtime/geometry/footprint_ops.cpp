@@ -141,9 +141,70 @@ void LiftSkeleton(const Frame2& f, const std::vector<SkeletonFace>& faces, doubl
 
 }  // namespace
 
-bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& error) {
+namespace {
+
+// Miter offset (each vertex where the neighbouring offset edge lines meet),
+// each edge moved inwards by its own distance; false when an edge flips or
+// vanishes, i.e. the outline changes topology.
+bool MiterOffset(const std::vector<Vec2>& p, const std::vector<double>& inset, std::vector<Vec2>& q) {
+  size_t n = p.size();
+  q.assign(n, {});
+  for (size_t i = 0; i < n; ++i) {
+    size_t prev = (i + n - 1) % n;
+    Vec2 n0 = InwardNormal(p, prev), n1 = InwardNormal(p, i);
+    // Solve dot(x - p_prev, n0) = inset[prev] and dot(x - p_i, n1) = inset[i].
+    double c0 = inset[prev] + p[prev].x * n0.x + p[prev].y * n0.y;
+    double c1 = inset[i] + p[i].x * n1.x + p[i].y * n1.y;
+    double det = n0.x * n1.y - n0.y * n1.x;
+    if (std::fabs(det) < 1e-12) {
+      q[i] = {p[i].x + n1.x * inset[i], p[i].y + n1.y * inset[i]};
+    } else {
+      q[i] = {(c0 * n1.y - c1 * n0.y) / det, (n0.x * c1 - n1.x * c0) / det};
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    size_t j = (i + 1) % n;
+    double ox = p[j].x - p[i].x, oy = p[j].y - p[i].y;
+    double nx = q[j].x - q[i].x, ny = q[j].y - q[i].y;
+    if (ox * nx + oy * ny <= 1e-12) {
+      return false;
+    }
+  }
+  return SignedArea(q) > 0;
+}
+
+bool MiterOffset(const std::vector<Vec2>& p, double inset, std::vector<Vec2>& q) {
+  return MiterOffset(p, std::vector<double>(p.size(), inset), q);
+}
+
+// A roof with overhangs is the roof over the outline grown by each edge's
+// overhang (measured on the roof plane, so horizontally cos(angle) of it),
+// lowered so that its planes pass through the original eaves: the frame the
+// roof is built in, and the grown outline.
+bool Overhang(const Frame2& f, const std::vector<Vec2>& p, const std::vector<double>& along_roof, double angle_deg,
+              double drop_overhang, Frame2& lowered, std::vector<Vec2>& q, std::string& error) {
+  double c = std::cos(angle_deg * M_PI / 180.0), s = std::sin(angle_deg * M_PI / 180.0);
+  std::vector<double> inset(p.size());
+  for (size_t i = 0; i < p.size(); ++i) inset[i] = -along_roof[i] * c;
+  if (!MiterOffset(p, inset, q)) {
+    error = "the overhang folds the outline over itself";
+    return false;
+  }
+  lowered = f;
+  lowered.origin = f.origin - f.n * (drop_overhang * s);
+  return true;
+}
+
+}  // namespace
+
+bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& error, double overhang) {
   double slope = std::tan(angle_deg * M_PI / 180.0);
-  return ForEachFace(in, error, [&](const Frame2& f, const std::vector<Vec2>& p) {
+  return ForEachFace(in, error, [&](const Frame2& f0, const std::vector<Vec2>& p0) {
+    Frame2 f = f0;
+    std::vector<Vec2> p = p0;
+    if (overhang > 0 && !Overhang(f0, p0, std::vector<double>(p0.size(), overhang), angle_deg, overhang, f, p, error)) {
+      return false;
+    }
     std::vector<SkeletonFace> faces;
     if (!StraightSkeleton(p, faces, error)) {
       return false;
@@ -153,26 +214,48 @@ bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& e
   });
 }
 
-bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error, int ridge_edge) {
+bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error, int ridge_edge,
+               double overhang_x, double overhang_y) {
   double slope = std::tan(angle_deg * M_PI / 180.0);
-  return ForEachFace(in, error, [&](const Frame2& f, const std::vector<Vec2>& p) {
-    if (IsRectangle(p)) {
+  return ForEachFace(in, error, [&](const Frame2& f, const std::vector<Vec2>& p0) {
+    if (IsRectangle(p0)) {
       // Ridge along the longer pair of sides (the first edge when square),
       // or along the edge asked for. Turning the polygon counter-clockwise
       // keeps the parity of a quadrilateral's edge numbers.
-      double l0 = std::hypot(p[1].x - p[0].x, p[1].y - p[0].y);
-      double l1 = std::hypot(p[2].x - p[1].x, p[2].y - p[1].y);
+      double l0 = std::hypot(p0[1].x - p0[0].x, p0[1].y - p0[0].y);
+      double l1 = std::hypot(p0[2].x - p0[1].x, p0[2].y - p0[1].y);
       int s = ridge_edge >= 0 ? ridge_edge % 2 : l1 > l0 + 1e-9 ? 1 : 0;
+      // The roof planes run over the rectangle grown by overhangX at the eaves
+      // (edges s and s + 2) and overhangY at the gable ends; the gable
+      // triangles stay on the original ends, under the ridge.
+      Frame2 fr = f;
+      std::vector<Vec2> p = p0;
+      if (overhang_x > 0 || overhang_y > 0) {
+        double c = std::cos(angle_deg * M_PI / 180.0);
+        std::vector<double> along(4);
+        for (int k = 0; k < 4; ++k) along[k] = (k % 2 == s) ? overhang_x : overhang_y / c;
+        if (!Overhang(f, p0, along, angle_deg, overhang_x, fr, p, error)) return false;
+      }
       const Vec2 &a = p[s], &b = p[(s + 1) % 4], &c = p[(s + 2) % 4], &d = p[(s + 3) % 4];
       double half = 0.5 * (s == 0 ? l1 : l0);
       double h = half * slope;
+      double grown = h + (overhang_x > 0 ? overhang_x * std::cos(angle_deg * M_PI / 180.0) * slope : 0.0);
       Vec2 m0{(a.x + d.x) / 2, (a.y + d.y) / 2};
       Vec2 m1{(b.x + c.x) / 2, (b.y + c.y) / 2};
-      AddFace3(out, {f.To3(a), f.To3(b), f.To3(m1, h), f.To3(m0, h)});
-      AddFace3(out, {f.To3(c), f.To3(d), f.To3(m0, h), f.To3(m1, h)});
-      AddFace3(out, {f.To3(b), f.To3(c), f.To3(m1, h)});
-      AddFace3(out, {f.To3(d), f.To3(a), f.To3(m0, h)});
+      AddFace3(out, {fr.To3(a), fr.To3(b), fr.To3(m1, grown), fr.To3(m0, grown)});
+      AddFace3(out, {fr.To3(c), fr.To3(d), fr.To3(m0, grown), fr.To3(m1, grown)});
+      const Vec2 &oa = p0[s], &ob = p0[(s + 1) % 4], &oc = p0[(s + 2) % 4], &od = p0[(s + 3) % 4];
+      Vec2 o0{(oa.x + od.x) / 2, (oa.y + od.y) / 2};
+      Vec2 o1{(ob.x + oc.x) / 2, (ob.y + oc.y) / 2};
+      AddFace3(out, {f.To3(ob), f.To3(oc), f.To3(o1, h)});
+      AddFace3(out, {f.To3(od), f.To3(oa), f.To3(o0, h)});
       return true;
+    }
+    Frame2 fr = f;
+    std::vector<Vec2> p = p0;
+    if (overhang_x > 0 &&
+        !Overhang(f, p0, std::vector<double>(p0.size(), overhang_x), angle_deg, overhang_x, fr, p, error)) {
+      return false;
     }
     std::vector<SkeletonFace> faces;
     if (!StraightSkeleton(p, faces, error)) {
@@ -217,7 +300,7 @@ bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string&
         }
       }
     }
-    LiftSkeleton(f, faces, slope, out);
+    LiftSkeleton(fr, faces, slope, out);
     return true;
   });
 }
@@ -275,39 +358,6 @@ bool RoofShed(const Geometry& in, double angle_deg, int edge, Geometry& out, std
     return true;
   });
 }
-
-namespace {
-
-// Miter offset (each vertex where the neighbouring offset edge lines meet);
-// false when an edge flips or vanishes, i.e. the outline changes topology.
-bool MiterOffset(const std::vector<Vec2>& p, double inset, std::vector<Vec2>& q) {
-  size_t n = p.size();
-  q.assign(n, {});
-  for (size_t i = 0; i < n; ++i) {
-    size_t prev = (i + n - 1) % n;
-    Vec2 n0 = InwardNormal(p, prev), n1 = InwardNormal(p, i);
-    // Solve dot(x - p_prev, n0) = inset and dot(x - p_i, n1) = inset.
-    double c0 = inset + p[prev].x * n0.x + p[prev].y * n0.y;
-    double c1 = inset + p[i].x * n1.x + p[i].y * n1.y;
-    double det = n0.x * n1.y - n0.y * n1.x;
-    if (std::fabs(det) < 1e-12) {
-      q[i] = {p[i].x + n1.x * inset, p[i].y + n1.y * inset};
-    } else {
-      q[i] = {(c0 * n1.y - c1 * n0.y) / det, (n0.x * c1 - n1.x * c0) / det};
-    }
-  }
-  for (size_t i = 0; i < n; ++i) {
-    size_t j = (i + 1) % n;
-    double ox = p[j].x - p[i].x, oy = p[j].y - p[i].y;
-    double nx = q[j].x - q[i].x, ny = q[j].y - q[i].y;
-    if (ox * nx + oy * ny <= 1e-12) {
-      return false;
-    }
-  }
-  return SignedArea(q) > 0;
-}
-
-}  // namespace
 
 bool Offset(const Geometry& in, double d, OffsetKeep keep, Geometry& out, std::string& error) {
   bool want_inside = keep != OffsetKeep::Border;

@@ -13,11 +13,16 @@ namespace sg::geo {
 
 // Each returns false with a reason when a face cannot be processed; `out`
 // receives the new faces in the same local coordinates as `in`.
-bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& error);
+// Overhangs are measured on the roof plane, as CGA's are: the roof covers
+// the outline grown by them and its planes pass through the original eaves.
+bool RoofHip(const Geometry& in, double angle_deg, Geometry& out, std::string& error, double overhang = 0);
 // roofGable: on a rectangle the ridge runs along the longer sides, or along
-// edge `ridge_edge` (CGA's index) when it is not negative; other faces take
-// their gable ends from the straight skeleton's triangular faces.
-bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error, int ridge_edge = -1);
+// edge `ridge_edge` (CGA's index) when it is not negative, the roof reaching
+// overhang_x past the eaves and overhang_y past the gable ends (which stay
+// where they are); other faces take their gable ends from the straight
+// skeleton's triangular faces, with overhang_x all round.
+bool RoofGable(const Geometry& in, double angle_deg, Geometry& out, std::string& error, int ridge_edge = -1,
+               double overhang_x = 0, double overhang_y = 0);
 bool RoofPyramid(const Geometry& in, double angle_deg, Geometry& out, std::string& error);
 bool RoofShed(const Geometry& in, double angle_deg, int edge, Geometry& out, std::string& error);
 

@@ -1559,14 +1559,19 @@ bool Worker::ApplyOperation(const ir::Instr& in, ShapeState& cur, Task& task, st
     case ir::OpKind::RoofShed: {
       double angle = arg(0);
       int edge = static_cast<int>(arg(1));
-      // roofGable's ridge edge is its fifth argument.
-      int ridge = in.op == ir::OpKind::RoofGable && in.args.size() > 4 ? static_cast<int>(arg(4)) : -1;
+      // roofGable(angle, overhangX, overhangY, even, index), overhangY
+      // defaulting to overhangX; roofHip(angle, overhang).
+      bool gable = in.op == ir::OpKind::RoofGable;
+      double over_x = gable || in.op == ir::OpKind::RoofHip ? arg(1) : 0.0;
+      double over_y = gable && in.args.size() > 2 ? arg(2) : over_x;
+      int ridge = gable && in.args.size() > 4 ? static_cast<int>(arg(4)) : -1;
       if (!Check(ctx)) return false;
       if (!(angle > 0 && angle < 90)) return fail_geometry(fmt::format("roof angle {} is not between 0 and 90 degrees", angle));
+      if (over_x < 0 || over_y < 0) return fail_geometry(fmt::format("a roof overhang of {} is negative", std::min(over_x, over_y)));
       Geometry out;
       std::string error;
-      bool ok = in.op == ir::OpKind::RoofGable   ? geo::RoofGable(cur.geom, angle, out, error, ridge < 0 ? -1 : ridge)
-                : in.op == ir::OpKind::RoofHip   ? geo::RoofHip(cur.geom, angle, out, error)
+      bool ok = gable ? geo::RoofGable(cur.geom, angle, out, error, ridge < 0 ? -1 : ridge, over_x, over_y)
+                : in.op == ir::OpKind::RoofHip   ? geo::RoofHip(cur.geom, angle, out, error, over_x)
                 : in.op == ir::OpKind::RoofPyramid ? geo::RoofPyramid(cur.geom, angle, out, error)
                                                  : geo::RoofShed(cur.geom, angle, edge, out, error);
       if (!ok) return fail_geometry(error);
