@@ -12,6 +12,8 @@
 #include <memory>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "compiler/ast/ast_dump.h"
 #include "compiler/ast/ast_print.h"
 #include "compiler/check/check.h"
@@ -375,7 +377,17 @@ int DeriveCityJson(const DeriveArgs& a, Console& con) {
   LotsFrame frame;
   if (int code = DeriveGrammar(a, con, r, lots, nullptr, &frame); code != kExitOk) return code;
   auto t1 = std::chrono::steady_clock::now();
-  std::vector<city::OutBuilding> buildings = city::BuildingsFromMesh(r.mesh, lots, frame.ids, frame.properties);
+  // A lot's building: its `building` property (the pieces of one building a
+  // city library wrote), else the lot; its attributes: the input's
+  // (`cityjson`), else the lot's properties.
+  std::vector<std::string> ids = frame.ids, attributes = frame.properties;
+  for (size_t k = 0; k < ids.size() && k < attributes.size(); ++k) {
+    nlohmann::json p = nlohmann::json::parse(attributes[k], nullptr, false);
+    if (!p.is_object()) continue;
+    if (p.contains("building") && p["building"].is_string()) ids[k] = p["building"].get<std::string>();
+    if (p.contains("cityjson") && p["cityjson"].is_object()) attributes[k] = p["cityjson"].dump();
+  }
+  std::vector<city::OutBuilding> buildings = city::BuildingsFromMesh(r.mesh, lots, ids, attributes);
   size_t surfaces = 0;
   for (const city::OutBuilding& b : buildings) surfaces += b.surfaces.size();
   std::string error;
@@ -499,12 +511,6 @@ int RunExtractCity(const ExtractArgs& a, Console& con) {
   o.max_hausdorff = a.city_tolerance / 100;
   extract::CityExtraction e;
   std::string error;
-  std::error_code ec;
-  std::filesystem::create_directories(a.out_dir, ec);
-  if (ec) {
-    con.err << fmt::format("splitgram extract: error: cannot create `{}`: {}\n", a.out_dir, ec.message());
-    return kExitUsage;
-  }
   if (!extract::ExtractCity(a.model, a.out_dir, o, e, error)) {
     con.err << "splitgram extract: error: " << error << "\n";
     return kExitUsage;
@@ -518,15 +524,19 @@ int RunExtractCity(const ExtractArgs& a, Console& con) {
   std::string types;
   for (const auto& [n, k] : r.types) types += fmt::format("{}{} {}", types.empty() ? "" : ", ", k, n);
   con.out << fmt::format("{} buildings, {} parts, {} lots: {}\n", r.buildings, r.parts, r.lots, types);
-  con.out << fmt::format("polygons: {} -> {} ({:.1f} % fewer); bytes: {} + {} texture -> {} grammar + {} lots + {} assets "
-                         "({:.1f} % fewer)\n",
-                         r.input_polygons, r.output_polygons, 100 * r.polygon_reduction(), r.input_bytes,
-                         r.texture_bytes, r.grammar_bytes, r.lots_bytes, r.asset_bytes, 100 * r.byte_reduction());
+  auto fewer = [](double reduction) {
+    return reduction >= 0 ? fmt::format("{:.1f} % fewer", 100 * reduction) : fmt::format("{:.1f} % more", -100 * reduction);
+  };
+  con.out << fmt::format("polygons: {} -> {} ({}); bytes: {} + {} texture -> {} grammar + {} lots + {} assets ({})\n",
+                         r.input_polygons, r.output_polygons, fewer(r.polygon_reduction()), r.input_bytes, r.texture_bytes,
+                         r.grammar_bytes, r.lots_bytes, r.asset_bytes, fewer(r.byte_reduction()));
   con.out << fmt::format("derived again: {} of {} buildings within Hausdorff {:.0f} % of their diagonal (worst {:.2f} %, "
                          "median {:.3f} %); {:.2f} s\n",
                          r.buildings_within, r.buildings, 100 * o.max_hausdorff, 100 * r.worst_hausdorff_ratio,
                          100 * r.median_hausdorff_ratio, r.seconds);
-  con.err << fmt::format("wrote {}/city.sg, {} type grammars, lots.geojson, report.json\n", a.out_dir, r.types.size() - (r.asset_parts > 0));
+  con.err << fmt::format("wrote {}/city.sg, {} type grammar{}, lots.geojson, footprints.geojson, report.json{}\n", a.out_dir,
+                         r.types.size() - (r.asset_parts > 0), r.types.size() - (r.asset_parts > 0) == 1 ? "" : "s",
+                         r.asset_parts > 0 ? ", assets/city/" : "");
   return kExitOk;
 }
 

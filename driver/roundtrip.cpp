@@ -12,6 +12,8 @@
 #include <nlohmann/json.hpp>
 
 #include "compiler/check/check.h"
+#include "extractor/city.h"
+#include "runtime/city/cityjson.h"
 #include "runtime/export/export.h"
 #include "runtime/geometry/union_find.h"
 #include "runtime/interp/assets.h"
@@ -533,6 +535,111 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
   return kExitOk;
 }
 
+namespace {
+
+// `roundtrip CITY.city.json`: the city's library extracted (extractor/city.h),
+// derived on its lots and compared with the city as a whole; the report adds
+// each building's own Hausdorff and the city's compression in the keys a
+// model's round trip uses (stored triangles: the assets' and the lots'
+// footprints', as polygons of n corners are n - 2 triangles).
+int RoundtripCity(const RoundtripArgs& a, std::ostream& out, std::ostream& err) {
+  std::string error;
+  auto fail = [&](const std::string& why) {
+    err << "splitgram roundtrip: error: " << why << "\n";
+    return kExitUsage;
+  };
+  Amount max_chamfer, max_hausdorff;
+  if (!ParseAmount("--max-chamfer", a.max_chamfer, max_chamfer, error) ||
+      !ParseAmount("--max-hausdorff", a.max_hausdorff, max_hausdorff, error)) {
+    return fail(error);
+  }
+  fs::path temp;
+  std::string dir = a.out_dir;
+  if (dir.empty()) {
+    temp = fs::temp_directory_path() / fmt::format("splitgram-roundtrip-{}", ::getpid());
+    dir = temp.string();
+  }
+  struct Cleanup {
+    fs::path p;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!p.empty()) fs::remove_all(p, ec);
+    }
+  } cleanup{temp};
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  extract::CityExtraction e;
+  extract::CityOptions o;
+  o.limits = {a.limits.max_mesh_bytes, a.limits.max_mesh_vertices};
+  if (!extract::ExtractCity(a.model, dir, o, e, error)) return fail(error);
+  extract::CityDerivation d;
+  if (!extract::DeriveCity((fs::path(dir) / "city.sg").string(), (fs::path(dir) / "lots.geojson").string(), 0, d, error)) {
+    return fail(error);
+  }
+  Mesh input;
+  if (!LoadComparable(a.model, a.limits, input, error)) return fail(fmt::format("cannot read `{}`: {}", a.model, error));
+  Comparison c;
+  if (!CompareMeshes(input, d.mesh, a.options, c, error)) return fail(error);
+  const extract::CityReport& r = e.report;
+  uint64_t stored = 0, out_bytes = r.grammar_bytes + r.lots_bytes + r.asset_bytes;
+  for (const extract::CityLot& l : e.lots) {
+    stored += l.type == extract::CityType::Asset ? 0 : l.footprint.size() - 2;
+  }
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(dir) / "assets" / "city", ec)) {
+    IndexedMesh m;
+    if (entry.path().extension() != ".glb" || !LoadIndexedMesh(entry.path().string(), m, error)) continue;
+    for (size_t f = 0; f < m.face_first.size(); ++f) stored += m.FaceSize(f) - 2;
+  }
+  std::vector<Check> checks;
+  if (max_chamfer.given) checks.push_back({"chamfer", c.chamfer, max_chamfer.Of(c.diagonal), true, max_chamfer.text});
+  if (max_hausdorff.given) checks.push_back({"hausdorff", c.hausdorff, max_hausdorff.Of(c.diagonal), true, max_hausdorff.text});
+  // Every building within the extraction's limit of its own diagonal.
+  checks.push_back({"buildings_within", static_cast<double>(r.buildings_within), static_cast<double>(r.buildings), false,
+                    fmt::format("{} % of each building's diagonal", 100 * o.max_hausdorff)});
+  bool pass = std::all_of(checks.begin(), checks.end(), [](const Check& ch) { return ch.pass(); });
+  uint64_t in_bytes = r.input_bytes + r.texture_bytes;
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["model"] = a.model;
+    j["grammar"] = (fs::path(dir) / "city.sg").string();
+    j["metrics"] = Json(c);
+    j["compression"] = {{"input_bytes", in_bytes},
+                        {"grammar_bytes", out_bytes},
+                        {"bytes_ratio", in_bytes ? static_cast<double>(out_bytes) / static_cast<double>(in_bytes) : 0},
+                        {"input_triangles", c.triangles_a},
+                        {"stored_triangles", stored},
+                        {"triangles_ratio", c.triangles_a ? static_cast<double>(stored) / static_cast<double>(c.triangles_a) : 0},
+                        {"input_polygons", r.input_polygons},
+                        {"stored_polygons", r.output_polygons},
+                        {"polygons_ratio", r.input_polygons ? 1 - r.polygon_reduction() : 0}};
+    j["city"] = nlohmann::json::parse(extract::CityReportJson(e));
+    nlohmann::ordered_json th = nlohmann::json::array();
+    for (const Check& ch : checks) {
+      th.push_back({{"metric", ch.metric}, {"value", ch.value}, {"limit", ch.limit}, {"given", ch.shown_limit}, {"pass", ch.pass()}});
+    }
+    j["thresholds"] = th;
+    j["pass"] = pass;
+    out << j.dump() << "\n";
+  } else {
+    out << fmt::format("A = {} (the city)\nB = {} on its lots (derived)\n", a.model, (fs::path(dir) / "city.sg").string())
+        << Table(c) << FormatWorstParts(c);
+    out << fmt::format("buildings: {} of {} within {} % of their own diagonal (worst {:.3f} %, median {:.3f} %)\n",
+                       r.buildings_within, r.buildings, 100 * o.max_hausdorff, 100 * r.worst_hausdorff_ratio,
+                       100 * r.median_hausdorff_ratio);
+    out << fmt::format("compression: {} polygons to {} ({:.1f} % fewer), {} bytes to {} ({:.1f} % fewer), stored triangles "
+                       "{} against {}\n",
+                       r.input_polygons, r.output_polygons, 100 * r.polygon_reduction(), in_bytes, out_bytes,
+                       100 * r.byte_reduction(), stored, c.triangles_a);
+    for (const Check& ch : checks) {
+      out << fmt::format("{} {}: {:.6g} {} {:.6g} (given {})\n", ch.pass() ? "PASS" : "FAIL", ch.metric, ch.value,
+                         ch.at_most ? (ch.pass() ? "<=" : ">") : (ch.pass() ? ">=" : "<"), ch.limit, ch.shown_limit);
+    }
+  }
+  return pass ? kExitOk : kExitFailed;
+}
+
+}  // namespace
+
 int RunRoundtrip(const RoundtripArgs& args, std::ostream& out, std::ostream& err) {
   std::error_code dir_ec;
   if (!args.manifest.empty() || args.models.size() != 1 || fs::is_directory(args.models[0], dir_ec) ||
@@ -547,6 +654,7 @@ int RunRoundtrip(const RoundtripArgs& args, std::ostream& out, std::ostream& err
     return kExitUsage;
   };
   if (!fs::exists(a.model)) return fail(fmt::format("cannot read `{}`: no such file", a.model));
+  if (city::LooksLikeCityJson(a.model)) return RoundtripCity(a, out, err);
   if (!a.heatmap.empty() && fs::path(a.heatmap).extension() != ".png" && !FormatFromPath(a.heatmap)) {
     return fail(fmt::format("cannot tell the format of `{}`; use .png, .glb, .gltf, .obj or .ply", a.heatmap));
   }

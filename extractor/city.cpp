@@ -880,18 +880,23 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
     const auto& box = boxes[building_of[units[i].building]];
     unit_lots[i] = LotsOfUnit(units[i], fitter, options.max_hausdorff * geo::Length(box.second - box.first));
   });
-  // The lots in the units' order; each building's parts and lots.
+  // The lots in the units' order; each building's parts and lots; which lots
+  // stand on their building's ground.
   std::vector<size_t> unit_of_lot;
   for (size_t i = 0; i < units.size(); ++i) {
+    const auto& box = boxes[building_of[units[i].building]];
     for (CityLot& l : unit_lots[i]) {
       e.buildings[building_of[units[i].building]].lots.push_back(e.lots.size());
       unit_of_lot.push_back(i);
+      l.on_ground = units[i].lo.y <= box.first.y + 0.5;
       e.lots.push_back(std::move(l));
     }
   }
   // Everything is written into a staging folder inside DIR, checked there,
-  // and moved into DIR only when complete.
+  // and moved into DIR only when complete; a DIR made here and not finished
+  // is removed again.
   std::error_code ec;
+  const bool made = !fs::exists(out_dir, ec);
   const fs::path stage = fs::path(out_dir) / fmt::format(".city.partial-{}", ::getpid());
   fs::remove_all(stage, ec);
   fs::create_directories(stage / "assets" / "city", ec);
@@ -900,12 +905,14 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
     return false;
   }
   struct Cleanup {
-    fs::path p;
+    fs::path stage, dir;
+    bool done = false;
     ~Cleanup() {
       std::error_code ignore;
-      fs::remove_all(p, ignore);
+      fs::remove_all(stage, ignore);
+      if (!done && !dir.empty()) fs::remove_all(dir, ignore);
     }
-  } cleanup{stage};
+  } cleanup{stage, made ? fs::path(out_dir) : fs::path()};
   const std::string dir = stage.string();
   std::string lots_text;
   // Write, derive again and compare; a building whose derivation lies beyond
@@ -1023,6 +1030,7 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
     error = fmt::format("cannot move the assets into `{}`: {}", out_dir, ec.message());
     return false;
   }
+  cleanup.done = true;
   return true;
 }
 

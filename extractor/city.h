@@ -48,6 +48,10 @@ struct CityLot {
   double asset_height = 0;
   // The input's surfaces of this part.
   size_t input_polygons = 0;
+  // Whether the lot stands on its building's ground (not on a roof, as a
+  // dormer or a chimney does): only those give a type its typical
+  // measurements and footprint.
+  bool on_ground = true;
   // How far the lot's massing lay from the part when it was chosen, in
   // metres (largest corner/midpoint distance, both ways); how far the best
   // single lot and the lots of its roof planes came, and the limit (1 % of

@@ -135,81 +135,55 @@ std::string TypeGrammarText(CityType t, const TypeDefaults& d, const std::string
   return s + (t == CityType::Dormer ? DormerBody(d) : MassBody(t, d));
 }
 
-bool WriteCityLibrary(const std::string& dir, const std::string& source, const CityExtraction& e, std::string& error) {
-  struct Stats {
-    std::vector<double> eave, pitch, area, aspect;
-    std::map<std::string, bool> buildings;
-  };
-  std::map<CityType, Stats> types;
-  for (const CityLot& l : e.lots) {
-    if (l.type == CityType::Asset) continue;
-    Stats& st = types[l.type];
-    st.eave.push_back(l.eave_height);
-    st.pitch.push_back(l.roof_pitch);
-    double a, r;
-    FootprintMeasures(l.footprint, a, r);
-    st.area.push_back(a);
-    st.aspect.push_back(r);
-    st.buildings[l.building] = true;
+namespace {
+
+// What a type's lots measure: over the lots that stand on the ground where
+// it has any (a type of dormers and chimneys has none).
+struct TypeStats {
+  std::vector<double> eave, pitch, area, aspect;
+  std::map<std::string, bool> buildings;
+  size_t lots = 0, on_ground = 0;
+};
+
+std::map<CityType, TypeStats> CollectTypes(const CityExtraction& e) {
+  std::map<CityType, TypeStats> types;
+  for (bool ground_only : {true, false}) {
+    for (const CityLot& l : e.lots) {
+      if (l.type == CityType::Asset) continue;
+      TypeStats& st = types[l.type];
+      if (ground_only) {
+        ++st.lots;
+        st.buildings[l.building] = true;
+        if (!l.on_ground) continue;
+        ++st.on_ground;
+      } else if (st.on_ground > 0) {
+        continue;
+      }
+      st.eave.push_back(l.eave_height);
+      st.pitch.push_back(l.roof_pitch);
+      double a, r;
+      FootprintMeasures(l.footprint, a, r);
+      st.area.push_back(a);
+      st.aspect.push_back(r);
+    }
   }
-  bool assets = std::any_of(e.lots.begin(), e.lots.end(), [](const CityLot& l) { return l.type == CityType::Asset; });
-  // The type grammars.
-  for (auto& [t, st] : types) {
-    TypeDefaults d;
-    d.eave_height = Median(st.eave, 6);
-    d.roof_pitch = Median(st.pitch, 30);
-    d.parts = st.eave.size();
-    std::string text = TypeGrammarText(t, d, source, st.buildings.size());
-    if (!WriteFileAtomic((fs::path(dir) / (std::string(CityTypeName(t)) + ".sg")).string(), text, error)) return false;
-  }
-  // city.sg.
-  std::string s;
-  s += fmt::format("// The building library of {}: {} parts of {} buildings, in {} type{}{}.\n",
-                   fs::path(source).filename().string(), e.lots.size(), e.buildings.size(), types.size(),
-                   types.size() == 1 ? "" : "s", assets ? " and the assets no type derives" : "");
-  s += "// A lot of lots.geojson names its type and carries its measurements; a lot\n";
-  s += "// that names no type gets the type whose footprints are most like its own\n";
-  s += "// (area and aspect), with that type's typical measurements.\n";
-  s += "//   splitgram derive city.sg --lots lots.geojson -o city.glb\n";
-  s += "version \"2023.0\"\n\n";
-  for (auto& [t, st] : types) {
-    std::string n = CityTypeName(t);
-    std::vector<std::string> args;
-    args.push_back(fmt::format("eave_height = measured(eave_height, {})", Num(Median(st.eave, 6))));
-    if (t != CityType::Flat) args.push_back(fmt::format("roof_pitch = measured(roof_pitch, {})", Num(Median(st.pitch, 30))));
-    s += fmt::format("import {} : \"{}.sg\" ({})\n", n, n, fmt::join(args, ", "));
-  }
-  s += "\n@Enum(\"\"";
-  for (auto& [t, st] : types) s += fmt::format(", \"{}\"", CityTypeName(t));
-  if (assets) s += ", \"asset\"";
-  s += ")\nattr type = \"\"\n\n";
-  s += "// 0: the type's typical value.\nattr eave_height = 0\nattr roof_pitch = 0\n\n";
-  s += "attr ridge_edge = -1\nattr shed_edge = 0\nattr ground = true\nattr wall_base = \"\"\nattr roof_sides = \"\"\n"
-       "attr overhang = 0\n\n";
-  if (assets) s += "// A part kept as it was: its mesh, in its box.\nattr asset = \"\"\nattr asset_height = 0\n\n";
-  s += "measured(value, typical) = case value > 0 : value else : typical\n\n";
-  if (types.size() > 1) {
-    s += "sq(x) = x * x\n\n";
-    s += "// How unlike a type's typical footprint (ln area, ln aspect) the lot's is.\n";
-    s += "unlike(ln_area, ln_aspect) =\n  sq(ln(max(geometry.area, 0.01)) - ln_area) +\n";
-    s += "  sq(ln(max(scope.sx, scope.sz) / max(min(scope.sx, scope.sz), 0.01)) - ln_aspect)\n\n";
-  }
-  s += "@StartRule\nLot -->\n";
-  for (auto& [t, st] : types) s += fmt::format("  case type == \"{}\" : {}.Lot\n", CityTypeName(t), CityTypeName(t));
-  if (assets) s += "  case type == \"asset\" : Asset\n";
-  s += "  else : Fitted\n\n";
-  if (assets) s += "Asset --> s('1, asset_height, '1) i(asset)\n\n";
-  // Nearest type by footprint.
+  return types;
+}
+
+// `Fitted`: the type whose mean footprint (ln area, ln aspect) is nearest the
+// lot's, among the types that stand on the ground.
+std::string FittedRule(const std::map<CityType, TypeStats>& types) {
   std::vector<std::pair<CityType, std::string>> costs;
-  for (auto& [t, st] : types) {
+  for (const auto& [t, st] : types) {
+    if (st.on_ground == 0) continue;
     double a = 0, r = 0;
-    for (double v : st.area) a += v;
-    for (double v : st.aspect) r += v;
-    a /= std::max<size_t>(1, st.area.size());
-    r /= std::max<size_t>(1, st.aspect.size());
+    for (double v : st.area) a += v / static_cast<double>(st.area.size());
+    for (double v : st.aspect) r += v / static_cast<double>(st.aspect.size());
     costs.push_back({t, fmt::format("unlike({}, {})", Num(a), Num(r))});
   }
-  s += "Fitted -->\n";
+  if (costs.empty()) return "Fitted --> NIL\n";
+  if (costs.size() == 1) return fmt::format("Fitted --> {}.Lot\n", CityTypeName(costs[0].first));
+  std::string s = "Fitted -->\n";
   for (size_t i = 0; i + 1 < costs.size(); ++i) {
     std::string cond;
     for (size_t j = 0; j < costs.size(); ++j) {
@@ -219,13 +193,65 @@ bool WriteCityLibrary(const std::string& dir, const std::string& source, const C
     }
     s += fmt::format("  case {} : {}.Lot\n", cond, CityTypeName(costs[i].first));
   }
-  s += costs.empty() ? "  NIL\n" : fmt::format("  else : {}.Lot\n", CityTypeName(costs.back().first));
-  if (costs.size() == 1) {
-    // A single type: no case needed.
-    size_t at = s.rfind("Fitted -->\n");
-    s = s.substr(0, at) + fmt::format("Fitted --> {}.Lot\n", CityTypeName(costs[0].first));
+  return s + fmt::format("  else : {}.Lot\n", CityTypeName(costs.back().first));
+}
+
+std::string CityGrammarText(const std::string& source, const CityExtraction& e, const std::map<CityType, TypeStats>& types) {
+  bool assets = std::any_of(e.lots.begin(), e.lots.end(), [](const CityLot& l) { return l.type == CityType::Asset; });
+  size_t fitted = 0;
+  for (const auto& [t, st] : types) fitted += st.on_ground > 0;
+  std::string s;
+  s += fmt::format("// The building library of {}: {} lots of {} buildings, in {} type{}{}.\n",
+                   fs::path(source).filename().string(), e.lots.size(), e.buildings.size(), types.size(),
+                   types.size() == 1 ? "" : "s", assets ? " and the assets no type derives" : "");
+  s += "// A lot of lots.geojson names its type and carries its measurements; a lot\n";
+  s += "// that names no type gets the type whose footprints are most like its own\n";
+  s += "// (area and aspect), with that type's typical measurements.\n";
+  s += "//   splitgram derive city.sg --lots lots.geojson -o city.glb\n";
+  s += "version \"2023.0\"\n\n";
+  for (const auto& [t, st] : types) {
+    std::string n = CityTypeName(t);
+    std::vector<std::string> args;
+    args.push_back(fmt::format("eave_height = measured(eave_height, {})", Num(Median(st.eave, 6))));
+    if (t != CityType::Flat) args.push_back(fmt::format("roof_pitch = measured(roof_pitch, {})", Num(Median(st.pitch, 30))));
+    s += fmt::format("import {} : \"{}.sg\" ({})\n", n, n, fmt::join(args, ", "));
   }
-  return WriteFileAtomic((fs::path(dir) / "city.sg").string(), s, error);
+  s += "\n@Enum(\"\"";
+  for (const auto& [t, st] : types) s += fmt::format(", \"{}\"", CityTypeName(t));
+  if (assets) s += ", \"asset\"";
+  s += ")\nattr type = \"\"\n\n";
+  s += "// 0: the type's typical value.\nattr eave_height = 0\nattr roof_pitch = 0\n\n";
+  s += "attr ridge_edge = -1\nattr shed_edge = 0\nattr ground = true\nattr wall_base = \"\"\nattr roof_sides = \"\"\n"
+       "attr overhang = 0\n\n";
+  if (assets) s += "// A part kept as it was: its mesh, in its box.\nattr asset = \"\"\nattr asset_height = 0\n\n";
+  s += "measured(value, typical) = case value > 0 : value else : typical\n\n";
+  if (fitted > 1) {
+    s += "sq(x) = x * x\n\n";
+    s += "// How unlike a type's typical footprint (ln area, ln aspect) the lot's is.\n";
+    s += "unlike(ln_area, ln_aspect) =\n  sq(ln(max(geometry.area, 0.01)) - ln_area) +\n";
+    s += "  sq(ln(max(scope.sx, scope.sz) / max(min(scope.sx, scope.sz), 0.01)) - ln_aspect)\n\n";
+  }
+  s += "@StartRule\nLot -->\n";
+  for (const auto& [t, st] : types) s += fmt::format("  case type == \"{}\" : {}.Lot\n", CityTypeName(t), CityTypeName(t));
+  if (assets) s += "  case type == \"asset\" : Asset\n";
+  s += "  else : Fitted\n\n";
+  if (assets) s += "Asset --> s('1, asset_height, '1) i(asset)\n\n";
+  return s + FittedRule(types);
+}
+
+}  // namespace
+
+bool WriteCityLibrary(const std::string& dir, const std::string& source, const CityExtraction& e, std::string& error) {
+  std::map<CityType, TypeStats> types = CollectTypes(e);
+  for (const auto& [t, st] : types) {
+    TypeDefaults d;
+    d.eave_height = Median(st.eave, 6);
+    d.roof_pitch = Median(st.pitch, 30);
+    d.parts = st.lots;
+    std::string text = TypeGrammarText(t, d, source, st.buildings.size());
+    if (!WriteFileAtomic((fs::path(dir) / (std::string(CityTypeName(t)) + ".sg")).string(), text, error)) return false;
+  }
+  return WriteFileAtomic((fs::path(dir) / "city.sg").string(), CityGrammarText(source, e, types), error);
 }
 
 }  // namespace sg::extract

@@ -86,6 +86,13 @@ add_test(NAME roundtrip/resize_wider
                  ${CMAKE_CURRENT_BINARY_DIR}/resize_wider)
 set_tests_properties(roundtrip/resize_wider PROPERTIES LABELS realdata)
 
+# A CityJSON city's round trip: its library derived on its lots, compared as a
+# whole and building by building.
+add_test(NAME roundtrip/city/rotterdam
+         COMMAND $<TARGET_FILE:splitgram> roundtrip ${PROJECT_SOURCE_DIR}/../shared/data/cities/rotterdam_subset.city.json
+                 --max-chamfer 0.2% --max-hausdorff 1%)
+set_tests_properties(roundtrip/city/rotterdam PROPERTIES LABELS realdata)
+
 # Round trips (tests/roundtrip/manifest.json): examples as golden tests, the
 # models of ../shared/data as realdata tests.
 add_executable(sg_roundtrip roundtrip_runner.cpp)

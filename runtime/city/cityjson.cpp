@@ -400,6 +400,10 @@ bool ParseCityJson(const std::string& text, const std::string& name, const std::
     size_t colon = what.rfind(": ");
     error = fmt::format("{}:{}:{}: not valid JSON ({})", name, l, c, colon == std::string::npos ? what : what.substr(colon + 2));
     return false;
+  } catch (const json::exception& e) {
+    // A number beyond a double's range, for one (out_of_range, without a position).
+    error = fmt::format("{}: not valid JSON ({})", name, e.what());
+    return false;
   }
   try {
     return Reader(name, dir, out, error, limits).Read(doc);

@@ -110,7 +110,8 @@ struct OutBuilding {
 // instance's triangles merged into polygons per plane, its role from the
 // terminal's name (`Roof...`, `Wall...`/`Facade...`, `Ground...`/`Floor...`),
 // else from which way the polygon faces. `ids` and `attributes` name the lots
-// (missing ones become `lot<k>` and no attributes).
+// (missing ones become `lot<k>` and no attributes); lots with one id are one
+// building, with the first one's attributes.
 std::vector<OutBuilding> BuildingsFromMesh(const Mesh& mesh, size_t lots, const std::vector<std::string>& ids,
                                            const std::vector<std::string>& attributes);
 

@@ -89,10 +89,19 @@ void Polygons(const std::vector<std::array<geo::Vec3, 3>>& tris, SurfaceRole rol
 
 std::vector<OutBuilding> BuildingsFromMesh(const Mesh& mesh, size_t lots, const std::vector<std::string>& ids,
                                            const std::vector<std::string>& attributes) {
-  std::vector<OutBuilding> out(lots);
+  // Lots that share an id are one building (the pieces of a stepped block).
+  std::vector<OutBuilding> out;
+  std::vector<size_t> building_of(lots);
+  std::map<std::string, size_t> by_id;
   for (size_t l = 0; l < lots; ++l) {
-    out[l].id = l < ids.size() ? ids[l] : fmt::format("lot{}", l);
-    if (l < attributes.size()) out[l].attributes = attributes[l];
+    std::string id = l < ids.size() ? ids[l] : fmt::format("lot{}", l);
+    auto [it, fresh] = by_id.emplace(id, out.size());
+    if (fresh) {
+      out.emplace_back();
+      out.back().id = id;
+      if (l < attributes.size()) out.back().attributes = attributes[l];
+    }
+    building_of[l] = it->second;
   }
   const size_t n_inst = std::min(mesh.instance_starts.size(), mesh.instance_lots.size());
   const size_t n_tris = mesh.triangle_count();
@@ -117,7 +126,9 @@ std::vector<OutBuilding> BuildingsFromMesh(const Mesh& mesh, size_t lots, const 
       planes[{static_cast<int>(role), nk, d}].push_back(tri);
     }
     if (lot >= lots) continue;
-    for (const auto& [key, tris] : planes) Polygons(tris, static_cast<SurfaceRole>(std::get<0>(key)), out[lot].surfaces);
+    for (const auto& [key, tris] : planes) {
+      Polygons(tris, static_cast<SurfaceRole>(std::get<0>(key)), out[building_of[lot]].surfaces);
+    }
   }
   return out;
 }

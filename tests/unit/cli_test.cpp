@@ -8,6 +8,10 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "tests/cityjson_structure.h"
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -164,3 +168,40 @@ TEST(Cli, GeoJsonLotsDeriveEveryFeature) {
 }
 
 }  // namespace
+
+namespace city_cli {
+
+// The bundled city block (examples/cities, 15 of the Rotterdam subset's
+// buildings): extract writes a library whose derivation, as CityJSON, has the
+// block's 15 buildings with LoD2 semantics and passes the structure checks;
+// its round trip passes the per-building gate.
+TEST(CliCity, TheBundledBlockBecomesALibraryAndCityJsonAgain) {
+  fs::path dir = fs::path(testing::TempDir()) / "cli" / "city_block";
+  fs::remove_all(dir);
+  std::string block = std::string(SG_SOURCE_DIR) + "/examples/cities/delfshaven_block.city.json";
+  CliRun e = Splitgram("extract " + block + " -o " + (dir / "lib").string());
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.out.find("15 buildings"), std::string::npos) << e.out;
+  for (const char* f : {"city.sg", "flat.sg", "lots.geojson", "footprints.geojson", "report.json"}) {
+    EXPECT_TRUE(fs::exists(dir / "lib" / f)) << f;
+  }
+  CliRun c = Splitgram("check " + (dir / "lib" / "city.sg").string());
+  EXPECT_EQ(c.code, 0) << c.err;
+  std::string out = (dir / "block.city.json").string();
+  CliRun d = Splitgram("derive " + (dir / "lib" / "city.sg").string() + " --lots " + (dir / "lib" / "lots.geojson").string() +
+                       " -o " + out);
+  ASSERT_EQ(d.code, 0) << d.err;
+  std::ifstream in(out);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(sg::test::CityJsonProblems(ss.str()), std::vector<std::string>{});
+  nlohmann::json doc = nlohmann::json::parse(ss.str());
+  EXPECT_EQ(doc["CityObjects"].size(), 15u);
+  // The real-world frame comes back: the block lies near Delfshaven's origin.
+  EXPECT_EQ(doc["transform"]["translate"][0].get<double>(), 90409.32);
+  CliRun r = Splitgram("roundtrip " + block + " --max-hausdorff 1%");
+  EXPECT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("buildings: 15 of 15 within 1 %"), std::string::npos) << r.out;
+}
+
+}  // namespace city_cli
