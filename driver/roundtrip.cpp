@@ -537,6 +537,26 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
 
 namespace {
 
+// A temporary folder for a round trip's grammar when the user gave no `-o`,
+// removed at the end.
+struct ScratchDir {
+  fs::path path;
+  ScratchDir() = default;
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  ~ScratchDir() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+// Where the grammar goes: `given`, else (when one is `needed`) a scratch folder.
+std::string OutputDir(const std::string& given, bool needed, ScratchDir& scratch) {
+  if (!given.empty() || !needed) return given;
+  scratch.path = fs::temp_directory_path() / fmt::format("splitgram-roundtrip-{}", ::getpid());
+  return scratch.path.string();
+}
+
 // `roundtrip CITY.city.json`: the city's library extracted (extractor/city.h),
 // derived on its lots and compared with the city as a whole; the report adds
 // each building's own Hausdorff and the city's compression in the keys a
@@ -553,19 +573,8 @@ int RoundtripCity(const RoundtripArgs& a, std::ostream& out, std::ostream& err) 
       !ParseAmount("--max-hausdorff", a.max_hausdorff, max_hausdorff, error)) {
     return fail(error);
   }
-  fs::path temp;
-  std::string dir = a.out_dir;
-  if (dir.empty()) {
-    temp = fs::temp_directory_path() / fmt::format("splitgram-roundtrip-{}", ::getpid());
-    dir = temp.string();
-  }
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code ec;
-      if (!p.empty()) fs::remove_all(p, ec);
-    }
-  } cleanup{temp};
+  ScratchDir scratch;
+  std::string dir = OutputDir(a.out_dir, true, scratch);
   std::error_code ec;
   fs::create_directories(dir, ec);
   extract::CityExtraction e;
@@ -678,19 +687,8 @@ int RunRoundtrip(const RoundtripArgs& args, std::ostream& out, std::ostream& err
   // A gate on the IoU measures it whether or not the meshes are closed (the
   // table says when it is approximate).
   if (min_iou.given) co.volume = CompareOptions::Volume::Always;
-  fs::path temp;
-  std::string out_dir = a.out_dir;
-  if (a.grammar.empty() && out_dir.empty()) {
-    temp = fs::temp_directory_path() / fmt::format("splitgram-roundtrip-{}", ::getpid());
-    out_dir = temp.string();
-  }
-  struct Cleanup {
-    fs::path p;
-    ~Cleanup() {
-      std::error_code ec;
-      if (!p.empty()) fs::remove_all(p, ec);
-    }
-  } cleanup{temp};
+  ScratchDir scratch;
+  std::string out_dir = OutputDir(a.out_dir, a.grammar.empty(), scratch);
   std::string grammar = a.grammar;
   extract::Extraction first;
   if (grammar.empty()) {

@@ -13,6 +13,7 @@ add_library(sg_extractor STATIC
   evaluate.cpp
   guide.cpp
   city.cpp
+  city_fit.cpp
   city_grammar.cpp
   extract.cpp)
 find_package(NLopt REQUIRED CONFIG)

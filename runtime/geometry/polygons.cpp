@@ -93,6 +93,9 @@ bool Triangulate(const std::vector<std::vector<Vec2>>& rings, std::vector<uint32
       if (!AddRing(cdt, ring, offset)) return false;
       offset += static_cast<uint32_t>(ring.size());
     }
+    // Collinear or repeated points: no face to mark (and, below two
+    // dimensions, faces without neighbours).
+    if (cdt.dimension() != 2) return false;
     MarkDomains(cdt);
     for (auto f = cdt.finite_faces_begin(); f != cdt.finite_faces_end(); ++f) {
       if (!f->info().inside()) continue;
