@@ -104,6 +104,8 @@ std::string LotsGeoJson(const CityExtraction& e) {
   std::vector<json> features;
   for (const CityLot& l : e.lots) {
     json props = {{"id", l.id}, {"building", l.building}, {"type", CityTypeName(l.type)}, {"ground", l.ground}};
+    if (!l.wall_color.empty()) props["wall_color"] = l.wall_color;
+    if (!l.roof_color.empty()) props["roof_color"] = l.roof_color;
     if (l.type == CityType::Asset) {
       props["asset"] = l.asset;
       props["asset_height"] = Round(l.asset_height, 0.001);
@@ -202,7 +204,7 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
   if (!city::ReadCityJson(path, e.city, error, options.limits)) return false;
   std::vector<Unit> units;
   for (const city::CityObject& o : e.city.objects) {
-    if (!o.surfaces.empty()) units.push_back(MakeUnit(o));
+    if (!o.surfaces.empty()) units.push_back(MakeUnit(o, e.city.materials));
   }
   if (units.empty()) {
     error = fmt::format("{}: no CityObject has surfaces", path);
@@ -305,7 +307,8 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
       l.asset_height = u.hi.y - u.lo.y;
       l.asset = "assets/city/" + SafeName(l.id) + ".glb";
       std::string why;
-      if (!WriteMesh(MeshOf(u.triangles, "Asset"), (stage / l.asset).string(), MeshFormat::Glb, why)) {
+      if (!WriteMesh(MeshOf(u.triangles, "Asset", &u.triangle_material, &e.city.materials), (stage / l.asset).string(),
+                     MeshFormat::Glb, why)) {
         error = why;
         return false;
       }

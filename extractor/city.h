@@ -42,6 +42,9 @@ struct CityLot {
   std::string roof_sides;
   // How far a gable or hip roof reaches past the walls, on its plane.
   double overhang = 0;
+  // The input's wall and roof colours (`#rrggbb`, from its appearance's
+  // materials), empty where it gives none.
+  std::string wall_color, roof_color;
   bool ground = false;
   // For assets: the file (relative to the library) and its box height.
   std::string asset;

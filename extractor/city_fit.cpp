@@ -25,23 +25,48 @@ namespace {
 
 geo::Vec3 Corner(const std::vector<double>& t, size_t i) { return {t[3 * i], t[3 * i + 1], t[3 * i + 2]}; }
 
+// Area-weighted colour sums, one per role group.
+struct ColorSum {
+  double r = 0, g = 0, b = 0, area = 0;
+  void Add(const std::array<float, 3>& c, double a) {
+    r += c[0] * a;
+    g += c[1] * a;
+    b += c[2] * a;
+    area += a;
+  }
+  std::string Hex() const {
+    if (area <= 0) return "";
+    auto q = [&](double v) { return static_cast<int>(std::lround(std::clamp(v / area, 0.0, 1.0) * 255)); };
+    return fmt::format("#{:02x}{:02x}{:02x}", q(r), q(g), q(b));
+  }
+};
+
 }  // namespace
 
-Unit MakeUnit(const city::CityObject& o) {
+Unit MakeUnit(const city::CityObject& o, const std::vector<city::CityMaterial>& materials) {
   Unit u;
   u.object = &o;
   u.building = o.parents.empty() ? o.id : o.parents[0];
   std::vector<geo::Vec3> tris;
   double roof_area = 0, pitched_area = 0, slope_sum = 0, height_sum = 0;
   std::vector<std::vector<geo::Vec2>> shadows, floors;
+  ColorSum walls, roofs;
   for (const city::Surface& s : o.surfaces) {
     size_t first = tris.size();
     city::TriangulateSurface(s, tris);
+    u.triangle_material.resize(tris.size() / 3, s.material);
     geo::Vec3 n = geo::PolygonNormal(s.rings[0].data(), static_cast<uint32_t>(s.rings[0].size()));
     double len = geo::Length(n);
     if (len < 1e-12) continue;
     n = n * (1.0 / len);
     bool roof = s.role == city::SurfaceRole::Roof || (s.role == city::SurfaceRole::Unknown && n.y > 0.1);
+    if (s.material >= 0 && static_cast<size_t>(s.material) < materials.size()) {
+      double area = 0;
+      for (size_t t = first; t + 2 < tris.size(); t += 3) {
+        area += 0.5 * geo::Length(geo::Cross(tris[t + 1] - tris[t], tris[t + 2] - tris[t]));
+      }
+      (roof ? roofs : walls).Add(materials[static_cast<size_t>(s.material)].diffuse, area);
+    }
     // The footprint is the union of what the roofs and floors cover.
     if (std::fabs(n.y) > 0.05) {
       std::vector<geo::Vec2> shadow;
@@ -78,6 +103,8 @@ Unit MakeUnit(const city::CityObject& o) {
     u.lo = VMin(u.lo, p);
     u.hi = VMax(u.hi, p);
   }
+  u.wall_color = walls.Hex();
+  u.roof_color = roofs.Hex();
   u.roof_mean = roof_area > 0 ? height_sum / roof_area : u.hi.y;
   u.pitch = pitched_area > 0 ? slope_sum / pitched_area : 0;
   if (!std::isfinite(u.roof_low)) u.roof_low = u.roof_high = u.hi.y;
@@ -148,13 +175,24 @@ std::vector<double> TrianglesOf(const Mesh& m) {
   return out;
 }
 
-Mesh MeshOf(const std::vector<double>& tris, const std::string& name) {
+Mesh MeshOf(const std::vector<double>& tris, const std::string& name, const std::vector<int>* material,
+            const std::vector<city::CityMaterial>* materials) {
   Mesh m;
   m.symbols.push_back({name, name, "", 0});
   m.materials.push_back(MeshMaterial());
   m.groups.push_back({0, 0});
   m.symbol_instances.push_back(1);
   m.instance_starts.push_back(0);
+  // Group k + 1 shows materials[k].
+  if (material != nullptr && materials != nullptr) {
+    for (const city::CityMaterial& cm : *materials) {
+      MeshMaterial mm;
+      mm.color = cm.diffuse;
+      mm.name = cm.name;
+      m.materials.push_back(mm);
+      m.groups.push_back({0, static_cast<uint32_t>(m.materials.size() - 1)});
+    }
+  }
   for (size_t t = 0; t + 8 < tris.size(); t += 9) {
     geo::Vec3 a = Corner(tris, t / 3), b = Corner(tris, t / 3 + 1), c = Corner(tris, t / 3 + 2);
     geo::Vec3 n = geo::Cross(b - a, c - a);
@@ -167,7 +205,8 @@ Mesh MeshOf(const std::vector<double>& tris, const std::string& name) {
       m.normals.insert(m.normals.end(), {float(n.x), float(n.y), float(n.z)});
     }
     m.indices.insert(m.indices.end(), {base, base + 1, base + 2});
-    m.triangle_group.push_back(0);
+    int k = material != nullptr && t / 9 < material->size() ? (*material)[t / 9] : -1;
+    m.triangle_group.push_back(k >= 0 && static_cast<size_t>(k) + 1 < m.groups.size() ? static_cast<uint32_t>(k) + 1 : 0);
   }
   return m;
 }
@@ -599,6 +638,8 @@ std::vector<CityLot> LotsOfUnit(const Unit& u, const Fitter& fitter, double limi
   base.building = u.building;
   base.attributes = u.object->attributes;
   base.input_polygons = u.object->surfaces.size();
+  base.wall_color = u.wall_color;
+  base.roof_color = u.roof_color;
   base.limit = limit;
   std::vector<CityLot> best = SingleLot(u, fitter, base);
   std::vector<CityLot> planes = PlaneLots(u, fitter, base);

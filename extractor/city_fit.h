@@ -37,11 +37,16 @@ struct Unit {
     std::vector<geo::Vec2> outline;
   };
   std::vector<Roof> roofs;
+  // Each triangle's material (City::materials), or -1; the area-weighted
+  // mean colour of the walls and of the roofs (`#rrggbb`), empty where no
+  // surface of theirs has a material.
+  std::vector<int> triangle_material;
+  std::string wall_color, roof_color;
 };
 
 
-// Triangles, box, outlines and roof measurements of one object.
-Unit MakeUnit(const city::CityObject& o);
+// Triangles, box, outlines, roof measurements and colours of one object.
+Unit MakeUnit(const city::CityObject& o, const std::vector<city::CityMaterial>& materials);
 
 double SignedArea(const std::vector<geo::Vec2>& p);
 geo::Vec3 VMin(const geo::Vec3& a, const geo::Vec3& b);
@@ -54,8 +59,11 @@ void Simplify(std::vector<geo::Vec2>& p, double tol);
 std::vector<geo::Vec3> FootprintOf(const std::vector<geo::Vec2>& outline, double ground);
 // Nine coordinates per triangle of a mesh.
 std::vector<double> TrianglesOf(const Mesh& m);
-// A triangle list as a Mesh with one terminal, for comparing and writing.
-Mesh MeshOf(const std::vector<double>& tris, const std::string& name);
+// A triangle list as a Mesh with one terminal, for comparing and writing;
+// with `material` (one per triangle, -1 for none), each triangle shows that
+// one of `materials`.
+Mesh MeshOf(const std::vector<double>& tris, const std::string& name, const std::vector<int>* material = nullptr,
+            const std::vector<city::CityMaterial>* materials = nullptr);
 
 // The procedural types' grammars, compiled once (indexed by CityType), and
 // the lots a part gets from them: the better of its best single massing and

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <map>
 
+#include "compiler/ast/ast_print.h"
+#include "compiler/base/source.h"
+#include "compiler/parse/parse.h"
 #include "runtime/export/export.h"
 
 namespace sg::extract {
@@ -64,6 +67,14 @@ void FootprintMeasures(const std::vector<geo::Vec3>& f, double& ln_area, double&
 
 namespace {
 
+// The colours each type reads (lots.geojson gives the input's).
+std::string ColorAttrs(const TypeDefaults& d) {
+  return fmt::format(
+      "// The walls' and the roof's colours: the input's, where its appearance gives them.\n"
+      "@Color\nattr wall_color = \"{}\"\n\n@Color\nattr roof_color = \"{}\"\n\n",
+      d.wall_color, d.roof_color);
+}
+
 // A dormer: its top, and under it a shed roof hanging down whose upright
 // faces are the dormer's front and sides.
 std::string DormerBody(const TypeDefaults& d) {
@@ -73,8 +84,9 @@ std::string DormerBody(const TypeDefaults& d) {
   s += "// Pitch of the roof the dormer sits on (degrees): its sides are triangles\n// at this slope.\n@Range(1, 85)\n";
   s += fmt::format("attr roof_pitch = {}\n\n", Num(d.roof_pitch));
   s += "// The edge of the top at the back, where the dormer meets the roof.\n@Range(0, 64)\nattr shed_edge = 0\n\n";
-  s += "@StartRule\nLot --> extrude(eave_height) comp(f) { top : Top }\n\n";
-  s += "Top --> [ Roof. ] reverseNormals roofShed(roof_pitch, shed_edge) comp(f) { vertical : Wall. | all : NIL }\n";
+  s += ColorAttrs(d);
+  s += "@StartRule\nLot --> color(wall_color) extrude(eave_height) comp(f) { top : Top }\n\n";
+  s += "Top --> [ color(roof_color) Roof. ] reverseNormals roofShed(roof_pitch, shed_edge) comp(f) { vertical : Wall. | all : NIL }\n";
   return s;
 }
 
@@ -106,12 +118,13 @@ std::string MassBody(CityType t, const TypeDefaults& d) {
          "// walls, one item per face: `-` for none (against another part); empty: all.\n";
     s += "attr roof_sides = \"\"\n\n";
   }
-  s += "@StartRule\nLot --> extrude(eave_height) Mass\n\n";
-  std::string top = t == CityType::Flat ? "Roof." : "Top";
+  s += ColorAttrs(d);
+  s += "@StartRule\nLot --> color(wall_color) extrude(eave_height) Mass\n\n";
+  std::string top = t == CityType::Flat ? "color(roof_color) Roof." : "Top";
   s += fmt::format("Mass --> comp(f) {{ top : {} | bottom : Bottom | side : Side(listItem(wall_base, comp.index)) }}\n\n", top);
   if (t != CityType::Flat) {
     s += fmt::format("Top --> {} RoofShape\n\n", RoofLine(t));
-    s += "RoofShape --> comp(f) { vertical : RoofSide(listItem(roof_sides, comp.index)) | all : Roof. }\n\n";
+    s += "RoofShape --> comp(f) { vertical : RoofSide(listItem(roof_sides, comp.index)) | all : color(roof_color) Roof. }\n\n";
     s += "RoofSide(keep) --> case keep == \"-\" : NIL else : GableWall.\n\n";
   }
   s += "Side(base) -->\n  case base == \"-\" : NIL\n  case base == \"\" || float(base) <= 0 : Wall.\n"
@@ -142,8 +155,22 @@ namespace {
 struct TypeStats {
   std::vector<double> eave, pitch, area, aspect;
   std::map<std::string, bool> buildings;
+  std::map<std::string, size_t> wall_colors, roof_colors;
   size_t lots = 0, on_ground = 0;
 };
+
+// The most common key, else `fallback`.
+std::string Mode(const std::map<std::string, size_t>& counts, const std::string& fallback) {
+  std::string best = fallback;
+  size_t n = 0;
+  for (const auto& [k, c] : counts) {
+    if (c > n) {
+      best = k;
+      n = c;
+    }
+  }
+  return best;
+}
 
 std::map<CityType, TypeStats> CollectTypes(const CityExtraction& e) {
   std::map<CityType, TypeStats> types;
@@ -161,6 +188,8 @@ std::map<CityType, TypeStats> CollectTypes(const CityExtraction& e) {
       }
       st.eave.push_back(l.eave_height);
       st.pitch.push_back(l.roof_pitch);
+      if (!l.wall_color.empty()) ++st.wall_colors[l.wall_color];
+      if (!l.roof_color.empty()) ++st.roof_colors[l.roof_color];
       double a, r;
       FootprintMeasures(l.footprint, a, r);
       st.area.push_back(a);
@@ -214,6 +243,8 @@ std::string CityGrammarText(const std::string& source, const CityExtraction& e, 
     std::vector<std::string> args;
     args.push_back(fmt::format("eave_height = measured(eave_height, {})", Num(Median(st.eave, 6))));
     if (t != CityType::Flat) args.push_back(fmt::format("roof_pitch = measured(roof_pitch, {})", Num(Median(st.pitch, 30))));
+    args.push_back(fmt::format("wall_color = given(wall_color, \"{}\")", Mode(st.wall_colors, "#cccccc")));
+    args.push_back(fmt::format("roof_color = given(roof_color, \"{}\")", Mode(st.roof_colors, "#cccccc")));
     s += fmt::format("import {} : \"{}.sg\" ({})\n", n, n, fmt::join(args, ", "));
   }
   s += "\n@Enum(\"\"";
@@ -223,8 +254,10 @@ std::string CityGrammarText(const std::string& source, const CityExtraction& e, 
   s += "// 0: the type's typical value.\nattr eave_height = 0\nattr roof_pitch = 0\n\n";
   s += "attr ridge_edge = -1\nattr shed_edge = 0\nattr ground = true\nattr wall_base = \"\"\nattr roof_sides = \"\"\n"
        "attr overhang = 0\n\n";
+  s += "// Empty: the type's own.\nattr wall_color = \"\"\nattr roof_color = \"\"\n\n";
   if (assets) s += "// A part kept as it was: its mesh, in its box.\nattr asset = \"\"\nattr asset_height = 0\n\n";
   s += "measured(value, typical) = case value > 0 : value else : typical\n\n";
+  s += "given(value, typical) = case value == \"\" : typical else : value\n\n";
   if (fitted > 1) {
     s += "sq(x) = x * x\n\n";
     s += "// How unlike a type's typical footprint (ln area, ln aspect) the lot's is.\n";
@@ -239,6 +272,27 @@ std::string CityGrammarText(const std::string& source, const CityExtraction& e, 
   return s + FittedRule(types);
 }
 
+// Grammar text in the canonical style (`splitgram fmt`'s), as a user's
+// `fmt --check` expects it; text that does not parse is an internal error.
+bool Canonical(const std::string& name, const std::string& text, std::string& out, std::string& error) {
+  SourceManager sm;
+  uint32_t id = sm.Add(name, text);
+  DiagnosticEngine diags;
+  ast::File file = Parse(sm, id, diags);
+  if (diags.has_errors()) {
+    error = fmt::format("internal error: the library's `{}` does not parse: {}", name,
+                        diags.diagnostics().empty() ? "" : diags.diagnostics()[0].message);
+    return false;
+  }
+  out = ast::Print(file, sm.file(id));
+  return true;
+}
+
+bool WriteGrammar(const fs::path& path, const std::string& text, std::string& error) {
+  std::string canonical;
+  return Canonical(path.filename().string(), text, canonical, error) && WriteFileAtomic(path.string(), canonical, error);
+}
+
 }  // namespace
 
 bool WriteCityLibrary(const std::string& dir, const std::string& source, const CityExtraction& e, std::string& error) {
@@ -247,11 +301,13 @@ bool WriteCityLibrary(const std::string& dir, const std::string& source, const C
     TypeDefaults d;
     d.eave_height = Median(st.eave, 6);
     d.roof_pitch = Median(st.pitch, 30);
+    d.wall_color = Mode(st.wall_colors, d.wall_color);
+    d.roof_color = Mode(st.roof_colors, d.roof_color);
     d.parts = st.lots;
     std::string text = TypeGrammarText(t, d, source, st.buildings.size());
-    if (!WriteFileAtomic((fs::path(dir) / (std::string(CityTypeName(t)) + ".sg")).string(), text, error)) return false;
+    if (!WriteGrammar(fs::path(dir) / (std::string(CityTypeName(t)) + ".sg"), text, error)) return false;
   }
-  return WriteFileAtomic((fs::path(dir) / "city.sg").string(), CityGrammarText(source, e, types), error);
+  return WriteGrammar(fs::path(dir) / "city.sg", CityGrammarText(source, e, types), error);
 }
 
 }  // namespace sg::extract

@@ -12,6 +12,8 @@ namespace sg::extract {
 // A type's typical measurements: the medians over its parts.
 struct TypeDefaults {
   double eave_height = 6, roof_pitch = 30;
+  // The most common colours among its lots that have one, else grey.
+  std::string wall_color = "#cccccc", roof_color = "#cccccc";
   size_t parts = 0;
 };
 

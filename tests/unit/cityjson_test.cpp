@@ -8,7 +8,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "driver/roundtrip.h"
+#include "extractor/city.h"
 #include "runtime/city/cityjson.h"
+#include "runtime/compare/compare.h"
 #include "runtime/geometry/footprint_ops.h"
 #include "runtime/interp/lots_geojson.h"
 #include "test_support.h"
@@ -320,6 +323,65 @@ TEST(RoofGable, RidgeRunsAlongTheEdgeAsked) {
     }
     EXPECT_NEAR(top, rise, 1e-9) << "ridge edge " << edge;
   }
+}
+
+}  // namespace
+}  // namespace sg
+
+namespace sg {
+namespace {
+
+// Two boxes whose walls and roofs have materials: the library keeps each
+// lot's colours (independently: the hex of 0.8, 0.2, 0.1 is cc331a), and
+// the city derived from it has the input's colour at ≥ 99 % of its samples
+// (compare --color, against the input read as a mesh with its materials).
+TEST(CityJsonLibrary, KeepsTheAppearancesColours) {
+  const char* text = R"({"type": "CityJSON", "version": "2.0",
+    "transform": {"scale": [0.01, 0.01, 0.01], "translate": [100000, 400000, 0]},
+    "appearance": {"materials": [{"name": "brick", "diffuseColor": [0.8, 0.2, 0.1]},
+                                 {"name": "slate", "diffuseColor": [0.2, 0.2, 0.2]}]},
+    "CityObjects": {
+      "a": {"type": "Building", "geometry": [{"type": "MultiSurface", "lod": "2",
+        "boundaries": [[[0, 3, 2, 1]], [[4, 5, 6, 7]], [[0, 1, 5, 4]], [[1, 2, 6, 5]], [[2, 3, 7, 6]], [[3, 0, 4, 7]]],
+        "semantics": {"surfaces": [{"type": "GroundSurface"}, {"type": "RoofSurface"}, {"type": "WallSurface"}],
+                      "values": [0, 1, 2, 2, 2, 2]},
+        "material": {"default": {"values": [0, 1, 0, 0, 0, 0]}}}]},
+      "b": {"type": "Building", "geometry": [{"type": "MultiSurface", "lod": "2",
+        "boundaries": [[[8, 11, 10, 9]], [[12, 13, 14, 15]], [[8, 9, 13, 12]], [[9, 10, 14, 13]], [[10, 11, 15, 14]], [[11, 8, 12, 15]]],
+        "semantics": {"surfaces": [{"type": "GroundSurface"}, {"type": "RoofSurface"}, {"type": "WallSurface"}],
+                      "values": [0, 1, 2, 2, 2, 2]},
+        "material": {"default": {"values": [0, 1, 0, 0, 0, 0]}}}]}},
+    "vertices": [[0, 0, 0], [1000, 0, 0], [1000, 800, 0], [0, 800, 0],
+                 [0, 0, 600], [1000, 0, 600], [1000, 800, 600], [0, 800, 600],
+                 [2000, 0, 0], [2600, 0, 0], [2600, 900, 0], [2000, 900, 0],
+                 [2000, 0, 900], [2600, 0, 900], [2600, 900, 900], [2000, 900, 900]]})";
+  fs::path dir = fs::path(testing::TempDir()) / "city_colours";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fs::path file = dir / "two.city.json";
+  std::ofstream(file) << text;
+  extract::CityExtraction e;
+  std::string error;
+  ASSERT_TRUE(extract::ExtractCity(file.string(), (dir / "lib").string(), {}, e, error)) << error;
+  ASSERT_EQ(e.lots.size(), 2u);
+  for (const extract::CityLot& l : e.lots) {
+    EXPECT_EQ(l.type, extract::CityType::Flat) << l.id;
+    EXPECT_EQ(l.wall_color, "#cc331a");
+    EXPECT_EQ(l.roof_color, "#333333");
+  }
+  extract::CityDerivation d;
+  ASSERT_TRUE(extract::DeriveCity((dir / "lib" / "city.sg").string(), (dir / "lib" / "lots.geojson").string(), 0, d,
+                                  error))
+      << error;
+  Mesh input;
+  ASSERT_TRUE(LoadComparable(file.string(), DeriveLimits(), input, error)) << error;
+  CompareOptions co;
+  co.samples = 20000;
+  co.color = true;
+  Comparison c;
+  ASSERT_TRUE(CompareMeshes(input, d.mesh, co, c, error)) << error;
+  EXPECT_GE(c.color_within, 0.99);
+  EXPECT_LE(c.hausdorff, 1e-3 * c.diagonal);
 }
 
 }  // namespace

@@ -187,6 +187,9 @@ TEST(CliCity, TheBundledBlockBecomesALibraryAndCityJsonAgain) {
   }
   CliRun c = Splitgram("check " + (dir / "lib" / "city.sg").string());
   EXPECT_EQ(c.code, 0) << c.err;
+  // Written in the canonical style, as `fmt` would.
+  CliRun f = Splitgram("fmt --check " + (dir / "lib" / "city.sg").string() + " " + (dir / "lib" / "flat.sg").string());
+  EXPECT_EQ(f.code, 0) << f.out << f.err;
   std::string out = (dir / "block.city.json").string();
   CliRun d = Splitgram("derive " + (dir / "lib" / "city.sg").string() + " --lots " + (dir / "lib" / "lots.geojson").string() +
                        " -o " + out);
