@@ -557,6 +557,23 @@ std::string OutputDir(const std::string& given, bool needed, ScratchDir& scratch
   return scratch.path.string();
 }
 
+// The triangles a city library stores: its assets' and, for each procedural
+// lot, its footprint's (a polygon of n corners is n - 2 triangles).
+uint64_t StoredTriangles(const extract::CityExtraction& e, const std::string& dir) {
+  uint64_t stored = 0;
+  for (const extract::CityLot& l : e.lots) {
+    stored += l.type == extract::CityType::Asset ? 0 : l.footprint.size() - 2;
+  }
+  std::error_code ec;
+  for (const auto& entry : fs::recursive_directory_iterator(fs::path(dir) / "assets" / "city", ec)) {
+    IndexedMesh m;
+    std::string error;
+    if (entry.path().extension() != ".glb" || !LoadIndexedMesh(entry.path().string(), m, error)) continue;
+    for (size_t f = 0; f < m.face_first.size(); ++f) stored += m.FaceSize(f) - 2;
+  }
+  return stored;
+}
+
 // `roundtrip CITY.city.json`: the city's library extracted (extractor/city.h),
 // derived on its lots and compared with the city as a whole; the report adds
 // each building's own Hausdorff and the city's compression in the keys a
@@ -590,15 +607,7 @@ int RoundtripCity(const RoundtripArgs& a, std::ostream& out, std::ostream& err) 
   Comparison c;
   if (!CompareMeshes(input, d.mesh, a.options, c, error)) return fail(error);
   const extract::CityReport& r = e.report;
-  uint64_t stored = 0, out_bytes = r.grammar_bytes + r.lots_bytes + r.asset_bytes;
-  for (const extract::CityLot& l : e.lots) {
-    stored += l.type == extract::CityType::Asset ? 0 : l.footprint.size() - 2;
-  }
-  for (const auto& entry : fs::recursive_directory_iterator(fs::path(dir) / "assets" / "city", ec)) {
-    IndexedMesh m;
-    if (entry.path().extension() != ".glb" || !LoadIndexedMesh(entry.path().string(), m, error)) continue;
-    for (size_t f = 0; f < m.face_first.size(); ++f) stored += m.FaceSize(f) - 2;
-  }
+  uint64_t stored = StoredTriangles(e, dir), out_bytes = r.grammar_bytes + r.lots_bytes + r.asset_bytes;
   std::vector<Check> checks;
   if (max_chamfer.given) checks.push_back({"chamfer", c.chamfer, max_chamfer.Of(c.diagonal), true, max_chamfer.text});
   if (max_hausdorff.given) checks.push_back({"hausdorff", c.hausdorff, max_hausdorff.Of(c.diagonal), true, max_hausdorff.text});

@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <thread>
 #include <unistd.h>
 
@@ -198,40 +199,55 @@ bool Verify(const std::string& dir, const std::vector<Unit>& units, const CityOp
 
 }  // namespace
 
-bool ExtractCity(const std::string& path, const std::string& out_dir, const CityOptions& options, CityExtraction& e,
-                 std::string& error) {
-  auto t0 = std::chrono::steady_clock::now();
-  if (!city::ReadCityJson(path, e.city, error, options.limits)) return false;
+namespace {
+
+// What the stages of ExtractCity share besides the extraction itself.
+struct CityWork {
   std::vector<Unit> units;
+  // Each building (by id) in CityExtraction::buildings, and its box.
+  std::map<std::string, size_t> building_of;
+  std::vector<std::pair<geo::Vec3, geo::Vec3>> boxes;
+  // The part each lot of CityExtraction::lots came from.
+  std::vector<size_t> unit_of_lot;
+
+  const std::pair<geo::Vec3, geo::Vec3>& BoxOf(const Unit& u) const { return boxes[building_of.at(u.building)]; }
+};
+
+// The parts (objects with surfaces) and the buildings they belong to, in the
+// order their first part appears, with their boxes.
+bool ReadParts(const std::string& path, const CityOptions& options, CityExtraction& e, CityWork& w, std::string& error) {
+  if (!city::ReadCityJson(path, e.city, error, options.limits)) return false;
   for (const city::CityObject& o : e.city.objects) {
-    if (!o.surfaces.empty()) units.push_back(MakeUnit(o, e.city.materials));
+    if (!o.surfaces.empty()) w.units.push_back(MakeUnit(o, e.city.materials));
   }
-  if (units.empty()) {
+  if (w.units.empty()) {
     error = fmt::format("{}: no CityObject has surfaces", path);
     return false;
   }
-  // Buildings, in the order their first part appears; their boxes.
-  std::map<std::string, size_t> building_of;
-  std::vector<std::pair<geo::Vec3, geo::Vec3>> boxes;
-  for (size_t i = 0; i < units.size(); ++i) {
-    auto [it, fresh] = building_of.emplace(units[i].building, e.buildings.size());
+  for (size_t i = 0; i < w.units.size(); ++i) {
+    const Unit& u = w.units[i];
+    auto [it, fresh] = w.building_of.emplace(u.building, e.buildings.size());
     if (fresh) {
       CityBuilding b;
-      b.id = units[i].building;
+      b.id = u.building;
       e.buildings.push_back(b);
-      boxes.push_back({units[i].lo, units[i].hi});
+      w.boxes.push_back({u.lo, u.hi});
     }
     e.buildings[it->second].parts.push_back(i);
-    boxes[it->second].first = VMin(boxes[it->second].first, units[i].lo);
-    boxes[it->second].second = VMax(boxes[it->second].second, units[i].hi);
+    w.boxes[it->second].first = VMin(w.boxes[it->second].first, u.lo);
+    w.boxes[it->second].second = VMax(w.boxes[it->second].second, u.hi);
   }
-  // Each building's footprint: the union of its parts that stand on the ground.
+  return true;
+}
+
+// Each building's footprint: the union of its parts that stand on the ground.
+void BuildingFootprints(CityExtraction& e, const CityWork& w) {
   for (const CityBuilding& b : e.buildings) {
     double ground = INFINITY;
-    for (size_t i : b.parts) ground = std::min(ground, units[i].lo.y);
+    for (size_t i : b.parts) ground = std::min(ground, w.units[i].lo.y);
     std::vector<std::vector<geo::Vec2>> outlines;
     for (size_t i : b.parts) {
-      if (units[i].lo.y <= ground + 0.5 && units[i].outline.size() >= 3) outlines.push_back(units[i].outline);
+      if (w.units[i].lo.y <= ground + 0.5 && w.units[i].outline.size() >= 3) outlines.push_back(w.units[i].outline);
     }
     std::vector<geo::Vec2> outer;
     std::vector<std::vector<geo::Vec2>> holes;
@@ -241,8 +257,12 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
     Simplify(outer, 0.05);
     if (outer.size() >= 3) e.footprints.push_back({b.id, FootprintOf(outer, ground)});
   }
-  // The type grammars, compiled once for fitting.
-  std::vector<std::unique_ptr<ir::Program>> programs(std::size(kProcedural));
+}
+
+// The type grammars, compiled once for fitting.
+bool CompileTypes(const std::string& out_dir, const std::string& path, std::vector<std::unique_ptr<ir::Program>>& programs,
+                  std::string& error) {
+  programs.resize(std::size(kProcedural));
   for (CityType t : kProcedural) {
     DiagnosticEngine diags;
     std::string name = std::string(CityTypeName(t)) + ".sg";
@@ -254,25 +274,187 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
     }
     programs[static_cast<size_t>(t)] = std::move(c.program);
   }
-  PartFitter fitter(std::move(programs));
+  return true;
+}
+
+// Every part's lots, fitted in parallel, in the parts' order; each
+// building's lots; which lots stand on their building's ground.
+void FitLots(const PartFitter& fitter, const CityOptions& options, CityExtraction& e, CityWork& w) {
   int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  std::vector<std::vector<CityLot>> unit_lots(units.size());
-  ParallelFor(units.size(), threads, [&](size_t i) {
-    const auto& box = boxes[building_of[units[i].building]];
-    unit_lots[i] = fitter.LotsOf(units[i], options.max_hausdorff * geo::Length(box.second - box.first));
+  std::vector<std::vector<CityLot>> unit_lots(w.units.size());
+  ParallelFor(w.units.size(), threads, [&](size_t i) {
+    const auto& box = w.BoxOf(w.units[i]);
+    unit_lots[i] = fitter.LotsOf(w.units[i], options.max_hausdorff * geo::Length(box.second - box.first));
   });
-  // The lots in the units' order; each building's parts and lots; which lots
-  // stand on their building's ground.
-  std::vector<size_t> unit_of_lot;
-  for (size_t i = 0; i < units.size(); ++i) {
-    const auto& box = boxes[building_of[units[i].building]];
+  for (size_t i = 0; i < w.units.size(); ++i) {
     for (CityLot& l : unit_lots[i]) {
-      e.buildings[building_of[units[i].building]].lots.push_back(e.lots.size());
-      unit_of_lot.push_back(i);
-      l.on_ground = units[i].lo.y <= box.first.y + 0.5;
+      e.buildings[w.building_of.at(w.units[i].building)].lots.push_back(e.lots.size());
+      w.unit_of_lot.push_back(i);
+      l.on_ground = w.units[i].lo.y <= w.BoxOf(w.units[i]).first.y + 0.5;
       e.lots.push_back(std::move(l));
     }
   }
+}
+
+// The asset lots not written yet: each part's own mesh, with its materials,
+// in its box (the lot is the box's footprint, from the south-west corner).
+bool WriteAssets(const fs::path& stage, CityExtraction& e, const CityWork& w, std::string& error) {
+  std::set<std::string> taken;
+  for (const CityLot& l : e.lots) {
+    if (!l.asset.empty()) taken.insert(l.asset);
+  }
+  for (size_t i = 0; i < e.lots.size(); ++i) {
+    CityLot& l = e.lots[i];
+    if (l.type != CityType::Asset || !l.asset.empty()) continue;
+    const Unit& u = w.units[w.unit_of_lot[i]];
+    l.footprint = {{u.lo.x, u.lo.y, u.hi.z}, {u.hi.x, u.lo.y, u.hi.z}, {u.hi.x, u.lo.y, u.lo.z}, {u.lo.x, u.lo.y, u.lo.z}};
+    l.asset_height = u.hi.y - u.lo.y;
+    // Ids that differ only in characters a file name cannot hold stay apart.
+    std::string name = "assets/city/" + SafeName(l.id);
+    l.asset = name + ".glb";
+    for (int k = 2; !taken.insert(l.asset).second; ++k) l.asset = fmt::format("{}_{}.glb", name, k);
+    if (!WriteMesh(MeshOf(u.triangles, "Asset", &u.triangle_material, &e.city.materials), (stage / l.asset).string(),
+                   MeshFormat::Glb, error)) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool BuildingFails(const CityBuilding& b, const CityOptions& options) {
+  return !(b.diagonal > 0 && b.hausdorff <= options.max_hausdorff * b.diagonal);
+}
+
+// The buildings the derivation puts beyond the gate go back to one asset lot
+// per part; false when there are none to change.
+bool AssetsForFailing(const CityOptions& options, CityExtraction& e, CityWork& w) {
+  bool any = false;
+  for (const CityBuilding& b : e.buildings) {
+    for (size_t l : b.lots) any |= BuildingFails(b, options) && e.lots[l].type != CityType::Asset;
+  }
+  if (!any) return false;
+  std::vector<CityLot> lots;
+  std::vector<size_t> units_of;
+  std::vector<bool> seen(w.units.size(), false);
+  for (size_t i = 0; i < e.lots.size(); ++i) {
+    size_t u = w.unit_of_lot[i];
+    if (!BuildingFails(e.buildings[w.building_of.at(e.lots[i].building)], options)) {
+      lots.push_back(e.lots[i]);
+      units_of.push_back(u);
+      continue;
+    }
+    if (seen[u]) continue;
+    seen[u] = true;
+    CityLot a = e.lots[i];
+    a.id = w.units[u].object->id;
+    a.type = CityType::Asset;
+    a.asset.clear();
+    a.input_polygons = w.units[u].object->surfaces.size();
+    lots.push_back(a);
+    units_of.push_back(u);
+  }
+  e.lots = std::move(lots);
+  w.unit_of_lot = std::move(units_of);
+  for (CityBuilding& b : e.buildings) b.lots.clear();
+  for (size_t i = 0; i < e.lots.size(); ++i) e.buildings[w.building_of.at(e.lots[i].building)].lots.push_back(i);
+  return true;
+}
+
+// Writes the library into the staging folder, derives it on its lots and
+// compares each building; a building beyond the gate keeps its parts as
+// assets and the library is written once more. The lots' text, for the
+// report's bytes.
+bool WriteAndVerify(const fs::path& stage, const std::string& path, const CityOptions& options, CityExtraction& e,
+                    CityWork& w, std::string& lots_text, std::string& error) {
+  std::error_code ec;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (!WriteAssets(stage, e, w, error)) return false;
+    for (const auto& entry : fs::directory_iterator(stage, ec)) {
+      if (entry.path().extension() == ".sg") fs::remove(entry.path(), ec);
+    }
+    if (!WriteCityLibrary(stage.string(), path, e, error)) return false;
+    lots_text = LotsGeoJson(e);
+    if (!WriteFileAtomic((stage / "lots.geojson").string(), lots_text, error)) return false;
+    if (!Verify(stage.string(), w.units, options, e, error)) return false;
+    if (pass == 1 || !AssetsForFailing(options, e, w)) break;
+  }
+  return true;
+}
+
+// The compression and fidelity figures of the written library.
+void FillReport(const fs::path& stage, const std::string& lots_text, const CityOptions& options, CityExtraction& e,
+                const CityWork& w) {
+  CityReport& r = e.report;
+  r = CityReport();
+  r.buildings = e.buildings.size();
+  r.parts = w.units.size();
+  r.lots = e.lots.size();
+  std::map<std::string, size_t> types;
+  for (const CityLot& l : e.lots) {
+    ++types[CityTypeName(l.type)];
+    if (l.type == CityType::Asset) ++r.asset_parts;
+    r.input_polygons += l.input_polygons;
+    r.output_polygons += l.type == CityType::Asset ? l.input_polygons : 1;
+    if (l.type == CityType::Asset) r.asset_bytes += FileBytes(stage / l.asset);
+  }
+  r.procedural_parts = r.parts - r.asset_parts;
+  r.types.assign(types.begin(), types.end());
+  r.input_bytes = e.city.file_bytes;
+  r.texture_bytes = e.city.texture_bytes;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(stage, ec)) {
+    if (entry.path().extension() == ".sg") r.grammar_bytes += FileBytes(entry.path());
+  }
+  r.lots_bytes = lots_text.size();
+  std::vector<double> ratios;
+  for (CityBuilding& b : e.buildings) {
+    b.procedural = std::all_of(b.lots.begin(), b.lots.end(), [&](size_t l) { return e.lots[l].type != CityType::Asset; });
+    double ratio = b.diagonal > 0 ? b.hausdorff / b.diagonal : INFINITY;
+    ratios.push_back(ratio);
+    if (ratio <= options.max_hausdorff) ++r.buildings_within;
+    r.max_chamfer_ratio = std::max(r.max_chamfer_ratio, b.diagonal > 0 ? b.chamfer / b.diagonal : INFINITY);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  r.worst_hausdorff_ratio = ratios.empty() ? 0 : ratios.back();
+  r.median_hausdorff_ratio = ratios.empty() ? 0 : ratios[ratios.size() / 2];
+}
+
+// Moves the staged library into DIR: the files, then the assets folder (an
+// earlier city's is replaced).
+bool Publish(const fs::path& stage, const std::string& out_dir, std::string& error) {
+  std::error_code ec;
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(stage, ec)) {
+    if (entry.is_regular_file()) files.push_back(entry.path().filename());
+  }
+  for (const fs::path& f : files) {
+    fs::rename(stage / f, fs::path(out_dir) / f, ec);
+    if (ec) {
+      error = fmt::format("cannot move `{}` into `{}`: {}", f.string(), out_dir, ec.message());
+      return false;
+    }
+  }
+  fs::remove_all(fs::path(out_dir) / "assets" / "city", ec);
+  fs::create_directories(fs::path(out_dir) / "assets", ec);
+  fs::rename(stage / "assets" / "city", fs::path(out_dir) / "assets" / "city", ec);
+  if (ec) {
+    error = fmt::format("cannot move the assets into `{}`: {}", out_dir, ec.message());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool ExtractCity(const std::string& path, const std::string& out_dir, const CityOptions& options, CityExtraction& e,
+                 std::string& error) {
+  auto t0 = std::chrono::steady_clock::now();
+  CityWork w;
+  if (!ReadParts(path, options, e, w, error)) return false;
+  BuildingFootprints(e, w);
+  std::vector<std::unique_ptr<ir::Program>> programs;
+  if (!CompileTypes(out_dir, path, programs, error)) return false;
+  FitLots(PartFitter(std::move(programs)), options, e, w);
   // Everything is written into a staging folder inside DIR, checked there,
   // and moved into DIR only when complete; a DIR made here and not finished
   // is removed again.
@@ -294,122 +476,13 @@ bool ExtractCity(const std::string& path, const std::string& out_dir, const City
       if (!done && !dir.empty()) fs::remove_all(dir, ignore);
     }
   } cleanup{stage, made ? fs::path(out_dir) : fs::path()};
-  const std::string dir = stage.string();
   std::string lots_text;
-  // Write, derive again and compare; a building whose derivation lies beyond
-  // the gate keeps its parts as assets, and the library is written again.
-  for (int pass = 0; pass < 2; ++pass) {
-    for (size_t i = 0; i < e.lots.size(); ++i) {
-      CityLot& l = e.lots[i];
-      if (l.type != CityType::Asset || !l.asset.empty()) continue;
-      const Unit& u = units[unit_of_lot[i]];
-      l.footprint = {{u.lo.x, u.lo.y, u.hi.z}, {u.hi.x, u.lo.y, u.hi.z}, {u.hi.x, u.lo.y, u.lo.z}, {u.lo.x, u.lo.y, u.lo.z}};
-      l.asset_height = u.hi.y - u.lo.y;
-      l.asset = "assets/city/" + SafeName(l.id) + ".glb";
-      std::string why;
-      if (!WriteMesh(MeshOf(u.triangles, "Asset", &u.triangle_material, &e.city.materials), (stage / l.asset).string(),
-                     MeshFormat::Glb, why)) {
-        error = why;
-        return false;
-      }
-    }
-    for (const auto& entry : fs::directory_iterator(stage, ec)) {
-      if (entry.path().extension() == ".sg") fs::remove(entry.path(), ec);
-    }
-    if (!WriteCityLibrary(dir, path, e, error)) return false;
-    lots_text = LotsGeoJson(e);
-    if (!WriteFileAtomic((stage / "lots.geojson").string(), lots_text, error)) return false;
-    if (!Verify(dir, units, options, e, error)) return false;
-    auto fails = [&](const CityBuilding& b) { return !(b.diagonal > 0 && b.hausdorff <= options.max_hausdorff * b.diagonal); };
-    bool again = false;
-    for (const CityBuilding& b : e.buildings) {
-      for (size_t l : b.lots) again |= fails(b) && e.lots[l].type != CityType::Asset;
-    }
-    if (!again || pass == 1) break;
-    // Back to one asset lot per part for those buildings.
-    std::vector<CityLot> lots;
-    std::vector<size_t> units_of;
-    std::vector<bool> seen(units.size(), false);
-    for (size_t i = 0; i < e.lots.size(); ++i) {
-      if (!fails(e.buildings[building_of[e.lots[i].building]])) {
-        lots.push_back(e.lots[i]);
-        units_of.push_back(unit_of_lot[i]);
-        continue;
-      }
-      if (seen[unit_of_lot[i]]) continue;
-      seen[unit_of_lot[i]] = true;
-      CityLot a = e.lots[i];
-      a.id = units[unit_of_lot[i]].object->id;
-      a.type = CityType::Asset;
-      a.asset.clear();
-      a.input_polygons = units[unit_of_lot[i]].object->surfaces.size();
-      lots.push_back(a);
-      units_of.push_back(unit_of_lot[i]);
-    }
-    e.lots = std::move(lots);
-    unit_of_lot = std::move(units_of);
-    for (CityBuilding& b : e.buildings) b.lots.clear();
-    for (size_t i = 0; i < e.lots.size(); ++i) e.buildings[building_of[e.lots[i].building]].lots.push_back(i);
-  }
-  // The report.
-  CityReport& r = e.report;
-  r = CityReport();
-  r.buildings = e.buildings.size();
-  r.parts = units.size();
-  r.lots = e.lots.size();
-  std::map<std::string, size_t> types;
-  for (const CityLot& l : e.lots) {
-    ++types[CityTypeName(l.type)];
-    if (l.type == CityType::Asset) ++r.asset_parts;
-    r.input_polygons += l.input_polygons;
-    r.output_polygons += l.type == CityType::Asset ? l.input_polygons : 1;
-  }
-  r.procedural_parts = r.parts - r.asset_parts;
-  r.types.assign(types.begin(), types.end());
-  r.input_bytes = e.city.file_bytes;
-  r.texture_bytes = e.city.texture_bytes;
-  std::vector<fs::path> written;
-  for (const auto& entry : fs::directory_iterator(stage, ec)) {
-    if (entry.path().extension() == ".sg") {
-      r.grammar_bytes += FileBytes(entry.path());
-      written.push_back(entry.path().filename());
-    }
-  }
-  r.lots_bytes = lots_text.size();
-  for (const CityLot& l : e.lots) {
-    if (l.type == CityType::Asset) r.asset_bytes += FileBytes(stage / l.asset);
-  }
-  std::vector<double> ratios;
-  for (CityBuilding& b : e.buildings) {
-    b.procedural = std::all_of(b.lots.begin(), b.lots.end(), [&](size_t l) { return e.lots[l].type != CityType::Asset; });
-    double ratio = b.diagonal > 0 ? b.hausdorff / b.diagonal : INFINITY;
-    ratios.push_back(ratio);
-    if (ratio <= options.max_hausdorff) ++r.buildings_within;
-    r.max_chamfer_ratio = std::max(r.max_chamfer_ratio, b.diagonal > 0 ? b.chamfer / b.diagonal : INFINITY);
-  }
-  std::sort(ratios.begin(), ratios.end());
-  r.worst_hausdorff_ratio = ratios.empty() ? 0 : ratios.back();
-  r.median_hausdorff_ratio = ratios.empty() ? 0 : ratios[ratios.size() / 2];
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!WriteFileAtomic((stage / "report.json").string(), CityReportJson(e), error)) return false;
-  std::string footprints = FootprintsGeoJson(e);
-  if (!WriteFileAtomic((stage / "footprints.geojson").string(), footprints, error)) return false;
-  // Publish: the files, then the assets folder (an earlier city's is replaced).
-  written.push_back("footprints.geojson");
-  written.push_back("lots.geojson");
-  written.push_back("report.json");
-  for (const fs::path& f : written) {
-    fs::rename(stage / f, fs::path(out_dir) / f, ec);
-    if (ec) {
-      error = fmt::format("cannot move `{}` into `{}`: {}", f.string(), out_dir, ec.message());
-      return false;
-    }
-  }
-  fs::remove_all(fs::path(out_dir) / "assets" / "city", ec);
-  fs::create_directories(fs::path(out_dir) / "assets", ec);
-  fs::rename(stage / "assets" / "city", fs::path(out_dir) / "assets" / "city", ec);
-  if (ec) {
-    error = fmt::format("cannot move the assets into `{}`: {}", out_dir, ec.message());
+  if (!WriteAndVerify(stage, path, options, e, w, lots_text, error)) return false;
+  FillReport(stage, lots_text, options, e, w);
+  e.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!WriteFileAtomic((stage / "report.json").string(), CityReportJson(e), error) ||
+      !WriteFileAtomic((stage / "footprints.geojson").string(), FootprintsGeoJson(e), error) ||
+      !Publish(stage, out_dir, error)) {
     return false;
   }
   cleanup.done = true;
