@@ -11,6 +11,13 @@ add_library(sg_geometry STATIC
   geometry/uv_ops.cpp)
 target_include_directories(sg_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sg_geometry PRIVATE CGAL::CGAL)
+# CGAL's arrangement iterators (behind Polygon_set_2) cast a DCEL face to its
+# derived type in a way UBSan's vptr check cannot follow, a false positive
+# CGAL knows (CGAL/cgal#5241, #7484, #9140); the file is checked for
+# everything else.
+if(SPLITGRAM_SANITIZE MATCHES "undefined")
+  set_source_files_properties(geometry/polygon_union.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()
 
 add_library(sg_runtime STATIC
   interp/derive.cpp
