@@ -164,17 +164,14 @@ bool Verify(const std::string& dir, const std::vector<Unit>& units, const CityOp
   // The derived triangles of each lot.
   std::vector<std::vector<double>> per_lot(starts.size());
   const Mesh& m = r.mesh;
-  size_t inst = 0;
   const float* p = m.positions.data();
-  for (size_t t = 0; t < m.triangle_count(); ++t) {
-    uint32_t v0 = m.indices[3 * t];
-    while (inst + 1 < m.instance_starts.size() && m.instance_starts[inst + 1] <= v0) ++inst;
-    uint32_t lot = m.instance_lots[inst];
-    for (int k = 0; k < 3; ++k) {
-      uint32_t v = m.indices[3 * t + k];
-      per_lot[lot].insert(per_lot[lot].end(), {p[3 * v], p[3 * v + 1], p[3 * v + 2]});
+  ForEachInstance(m, [&](const InstanceRange& in) {
+    std::vector<double>& tris = per_lot[m.instance_lots[in.instance]];
+    for (size_t i = 3 * in.triangle_begin; i < 3 * in.triangle_end; ++i) {
+      uint32_t v = m.indices[i];
+      tris.insert(tris.end(), {p[3 * v], p[3 * v + 1], p[3 * v + 2]});
     }
-  }
+  });
   ParallelFor(e.buildings.size(), 1, [&](size_t b) {
     CityBuilding& cb = e.buildings[b];
     std::vector<double> in, out;
@@ -530,13 +527,12 @@ bool DeriveCity(const std::string& library, const std::string& lots_geojson, int
   out.outside.assign(starts.size(), 0.0);
   const Mesh& m = r.mesh;
   const float* p = m.positions.data();
-  for (size_t i = 0; i < m.instance_starts.size(); ++i) {
-    uint32_t end = i + 1 < m.instance_starts.size() ? m.instance_starts[i + 1] : static_cast<uint32_t>(m.vertex_count());
-    uint32_t lot = m.instance_lots[i];
-    for (uint32_t v = m.instance_starts[i]; v < end; ++v) {
+  ForEachInstance(m, [&](const InstanceRange& in) {
+    uint32_t lot = m.instance_lots[in.instance];
+    for (uint32_t v = in.vertex_begin; v < in.vertex_end; ++v) {
       out.outside[lot] = std::max(out.outside[lot], OutsideDistance(starts[lot].footprint, p[3 * v], p[3 * v + 2]));
     }
-  }
+  });
   out.mesh = std::move(r.mesh);
   return true;
 }

@@ -323,23 +323,21 @@ class Fitter {
     if (!DeriveMesh(u, footprint, c, m)) return "";
     std::string out;
     bool all = true;
-    size_t t = 0;
-    for (size_t i = 0; i < m.instance_starts.size(); ++i) {
-      uint32_t end = i + 1 < m.instance_starts.size() ? m.instance_starts[i + 1] : static_cast<uint32_t>(m.vertex_count());
+    ForEachInstance(m, [&](const InstanceRange& in) {
       std::vector<double> tris;
       bool gable = false;
-      for (; t < m.triangle_count() && m.indices[3 * t] < end; ++t) {
+      for (size_t t = in.triangle_begin; t < in.triangle_end; ++t) {
         gable = m.symbols[m.groups[m.triangle_group[t]].symbol].name == "GableWall";
         for (int k = 0; k < 3; ++k) {
           uint32_t v = m.indices[3 * t + k];
           tris.insert(tris.end(), {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]});
         }
       }
-      if (!gable) continue;
+      if (!gable) return;
       bool on = input.FarthestOf(tris) < 0.15;
       all &= on;
       out += on ? "0;" : "-;";
-    }
+    });
     return all ? std::string() : out;
   }
 

@@ -103,17 +103,14 @@ std::vector<OutBuilding> BuildingsFromMesh(const Mesh& mesh, size_t lots, const 
     }
     building_of[l] = it->second;
   }
-  const size_t n_inst = std::min(mesh.instance_starts.size(), mesh.instance_lots.size());
-  const size_t n_tris = mesh.triangle_count();
   const float* pos = mesh.positions.data();
   auto vert = [&](uint32_t v) { return geo::Vec3{pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]}; };
-  size_t t = 0;
-  for (size_t i = 0; i < n_inst; ++i) {
-    uint32_t end = i + 1 < n_inst ? mesh.instance_starts[i + 1] : static_cast<uint32_t>(mesh.vertex_count());
-    uint32_t lot = mesh.instance_lots[i];
+  ForEachInstance(mesh, [&](const InstanceRange& in) {
+    if (in.instance >= mesh.instance_lots.size()) return;
+    uint32_t lot = mesh.instance_lots[in.instance];
     // Triangles of this instance, grouped by role and plane.
     std::map<std::tuple<int, Key, int64_t>, std::vector<std::array<geo::Vec3, 3>>> planes;
-    for (; t < n_tris && mesh.indices[3 * t] < end; ++t) {
+    for (size_t t = in.triangle_begin; t < in.triangle_end; ++t) {
       std::array<geo::Vec3, 3> tri{vert(mesh.indices[3 * t]), vert(mesh.indices[3 * t + 1]), vert(mesh.indices[3 * t + 2])};
       geo::Vec3 n = geo::Cross(tri[1] - tri[0], tri[2] - tri[0]);
       if (geo::Length(n) < 1e-12) continue;
@@ -125,11 +122,11 @@ std::vector<OutBuilding> BuildingsFromMesh(const Mesh& mesh, size_t lots, const 
       int64_t d = std::llround(geo::Dot(n, tri[0]) * 1e3);
       planes[{static_cast<int>(role), nk, d}].push_back(tri);
     }
-    if (lot >= lots) continue;
+    if (lot >= lots) return;
     for (const auto& [key, tris] : planes) {
       Polygons(tris, static_cast<SurfaceRole>(std::get<0>(key)), out[building_of[lot]].surfaces);
     }
-  }
+  });
   return out;
 }
 

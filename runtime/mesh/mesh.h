@@ -81,6 +81,32 @@ struct MeshSummary {
   std::vector<std::pair<std::string, uint64_t>> per_symbol;
 };
 
+// One terminal instance's share of a mesh: its vertices [vertex_begin,
+// vertex_end) and triangles [triangle_begin, triangle_end); an instance's
+// are contiguous (Mesh::instance_starts).
+struct InstanceRange {
+  size_t instance = 0;
+  uint32_t vertex_begin = 0, vertex_end = 0;
+  size_t triangle_begin = 0, triangle_end = 0;
+};
+
+// Calls fn(InstanceRange) for each terminal instance, in order.
+template <typename Fn>
+void ForEachInstance(const Mesh& m, Fn fn) {
+  const size_t n = m.instance_starts.size(), tris = m.triangle_count();
+  size_t t = 0;
+  for (size_t i = 0; i < n; ++i) {
+    InstanceRange r;
+    r.instance = i;
+    r.vertex_begin = m.instance_starts[i];
+    r.vertex_end = i + 1 < n ? m.instance_starts[i + 1] : static_cast<uint32_t>(m.vertex_count());
+    r.triangle_begin = t;
+    while (t < tris && m.indices[3 * t] < r.vertex_end) ++t;
+    r.triangle_end = t;
+    fn(r);
+  }
+}
+
 MeshSummary Summarize(const Mesh& mesh);
 // Vertices, triangles, bounding box and per-symbol counts, one per line.
 std::string FormatSummary(const MeshSummary& s);
