@@ -38,6 +38,9 @@ find_package(CLI11 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(PkgConfig REQUIRED)
+# PCL for point clouds; included only in runtime/points/points_pcd.cpp,
+# point_index.cpp and extractor/points/cloud_segment.cpp, cloud_label.cpp.
+find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features sample_consensus segmentation registration)
 find_program(ANTLR4_TOOL antlr4 REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)

@@ -29,3 +29,7 @@ target_compile_definitions(grammar_recovery PRIVATE SG_SOURCE_DIR="${PROJECT_SOU
 add_executable(city_bench city_bench.cpp)
 target_link_libraries(city_bench PRIVATE sg_extractor sg_runtime)
 target_compile_definitions(city_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(cloud_bench cloud_bench.cpp)
+target_link_libraries(cloud_bench PRIVATE sg_driver sg_cloud sg_extractor sg_runtime)
+target_compile_definitions(cloud_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

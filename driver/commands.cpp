@@ -20,6 +20,8 @@
 #include "compiler/parse/parse.h"
 #include "driver/lots.h"
 #include "driver/lsp/server.h"
+#include "driver/points_cmd.h"
+#include "runtime/points/splats.h"
 #include "driver/edit.h"
 #include "driver/roundtrip.h"
 #include "driver/suggest.h"
@@ -447,6 +449,8 @@ struct RenderArgs {
   std::string view = "iso";
   std::string size = "800x600";
   std::string color_by = "material";
+  std::string color_by_attribute;  // point clouds: a per-point attribute
+  std::string points_up = "z";     // point clouds: their up axis
 };
 
 int RunRender(const DeriveArgs& a, const RenderArgs& ra, Console& con) {
@@ -473,6 +477,23 @@ int RunRender(const DeriveArgs& a, const RenderArgs& ra, Console& con) {
     size_t lots = 0;
     if (int code = DeriveGrammar(a, con, r, lots); code != kExitOk) return code;
     mesh = std::move(r.mesh);
+  } else if (std::filesystem::exists(a.file) && points::IsPointCloudFile(a.file)) {
+    points::PointCloud cloud;
+    if (!points::ReadPointCloud(a.file, cloud, error)) {
+      con.err << fmt::format("splitgram render: error: {}\n", error);
+      return kExitUsage;
+    }
+    points::SplatOptions so;
+    // Completed clouds show what was added; segmented ones their labels.
+    for (const char* attr : {"completed", "label"})
+      if (so.color_by.empty() && cloud.Find(attr)) so.color_by = attr;
+    if (!ra.color_by_attribute.empty()) so.color_by = ra.color_by_attribute;
+    so.y_up = ra.points_up == "y";
+    if (!so.color_by.empty() && !cloud.Find(so.color_by)) {
+      con.err << fmt::format("splitgram render: error: {} has no per-point attribute `{}`\n", a.file, so.color_by);
+      return kExitUsage;
+    }
+    mesh = points::SplatMesh(cloud, so);
   } else if (!MeshFromFile(a.file, a.limits, mesh, error)) {
     con.err << fmt::format("splitgram render: error: cannot read `{}`: {}\n", a.file, error);
     return kExitUsage;
@@ -550,6 +571,15 @@ int RunExtract(const ExtractArgs& a, Console& con) {
     return kExitUsage;
   }
   if (city::LooksLikeCityJson(a.model)) return RunExtractCity(a, con);
+  if (std::filesystem::exists(a.model) && points::IsPointCloudFile(a.model)) {
+    // Segmentation, labels and completion of scans are built; a grammar from
+    // their components (D on point sets, PLY terminals) is not yet.
+    con.err << fmt::format(
+        "splitgram extract: error: `{}` is a point cloud; grammars are extracted from meshes. For scans, "
+        "`splitgram segment` gives the components and labels and `splitgram complete` fills occlusions from them\n",
+        a.model);
+    return kExitUsage;
+  }
   extract::ExtractOptions o;
   o.load.up = a.up;
   o.massing = a.form != "placement";
@@ -721,6 +751,11 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   render->add_option("--color-by", ra.color_by, "Colour faces by material or by the terminal that made them")
       ->check(CLI::IsMember({"material", "rule"}))
       ->capture_default_str();
+  render->add_option("--points-by", ra.color_by_attribute,
+                     "Point clouds (drawn as splats): colour by this per-point attribute (default: completed, else label)");
+  render->add_option("--points-up", ra.points_up, "Point clouds: the up axis (scans are z-up; `splitgram sample` keeps the mesh's)")
+      ->check(CLI::IsMember({"y", "z"}))
+      ->capture_default_str();
   AddDeriveOptions(render, rd);
 
 
@@ -882,6 +917,9 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   fmt_cmd->add_option("files", fmt_files, "Grammar files")->required();
   fmt_cmd->add_flag("--check", fmt_check, "Change nothing; show a diff and exit 1 if a file is not formatted");
 
+  PointsCommands points_cmds;
+  points_cmds.Add(app);
+
   CLI::App* lsp_cmd = app.add_subcommand("lsp", "Serve the Language Server Protocol on stdin/stdout (for editors)");
 
   GrammarOptions dump_opts;
@@ -912,6 +950,9 @@ int RunCli(int argc, char** argv, std::ostream& out, std::ostream& err) {
   }
   if (fmt_cmd->parsed()) {
     return RunFmt(fmt_files, fmt_check, con);
+  }
+  if (points_cmds.segment->parsed() || points_cmds.complete->parsed() || points_cmds.sample->parsed()) {
+    return points_cmds.Run(out, err);
   }
   if (lsp_cmd->parsed()) {
     return lsp::RunServer(std::cin, std::cout);

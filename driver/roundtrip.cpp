@@ -14,6 +14,7 @@
 #include "compiler/check/check.h"
 #include "extractor/city.h"
 #include "runtime/city/cityjson.h"
+#include "runtime/compare/cloud_compare.h"
 #include "runtime/export/export.h"
 #include "runtime/geometry/union_find.h"
 #include "runtime/interp/assets.h"
@@ -502,7 +503,18 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
     std::string ext = fs::path(p).extension().string();
     return (ext == ".sg" || ext == ".cga") && fs::exists(p);
   };
-  for (const auto& [path, mesh] : {std::pair<const std::string&, Mesh&>{a.a, ma}, {a.b, mb}}) {
+  // Point clouds (PLY without faces, PCD, XYZ, PTS) on either side.
+  points::PointCloud ca, cb;
+  bool cloud_a = fs::exists(a.a) && points::IsPointCloudFile(a.a), cloud_b = fs::exists(a.b) && points::IsPointCloudFile(a.b);
+  for (const auto& [path, cloud, is] : {std::tuple<const std::string&, points::PointCloud&, bool>{a.a, ca, cloud_a},
+                                        {a.b, cb, cloud_b}}) {
+    if (is && !points::ReadPointCloud(path, cloud, error)) {
+      err << fmt::format("splitgram compare: error: {}\n", error);
+      return kExitUsage;
+    }
+  }
+  for (const auto& [path, mesh, is] : {std::tuple<const std::string&, Mesh&, bool>{a.a, ma, cloud_a}, {a.b, mb, cloud_b}}) {
+    if (is) continue;
     if (!LoadComparable(path, a.limits, mesh, error)) {
       err << fmt::format("splitgram compare: error: cannot read `{}`: {}{}", path, error,
                          !error.empty() && error.back() == '\n' ? "" : "\n");
@@ -515,7 +527,17 @@ int RunCompare(const CompareArgs& a, std::ostream& out, std::ostream& err) {
     return kExitUsage;
   }
   Comparison c;
-  if (!CompareMeshes(ma, mb, o, c, error)) {
+  if (cloud_a || cloud_b) {
+    if (!a.heatmap.empty() || o.color || o.volume != CompareOptions::Volume::Off) {
+      err << "splitgram compare: error: --heatmap, --color and --iou take two meshes, not a point cloud\n";
+      return kExitUsage;
+    }
+    Comparable sa{cloud_a ? &ca : nullptr, cloud_a ? nullptr : &ma}, sb{cloud_b ? &cb : nullptr, cloud_b ? nullptr : &mb};
+    if (!CompareClouds(sa, sb, o, c, error)) {
+      err << "splitgram compare: error: " << error << "\n";
+      return kExitUsage;
+    }
+  } else if (!CompareMeshes(ma, mb, o, c, error)) {
     err << "splitgram compare: error: " << error << "\n";
     return kExitUsage;
   }

@@ -43,6 +43,18 @@ add_library(sg_render STATIC render/render.cpp)
 target_link_libraries(sg_render PUBLIC sg_runtime PRIVATE embree PkgConfig::STB)
 
 # Mesh distances for round trips: CGAL's AABB tree, only in compare.cpp.
-add_library(sg_compare STATIC compare/compare.cpp)
+add_library(sg_compare STATIC compare/compare.cpp compare/cloud_compare.cpp)
 target_include_directories(sg_compare PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(sg_compare PUBLIC fmt::fmt Threads::Threads PRIVATE CGAL::CGAL sg_runtime)
+target_link_libraries(sg_compare PUBLIC fmt::fmt Threads::Threads sg_points PRIVATE CGAL::CGAL sg_runtime)
+
+# Point clouds: PLY, XYZ and PTS by hand, PCD and the k-d tree through PCL
+# (points_pcd.cpp and point_index.cpp are the only runtime files that include it).
+add_library(sg_points STATIC
+  points/points_io.cpp
+  points/points_pcd.cpp
+  points/point_index.cpp
+  points/splats.cpp)
+target_include_directories(sg_points PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(sg_points SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(sg_points PRIVATE ${PCL_DEFINITIONS})
+target_link_libraries(sg_points PUBLIC fmt::fmt sg_runtime PRIVATE ${PCL_LIBRARIES})

@@ -70,7 +70,7 @@ set_tests_properties(fmt/check_repo PROPERTIES LABELS golden)
 # when the folder is missing, failing then when CI=true).
 file(GLOB SG_REALDATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/realdata/*.cpp)
 add_executable(sg_realdata_tests ${SG_REALDATA_SOURCES})
-target_link_libraries(sg_realdata_tests PRIVATE sg_extractor GTest::gtest GTest::gtest_main)
+target_link_libraries(sg_realdata_tests PRIVATE sg_extractor sg_cloud GTest::gtest GTest::gtest_main)
 target_compile_definitions(sg_realdata_tests PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sg_realdata_tests PROPERTIES LABELS realdata DISCOVERY_TIMEOUT 60)
 

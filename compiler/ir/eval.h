@@ -42,4 +42,8 @@ bool IsPure(BuiltinKind b);
 // Parses "#rgb" or "#rrggbb" into 0..1 components; false if it is not a colour.
 bool ParseColor(const std::string& text, float rgb[3]);
 
+// Hue in degrees (any, taken modulo 360), saturation and value in [0, 1]
+// (clamped) to red, green and blue in [0, 1], as CGA's colorHSVToHex does.
+void HsvToRgb(double h, double s, double v, double rgb[3]);
+
 }  // namespace sg::ir

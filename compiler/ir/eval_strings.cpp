@@ -71,21 +71,9 @@ void ToHsv(const float rgb[3], double hsv[3]) {
 }
 
 std::string FromHsv(double h, double s, double v) {
-  h = std::fmod(std::fmod(h, 360.0) + 360.0, 360.0);
-  s = std::clamp(s, 0.0, 1.0);
-  v = std::clamp(v, 0.0, 1.0);
-  double c = v * s, x = c * (1 - std::fabs(std::fmod(h / 60, 2.0) - 1)), m = v - c;
-  double r = 0, g = 0, b = 0;
-  int sector = static_cast<int>(h / 60) % 6;
-  switch (sector) {
-    case 0: r = c, g = x; break;
-    case 1: r = x, g = c; break;
-    case 2: g = c, b = x; break;
-    case 3: g = x, b = c; break;
-    case 4: r = x, b = c; break;
-    default: r = c, b = x; break;
-  }
-  return Hex(r + m, g + m, b + m);
+  double rgb[3];
+  HsvToRgb(h, s, v, rgb);
+  return Hex(rgb[0], rgb[1], rgb[2]);
 }
 
 }  // namespace
@@ -229,6 +217,26 @@ std::string ListPick(const std::string& list, double u) {
   auto items = ListItems(list);
   if (items.empty()) return std::string();
   return items[std::min(items.size() - 1, static_cast<size_t>(u * static_cast<double>(items.size())))];
+}
+
+void HsvToRgb(double h, double s, double v, double rgb[3]) {
+  h = std::fmod(std::fmod(h, 360.0) + 360.0, 360.0);
+  s = std::clamp(s, 0.0, 1.0);
+  v = std::clamp(v, 0.0, 1.0);
+  double c = v * s, x = c * (1 - std::fabs(std::fmod(h / 60, 2.0) - 1)), m = v - c;
+  double r = 0, g = 0, b = 0;
+  int sector = static_cast<int>(h / 60) % 6;
+  switch (sector) {
+    case 0: r = c, g = x; break;
+    case 1: r = x, g = c; break;
+    case 2: g = c, b = x; break;
+    case 3: g = x, b = c; break;
+    case 4: r = x, b = c; break;
+    default: r = c, b = x; break;
+  }
+  rgb[0] = r + m;
+  rgb[1] = g + m;
+  rgb[2] = b + m;
 }
 
 }  // namespace sg::ir

@@ -622,13 +622,7 @@ bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, 
   if (options.color) CompareColours(a, sa, b, pb, nearest, options.max_delta_e, threads, options.worst_parts, out);
   out.worst_a = WorstParts(a, pa, da, options.worst_parts);
   out.worst_b = WorstParts(b, pb, db, options.worst_parts);
-  out.chamfer = 0.5 * (out.a_to_b.mean + out.b_to_a.mean);
-  out.hausdorff = std::max(out.a_to_b.max, out.b_to_a.max);
-  out.p95 = std::max(out.a_to_b.p95, out.b_to_a.p95);
-  out.p99 = std::max(out.a_to_b.p99, out.b_to_a.p99);
-  out.recall = out.a_to_b.within;
-  out.precision = out.b_to_a.within;
-  out.fscore = out.precision + out.recall > 0 ? 2 * out.precision * out.recall / (out.precision + out.recall) : 0;
+  CombineDirections(out);
   out.normal_consistency = 0.5 * (out.a_to_b.normal + out.b_to_a.normal);
   if (options.volume == CompareOptions::Volume::Off || options.volume_samples == 0) return true;
   {
@@ -730,6 +724,28 @@ std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads)
     }
   });
   return out;
+}
+
+void SampleMeshSurface(const Mesh& m, uint64_t count, uint64_t seed, std::vector<std::array<float, 3>>& points,
+                       std::vector<std::array<float, 3>>* normals) {
+  Surface s = SurfaceOf(m);
+  points.clear();
+  if (normals) normals->clear();
+  if (s.triangles.empty()) return;
+  for (const Sample& x : SampleSurface(s, count, seed)) {
+    points.push_back({float(x.p.x()), float(x.p.y()), float(x.p.z())});
+    if (normals) normals->push_back({float(x.normal.x()), float(x.normal.y()), float(x.normal.z())});
+  }
+}
+
+void CombineDirections(Comparison& out) {
+  out.chamfer = 0.5 * (out.a_to_b.mean + out.b_to_a.mean);
+  out.hausdorff = std::max(out.a_to_b.max, out.b_to_a.max);
+  out.p95 = std::max(out.a_to_b.p95, out.b_to_a.p95);
+  out.p99 = std::max(out.a_to_b.p99, out.b_to_a.p99);
+  out.recall = out.a_to_b.within;
+  out.precision = out.b_to_a.within;
+  out.fscore = out.precision + out.recall > 0 ? 2 * out.precision * out.recall / (out.precision + out.recall) : 0;
 }
 
 }  // namespace sg

@@ -123,6 +123,10 @@ struct Comparison {
   std::vector<ColorPart> worst_color_b;
 };
 
+// The two-sided figures (Chamfer, Hausdorff, percentiles, precision, recall,
+// F-score) from a comparison's a_to_b and b_to_a.
+void CombineDirections(Comparison& out);
+
 // False with a reason when a mesh has no triangle with area.
 bool CompareMeshes(const Mesh& a, const Mesh& b, const CompareOptions& options, Comparison& out, std::string& error);
 
@@ -146,6 +150,11 @@ class SurfaceDistance {
   struct Impl;
   Impl* impl_;
 };
+
+// `count` area-weighted points on a mesh's surface (the samples CompareMeshes
+// draws, same seed, same points), with the normal of the triangle each lies on.
+void SampleMeshSurface(const Mesh& m, uint64_t count, uint64_t seed, std::vector<std::array<float, 3>>& points,
+                       std::vector<std::array<float, 3>>* normals = nullptr);
 
 // Distance from the centroid of each triangle of A to B (for a heat map).
 std::vector<double> TriangleDistances(const Mesh& a, const Mesh& b, int threads = 0);

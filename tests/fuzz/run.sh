@@ -11,7 +11,7 @@ seconds="${2:-60}"
 crashes="$root/tests/fuzz/crashes"
 mkdir -p "$crashes"
 status=0
-for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract fuzz_manifest fuzz_image fuzz_cityjson; do
+for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract fuzz_manifest fuzz_image fuzz_cityjson fuzz_points; do
   bin="$build/tests/fuzz/$target"
   corpus="$(mktemp -d)"
   case "$target" in
@@ -22,6 +22,7 @@ for target in fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract fuzz_manifest fuzz
     fuzz_manifest) seeds=("$root/tests/fuzz/corpus/fuzz_manifest") ;;
     fuzz_image) seeds=("$root/tests/fuzz/corpus/fuzz_image") ;;
     fuzz_cityjson) seeds=("$root/tests/fuzz/corpus/fuzz_cityjson" "$root/tests/bad/cities") ;;
+    fuzz_points) seeds=("$root/tests/fuzz/corpus/fuzz_points") ;;
   esac
   log="$(mktemp)"
   "$bin" "$corpus" "${seeds[@]}" "$root/tests/fuzz/regressions/$target" \

@@ -208,3 +208,39 @@ TEST(CliCity, TheBundledBlockBecomesALibraryAndCityJsonAgain) {
 }
 
 }  // namespace city_cli
+
+// A scan of a grammar's building, its segmentation and completion, and the
+// comparisons: completion keeps every input point (the scan to the completed
+// cloud is 0 everywhere) and its points lie on the building.
+TEST(CliPoints, SampleSegmentCompleteCompareRender) {
+  fs::path dir = fs::path(testing::TempDir()) / "cli_points";
+  fs::create_directories(dir);
+  std::string scan = (dir / "scan.ply").string(), done = (dir / "done.ply").string(), seg = (dir / "seg.ply").string();
+  std::string house = std::string(SG_SOURCE_DIR) + "/examples/house_gable.sg";
+  CliRun r = Splitgram("sample " + house + " -o " + scan + " --points 40000 --holes 0.2 --noise 0.001");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("removed in"), std::string::npos) << r.out;
+  r = Splitgram("segment " + scan + " -o " + seg + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["components"].get<int>(), 3);
+  EXPECT_TRUE(j["normals_estimated"].get<bool>());
+  r = Splitgram("complete " + scan + " -o " + done + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["completion"]["hole_points"].get<int>(), 0);
+  r = Splitgram("compare " + scan + " " + done + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["a_to_b"]["max"].get<double>(), 0.0);
+  r = Splitgram("compare " + done + " " + house + " --json");  // cloud to mesh
+  ASSERT_EQ(r.code, 0) << r.err;
+  j = nlohmann::json::parse(r.out);
+  EXPECT_LT(j["a_to_b"]["p99"].get<double>(), 0.01 * j["diagonal"].get<double>());
+  r = Splitgram("render " + done + " -o " + (dir / "done.png").string() + " --points-up y --size 200x150");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "done.png"));
+  r = Splitgram("render " + done + " -o " + (dir / "x.png").string() + " --points-by nothing");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("no per-point attribute `nothing`"), std::string::npos) << r.err;
+}
