@@ -279,6 +279,32 @@ size_t CloseHoles(const PointCloud& in, const CloudSegmentation& seg, size_t ci,
   return added;
 }
 
+// The input's colours and other attributes, on every point: an input point
+// keeps its own, an added point takes its nearest input point's. Attributes
+// completion writes itself (segment, label, completed) are not carried.
+void CarryOver(const PointCloud& input, PointCloud& out) {
+  const size_t n = input.size(), total = out.size();
+  std::vector<size_t> source(total);
+  for (size_t i = 0; i < n; ++i) source[i] = i;
+  if (total > n && (!input.color.empty() || !input.attributes.empty())) {
+    sg::points::PointIndex index(input.xyz);
+    for (size_t i = n; i < total; ++i) {
+      double d;
+      source[i] = size_t(std::max(0L, index.Nearest(out.xyz[i], d)));
+    }
+  }
+  if (!input.color.empty()) {
+    out.color.resize(total);
+    for (size_t i = 0; i < total; ++i) out.color[i] = input.color[source[i]];
+  }
+  for (const auto& a : input.attributes) {
+    if (a.name == "segment" || a.name == "label" || a.name == "completed") continue;
+    PointCloud::Attribute copy{a.name, std::vector<double>(total)};
+    for (size_t i = 0; i < total; ++i) copy.values[i] = a.values[source[i]];
+    out.attributes.push_back(std::move(copy));
+  }
+}
+
 }  // namespace
 
 Completion Complete(const PointCloud& input, const CloudSegmentation& seg, const CompletionOptions& options,
@@ -289,7 +315,7 @@ Completion Complete(const PointCloud& input, const CloudSegmentation& seg, const
   PointCloud& out = r.cloud;
   out.xyz = input.xyz;
   out.normal = seg.normals;
-  out.color.clear();  // added points have no measured colour
+  out.color.clear();  // carried over at the end, when the added points are known
   out.attributes = {{"segment", {}}, {"label", {}}, {"completed", {}}};
   for (size_t i = 0; i < input.size(); ++i) {
     int c = seg.of_point[i];
@@ -317,6 +343,7 @@ Completion Complete(const PointCloud& input, const CloudSegmentation& seg, const
       if (seg.components[c].planar)
         r.hole_points += CloseHoles(input, seg, c, all, options, diagonal, out, r.holes_filled);
   }
+  CarryOver(input, out);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

@@ -12,8 +12,9 @@
 //    wall does not leave a hole); an empty region the segment surrounds and
 //    that is small beside it, and a notch at its edge that a closing of the
 //    raster by `close_radius` fills, are filled at the scan's spacing.
-// Input points are kept as they are; added points carry `completed` = 1
-// (consensus) or 2 (hole), and every point its `segment` and `label`.
+// Input points are kept as they are, with their colours and attributes;
+// added points take those of the nearest input point and carry `completed` =
+// 1 (consensus) or 2 (hole); every point gets its `segment` and `label`.
 #pragma once
 
 #include "extractor/points/cloud_segment.h"

@@ -18,6 +18,7 @@
 #include "extractor/points/cloud_eval.h"
 #include "extractor/points/cloud_segment.h"
 #include "extractor/points/complete.h"
+#include "runtime/points/point_index.h"
 
 namespace sg {
 namespace {
@@ -46,6 +47,18 @@ TEST(PointsRealdata, SegmentationAgreesWithTheScansGroundTruth) {
             << seg.components.size() << " components\n";
   EXPECT_EQ(s.truth_segments, 19u);
   EXPECT_GE(s.ari, 0.87);
+  // Completing it keeps every input point with its attributes and normals.
+  pts::Completion c = pts::Complete(cloud, seg, {}, nullptr);
+  ASSERT_GE(c.cloud.size(), cloud.size());
+  const auto* kept = c.cloud.Find("segment_index");
+  ASSERT_NE(kept, nullptr);
+  ASSERT_EQ(kept->values.size(), c.cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    ASSERT_EQ(c.cloud.xyz[i], cloud.xyz[i]);
+    ASSERT_EQ(kept->values[i], truth_attr->values[i]);
+    ASSERT_EQ(c.cloud.normal[i], cloud.normal[i]);
+  }
+  std::cout << "completed: +" << c.hole_points << " in holes, +" << c.consensus_points << " from consensus\n";
 }
 
 TEST(PointsRealdata, CompletionFillsHolesInAScanOfAGrammarsBuilding) {
