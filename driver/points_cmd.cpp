@@ -127,6 +127,7 @@ int RunComplete(const PointsArgs& a, std::ostream& out, std::ostream& err) {
   pts::CompletionOptions co = a.completion;
   co.consensus = !a.no_consensus;
   co.holes = !a.no_holes;
+  co.hull = !a.no_hull;
   pts::Completion c = pts::Complete(cloud, seg, co, &cache);
   if (!points::WritePointCloud(a.out, c.cloud, error)) {
     err << "splitgram complete: error: " << error << "\n";
@@ -208,6 +209,8 @@ void PointsCommands::Add(CLI::App& app) {
   AddParams(complete, args);
   complete->add_flag("--no-consensus", args.no_consensus, "Add no points from consensus models");
   complete->add_flag("--no-holes", args.no_holes, "Close no holes in planes");
+  complete->add_flag("--no-hull", args.no_hull,
+                     "A hole touching a plane's edge stays open (by default the convex hull of the plane's points bounds it)");
   complete->add_option("--max-hole-share", args.completion.max_hole_share,
                        "Largest hole closed, as a share of its plane's area")
       ->capture_default_str();

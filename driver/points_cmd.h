@@ -17,7 +17,7 @@ struct PointsArgs {
   std::string truth;  // an attribute holding ground-truth segments (segment)
   extract::points::CloudParams params;
   extract::points::CompletionOptions completion;
-  bool no_consensus = false, no_holes = false;
+  bool no_consensus = false, no_holes = false, no_hull = false;
   bool json = false;
   // sample
   std::string model;

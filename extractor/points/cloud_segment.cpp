@@ -75,7 +75,10 @@ std::vector<std::vector<uint32_t>> Clusters(const std::vector<Point>& xyz, const
     std::vector<std::array<double, 4>> sums;
     for (size_t i = 0; i < subset.size(); ++i) {
       const Point& p = xyz[subset[i]];
-      auto q = [&](float v) { return uint64_t(int64_t(std::floor(double(v) / voxel)) + (1ll << 20)) & 0x1FFFFF; };
+      auto q = [&](float v) {  // wraps beyond 2^20 voxels; clamped so the conversion is defined
+        double k = std::clamp(std::floor(double(v) / voxel), -1e15, 1e15);
+        return uint64_t(int64_t(k) + (1ll << 20)) & 0x1FFFFF;
+      };
       uint64_t key = q(p[0]) << 42 | q(p[1]) << 21 | q(p[2]);
       auto [it, fresh] = voxel_of.try_emplace(key, uint32_t(sums.size()));
       if (fresh) sums.push_back({0, 0, 0, 0});

@@ -21,7 +21,12 @@ struct Cell {
 };
 
 uint64_t CellKey(const Point& p, double cell) {
-  auto q = [&](float v) { return uint64_t(int64_t(std::floor(double(v) / cell)) + (1ll << 20)) & 0x1FFFFF; };
+  // Cells beyond 2^20 either way wrap (they share keys); the clamp keeps the
+  // conversion defined for any coordinate.
+  auto q = [&](float v) {
+    double k = std::clamp(std::floor(double(v) / cell), -1e15, 1e15);
+    return uint64_t(int64_t(k) + (1ll << 20)) & 0x1FFFFF;
+  };
   return q(p[0]) << 42 | q(p[1]) << 21 | q(p[2]);
 }
 
@@ -164,6 +169,7 @@ struct PlaneRaster {
   double u0 = 0, v0 = 0, cell = 0;
   long nu = 0, nv = 0;
   std::vector<uint8_t> grid;
+  std::vector<uint8_t> own;  // cells holding a point of the segment itself
   uint8_t& at(long a, long b) { return grid[size_t(b * nu + a)]; }
   std::pair<double, double> UV(const Point& p) const {
     return {p[0] * u[0] + p[1] * u[1] + p[2] * u[2], p[0] * v[0] + p[1] * v[1] + p[2] * v[2]};
@@ -184,6 +190,12 @@ bool Rasterise(const PointCloud& in, const CloudComponent& c, double cell, doubl
   r.nu = long((u1 - r.u0) / cell) + 1, r.nv = long((v1 - r.v0) / cell) + 1;
   if (r.nu < 3 || r.nv < 3 || r.nu * r.nv > 50'000'000) return false;
   r.grid.assign(size_t(r.nu * r.nv), 0);
+  r.own.assign(r.grid.size(), 0);
+  for (uint32_t i : c.points) {
+    auto [a, b] = r.UV(in.xyz[i]);
+    long ia = std::clamp(long((a - r.u0) / cell), 0L, r.nu - 1), ib = std::clamp(long((b - r.v0) / cell), 0L, r.nv - 1);
+    r.own[size_t(ib * r.nu + ia)] = 1;
+  }
   for (const Point& p : in.xyz) {
     if (std::abs(c.plane.Distance(p)) > band) continue;
     auto [a, b] = r.UV(p);
@@ -207,18 +219,69 @@ std::vector<std::pair<long, long>> Flood(PlaneRaster& r, std::vector<std::pair<l
   return region;
 }
 
-// Marks the notches a closing by `radius` cells fills (4), the outside (2)
-// and the holes small enough to fill (3); returns the holes marked.
-size_t MarkFills(PlaneRaster& r, long radius, double max_hole_share) {
+// Empty cells outside the convex hull of the segment's own cells are
+// outside (2): a hole at the segment's edge (a corner of two walls, where
+// both lost points) is then bounded by the outline the rest of the edge
+// gives. Row by row, the hull's span at the row's centre.
+bool MarkOutsideHull(PlaneRaster& r) {
+  std::vector<std::pair<double, double>> pts;
+  for (long b = 0; b < r.nv; ++b)
+    for (long a = 0; a < r.nu; ++a)
+      if (r.own[size_t(b * r.nu + a)]) pts.push_back({double(a) + 0.5, double(b) + 0.5});
+  if (pts.size() < 3) return false;  // no area: the border flood is all there is
+  // Andrew's monotone chain.
+  std::sort(pts.begin(), pts.end());
+  auto cross = [](const auto& o, const auto& a, const auto& b) {
+    return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first);
+  };
+  std::vector<std::pair<double, double>> hull(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  hull.resize(k > 1 ? k - 1 : k);
+  for (long b = 0; b < r.nv; ++b) {
+    double y = double(b) + 0.5, lo = INFINITY, hi = -INFINITY;
+    for (size_t i = 0; i < hull.size(); ++i) {
+      const auto& p = hull[i];
+      const auto& q = hull[(i + 1) % hull.size()];
+      if ((p.second - y) * (q.second - y) > 0) continue;  // the edge does not reach the row
+      if (p.second == q.second) {
+        lo = std::min({lo, p.first, q.first}), hi = std::max({hi, p.first, q.first});
+        continue;
+      }
+      double x = p.first + (y - p.second) * (q.first - p.first) / (q.second - p.second);
+      lo = std::min(lo, x), hi = std::max(hi, x);
+    }
+    for (long a = 0; a < r.nu; ++a) {
+      double x = double(a) + 0.5;
+      if ((x < lo - 0.5 || x > hi + 0.5) && r.at(a, b) == 0) r.at(a, b) = 2;
+    }
+  }
+  return true;
+}
+
+// Marks the notches a closing by `radius` cells fills (4), the outside (2:
+// empty cells the raster's border reaches, or with `hull` those outside the
+// segment's convex hull) and the holes small enough to fill (3); returns the
+// holes marked.
+size_t MarkFills(PlaneRaster& r, long radius, double max_hole_share, bool hull) {
   std::vector<uint8_t> occ(r.grid.size());
   for (size_t k = 0; k < r.grid.size(); ++k) occ[k] = r.grid[k] == 1;
   std::vector<uint8_t> closed = Close(occ, r.nu, r.nv, radius);
   for (size_t k = 0; k < r.grid.size(); ++k)
     if (closed[k] && !occ[k]) r.grid[k] = 4;
-  std::vector<std::pair<long, long>> border;
-  for (long a = 0; a < r.nu; ++a) border.push_back({a, 0}), border.push_back({a, r.nv - 1});
-  for (long b = 0; b < r.nv; ++b) border.push_back({0, b}), border.push_back({r.nu - 1, b});
-  Flood(r, border, 2);
+  if (!hull || !MarkOutsideHull(r)) {
+    std::vector<std::pair<long, long>> border;
+    for (long a = 0; a < r.nu; ++a) border.push_back({a, 0}), border.push_back({a, r.nv - 1});
+    for (long b = 0; b < r.nv; ++b) border.push_back({0, b}), border.push_back({r.nu - 1, b});
+    Flood(r, border, 2);
+  }
   const size_t occupied = size_t(std::count(occ.begin(), occ.end(), uint8_t(1)));
   size_t holes = 0;
   for (long b = 0; b < r.nv; ++b)
@@ -248,7 +311,7 @@ size_t CloseHoles(const PointCloud& in, const CloudSegmentation& seg, size_t ci,
   PlaneRaster r;
   if (!Rasterise(in, c, 5 * s, std::max(options.band * s, 3 * seg.noise), r)) return 0;
   const size_t occupied = size_t(std::count(r.grid.begin(), r.grid.end(), uint8_t(1)));
-  holes += MarkFills(r, long(options.close_radius * diagonal / r.cell), options.max_hole_share);
+  holes += MarkFills(r, long(options.close_radius * diagonal / r.cell), options.max_hole_share, options.hull);
   const double per_cell = double(c.points.size()) / double(std::max<size_t>(1, occupied));
   const double d = -c.plane.d;
   const auto& n = c.plane.normal;

@@ -32,6 +32,10 @@ struct CompletionOptions {
   // Notches and gaps at a plane's edge up to twice this share of the cloud's
   // diagonal wide are closed too (a morphological closing of its raster).
   double close_radius = 0.02;
+  // A hole may reach the segment's edge: empty cells are outside only beyond
+  // the convex hull of its points (else: when the raster's border reaches
+  // them through empty cells).
+  bool hull = true;
 };
 
 struct Completion {
