@@ -94,11 +94,12 @@ int RunSegment(const PointsArgs& a, std::ostream& out, std::ostream& err) {
   if (!a.out.empty()) {
     points::PointCloud o = cloud;
     o.normal = seg.normals;
+    // Each Add may move the attributes: fill one before adding the next.
     auto& sa = o.Add("segment");
+    for (size_t i = 0; i < o.size(); ++i) sa.values[i] = seg.of_point[i];
     auto& la = o.Add("label");
     for (size_t i = 0; i < o.size(); ++i) {
       int c = seg.of_point[i];
-      sa.values[i] = c;
       la.values[i] = c >= 0 ? seg.components[size_t(c)].label : -1;
     }
     if (!points::WritePointCloud(a.out, o, error)) {

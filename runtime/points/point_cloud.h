@@ -33,7 +33,9 @@ struct PointCloud {
   size_t size() const { return xyz.size(); }
   bool has_normals() const { return !normal.empty(); }
   const Attribute* Find(const std::string& name) const;
-  Attribute& Add(const std::string& name);  // a new attribute, or the existing one, sized to the points
+  // A new attribute, or the existing one, sized to the points. Adding one may
+  // move the others: a reference from an earlier Add does not outlive it.
+  Attribute& Add(const std::string& name);
 };
 
 // Limits a reader checks before it allocates; beyond them the file is refused.
