@@ -71,9 +71,10 @@ struct Cursor {
 
   int Column() const { return int(pos - line_start) + 1; }
   bool AtEnd() const { return pos >= text.size(); }
-  // Skips spaces and tabs (not newlines).
+  // Skips every kind of white space but newlines (a vertical tab or form
+  // feed too: Token stops at them, so one left here would never be passed).
   void SkipBlanks() {
-    while (pos < text.size() && (text[pos] == ' ' || text[pos] == '\t' || text[pos] == '\r')) ++pos;
+    while (pos < text.size() && text[pos] != '\n' && std::isspace(static_cast<unsigned char>(text[pos]))) ++pos;
   }
   // Skips all whitespace, counting lines.
   void SkipSpace() {
