@@ -21,6 +21,18 @@ endif()
 
 add_library(sg_runtime STATIC
   interp/derive.cpp
+  interp/worker.cpp
+  ops/dispatch.cpp
+  ops/split.cpp
+  ops/comp.cpp
+  ops/setback.cpp
+  ops/scatter.cpp
+  ops/transforms.cpp
+  ops/geometry.cpp
+  ops/roofs.cpp
+  ops/insert.cpp
+  ops/material.cpp
+  ops/state.cpp
   interp/shape_builtins.cpp
   interp/start.cpp
   interp/lots_geojson.cpp

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "runtime/export/export.h"
+#include "runtime/ops/ops.h"
 #include "bench/facade_grid.h"
 #include "test_support.h"
 
@@ -11,6 +12,15 @@ namespace sg::test {
 namespace {
 
 const char* const kFacadeGrid = kFacadeGridGrammar;
+
+// Worker::Execute calls through the table without a check: every operation
+// the checker lowers needs its function there.
+TEST(Operations, EveryKindHasAFunction) {
+#define OPERATION(kind, name, min_args, max_args, arg_kinds, block, doc) \
+  EXPECT_NE(interp::OpFor(ir::OpKind::kind), nullptr) << name;
+#include "compiler/ir/operations.def"
+#undef OPERATION
+}
 
 TEST(FacadeGrid, YieldsExactly64FloorsTilesPlus2Triangles) {
   for (auto [floors, tiles] : {std::pair{1, 1}, {10, 10}, {7, 13}, {40, 3}}) {
