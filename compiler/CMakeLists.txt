@@ -42,5 +42,7 @@ add_custom_command(
   COMMENT "Embedding the splitgram stdlib"
   VERBATIM)
 
-add_library(sg_compiler STATIC check/check.cpp check/cga_names.cpp check/cga_coverage.cpp ir/ir.cpp ir/eval.cpp ir/eval_strings.cpp ${SG_STDLIB_CPP})
+add_library(sg_compiler STATIC
+  check/check.cpp check/check_decls.cpp check/check_exprs.cpp check/check_bodies.cpp check/check_analyses.cpp
+  check/cga_names.cpp check/cga_coverage.cpp ir/ir.cpp ir/eval.cpp ir/eval_strings.cpp ${SG_STDLIB_CPP})
 target_link_libraries(sg_compiler PUBLIC sg_parse sg_base)
