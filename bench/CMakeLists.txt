@@ -33,3 +33,6 @@ target_compile_definitions(city_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DI
 add_executable(cloud_bench cloud_bench.cpp)
 target_link_libraries(cloud_bench PRIVATE sg_driver sg_cloud sg_extractor sg_runtime)
 target_compile_definitions(cloud_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(output_bench output_bench.cpp)
+target_link_libraries(output_bench PRIVATE sg_driver)

@@ -429,6 +429,7 @@ int RunDerive(const DeriveArgs& a, Console& con) {
   std::string error;
   ExportOptions eo;
   eo.instance_nodes = a.instance_nodes;
+  eo.threads = a.threads;
   std::vector<std::string> texture_warnings;
   eo.warnings = &texture_warnings;
   if (!WriteMesh(r.mesh, a.output, *format, error, eo)) {

@@ -42,7 +42,9 @@ add_library(sg_runtime STATIC
   city/from_mesh.cpp
   mesh/mesh.cpp
   mesh/texture.cpp
-  export/export.cpp)
+  export/export.cpp
+  export/obj_writer.cpp
+  export/text_format.cpp)
 # Textures are decoded with stb (Debian's libstb holds its code).
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_link_libraries(sg_runtime

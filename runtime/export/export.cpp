@@ -12,93 +12,16 @@
 #include <memory>
 #include <fstream>
 #include <nlohmann/json.hpp>
-
-#include "runtime/mesh/texture.h"
 #include <sstream>
+
+#include "runtime/export/export_internal.h"
+#include "runtime/mesh/texture.h"
 
 namespace sg {
 
 namespace fs = std::filesystem;
 
-namespace {
-
-// A file written under a temporary name and renamed over the target on Commit;
-// dropped without Commit, it removes the temporary file.
-class AtomicFile {
- public:
-  explicit AtomicFile(std::string path) : path_(std::move(path)) {
-    tmp_ = fmt::format("{}.tmp-{}", path_, ::getpid());
-    file_ = std::fopen(tmp_.c_str(), "wb");
-  }
-  ~AtomicFile() {
-    if (file_ != nullptr) {
-      std::fclose(file_);
-    }
-    if (!committed_) {
-      std::remove(tmp_.c_str());
-    }
-  }
-  bool ok() const { return file_ != nullptr && !failed_; }
-  const std::string& tmp_path() const { return tmp_; }
-
-  void Write(const void* data, size_t n) {
-    if (file_ != nullptr && n > 0 && std::fwrite(data, 1, n, file_) != n) {
-      failed_ = true;
-    }
-  }
-  void Write(const std::string& s) { Write(s.data(), s.size()); }
-
-  bool Commit(std::string& error) {
-    if (file_ == nullptr) {
-      error = fmt::format("cannot create `{}`: {}", tmp_, std::strerror(errno));
-      return false;
-    }
-    bool closed = std::fclose(file_) == 0;
-    file_ = nullptr;
-    if (failed_ || !closed) {
-      error = fmt::format("cannot write `{}`: {}", path_, std::strerror(errno));
-      return false;
-    }
-    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-      error = fmt::format("cannot rename `{}` to `{}`: {}", tmp_, path_, std::strerror(errno));
-      return false;
-    }
-    committed_ = true;
-    return true;
-  }
-
- private:
-  std::string path_, tmp_;
-  std::FILE* file_ = nullptr;
-  bool failed_ = false;
-  bool committed_ = false;
-};
-
-// Buffers formatted text and hands it to an AtomicFile in large blocks.
-class TextSink {
- public:
-  explicit TextSink(AtomicFile& f) : f_(f) {}
-  ~TextSink() { Flush(); }
-  template <typename... Args>
-  void Print(fmt::format_string<Args...> format, Args&&... args) {
-    fmt::format_to(std::back_inserter(buf_), format, std::forward<Args>(args)...);
-    if (buf_.size() > (1u << 20)) Flush();
-  }
-  void Flush() {
-    f_.Write(buf_.data(), buf_.size());
-    buf_.clear();
-  }
-
- private:
-  AtomicFile& f_;
-  fmt::memory_buffer buf_;
-};
-
-// Triangle indices ordered by group (stable), and where each group starts.
-struct GroupOrder {
-  BigVector<uint32_t> order;
-  std::vector<size_t> start;
-};
+namespace export_detail {
 
 GroupOrder SortByGroup(const Mesh& mesh) {
   GroupOrder g;
@@ -112,26 +35,11 @@ GroupOrder SortByGroup(const Mesh& mesh) {
   return g;
 }
 
-// A node's triangles: positions [k0, k1) of GroupOrder::order, and with one
-// node per instance, the instance's vertices [v0, v1) (the node gets its own
-// vertex accessors over that range, so a reader does not load every vertex
-// for every node).
-struct NodeRun {
-  size_t k0 = 0, k1 = 0;
-  uint32_t v0 = 0, v1 = 0;
-  bool own_vertices = false;
-};
-
-// Whether the mesh records its instances usably: starting at the first
-// vertex and ascending (a mesh not made by Derive may record none, or only
-// some); otherwise each group is written as one node.
 bool InstancesRecorded(const Mesh& mesh) {
   const uint32_t* b = mesh.instance_starts.data();
   return !mesh.instance_starts.empty() && b[0] == 0 && std::is_sorted(b, b + mesh.instance_starts.size());
 }
 
-// The runs of group gi: one per terminal instance when `split` asks for them
-// (and InstancesRecorded holds), else the whole group.
 std::vector<NodeRun> InstanceRuns(const Mesh& mesh, const GroupOrder& order, size_t gi, bool split) {
   std::vector<NodeRun> runs;
   size_t k0 = order.start[gi], k1 = order.start[gi + 1];
@@ -179,77 +87,11 @@ std::string GroupName(const Mesh& mesh, const MeshGroup& g) {
   return fmt::format("{}_line{}", Sanitize(s.name), s.line);
 }
 
-bool WriteObj(const Mesh& mesh, const std::string& path, bool instance_nodes, std::string& error) {
-  instance_nodes = instance_nodes && InstancesRecorded(mesh);
-  fs::path p(path);
-  std::string mtl_name = p.stem().string() + ".mtl";
-  std::string mtl_path = (p.parent_path() / mtl_name).string();
-  AtomicFile mtl(mtl_path);
-  // Textures: a file on disk is referred to where it is (relative to the
-  // OBJ's folder); embedded bytes are written beside the OBJ.
-  std::vector<std::unique_ptr<AtomicFile>> images;
-  const bool uvs = !mesh.uvs.empty() && mesh.uvs.size() == 2 * mesh.vertex_count();
-  {
-    TextSink out(mtl);
-    out.Print("# splitgram materials\n");
-    for (uint32_t i = 0; i < mesh.materials.size(); ++i) {
-      const MeshMaterial& m = mesh.materials[i];
-      const auto& c = m.color;
-      out.Print("newmtl {}\nKd {} {} {}\nKa 0 0 0\nd 1\n", MaterialName(mesh, i), c[0], c[1], c[2]);
-      if (uvs && m.texture_data && !m.texture_data->empty()) {
-        const char* mime = GltfMimeType(*m.texture_data);
-        std::string name = fmt::format("{}_texture{}.{}", p.stem().string(), i,
-                                       mime != nullptr && std::strcmp(mime, "image/jpeg") == 0 ? "jpg" : "png");
-        images.push_back(std::make_unique<AtomicFile>((p.parent_path() / name).string()));
-        images.back()->Write(*m.texture_data);
-        out.Print("map_Kd {}\n", name);
-      } else if (uvs && !m.texture.empty()) {
-        std::error_code ec;
-        fs::path rel = fs::relative(m.texture, fs::absolute(p.parent_path(), ec), ec);
-        out.Print("map_Kd {}\n", ec || rel.empty() ? m.texture : rel.generic_string());
-      }
-      out.Print("\n");
-    }
-  }
-  AtomicFile obj(path);
-  {
-    TextSink out(obj);
-    out.Print("# splitgram: {} vertices, {} triangles\nmtllib {}\n", mesh.vertex_count(), mesh.triangle_count(),
-              mtl_name);
-    for (size_t i = 0; i < mesh.positions.size(); i += 3) {
-      out.Print("v {} {} {}\n", mesh.positions[i], mesh.positions[i + 1], mesh.positions[i + 2]);
-    }
-    for (size_t i = 0; i < mesh.normals.size(); i += 3) {
-      out.Print("vn {} {} {}\n", mesh.normals[i], mesh.normals[i + 1], mesh.normals[i + 2]);
-    }
-    if (uvs) {
-      for (size_t i = 0; i < mesh.uvs.size(); i += 2) out.Print("vt {} {}\n", mesh.uvs[i], mesh.uvs[i + 1]);
-    }
-    GroupOrder g = SortByGroup(mesh);
-    for (size_t gi = 0; gi < mesh.groups.size(); ++gi) {
-      const MeshGroup& grp = mesh.groups[gi];
-      const MeshSymbol& sym = mesh.symbols[grp.symbol];
-      out.Print("# terminal {} from rule {} line {}\ng {}\nusemtl {}\n", sym.name, sym.rule, sym.line,
-                GroupName(mesh, grp), MaterialName(mesh, grp.material));
-      std::vector<NodeRun> runs = InstanceRuns(mesh, g, gi, instance_nodes);
-      for (size_t r = 0; r < runs.size(); ++r) {
-        if (instance_nodes) out.Print("o {}_{}\n", GroupName(mesh, grp), r);
-        for (size_t k = runs[r].k0; k < runs[r].k1; ++k) {
-          const uint32_t* t = &mesh.indices[3 * static_cast<size_t>(g.order[k])];
-          if (uvs) {
-            out.Print("f {0}/{0}/{0} {1}/{1}/{1} {2}/{2}/{2}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-          } else {
-            out.Print("f {0}//{0} {1}//{1} {2}//{2}\n", t[0] + 1, t[1] + 1, t[2] + 1);
-          }
-        }
-      }
-    }
-  }
-  for (auto& image : images) {
-    if (!image->Commit(error)) return false;
-  }
-  return mtl.Commit(error) && obj.Commit(error);
-}
+}  // namespace export_detail
+
+namespace {
+
+using namespace export_detail;
 
 bool WritePly(const Mesh& mesh, const std::string& path, std::string& error) {
   AtomicFile f(path);
@@ -630,7 +472,7 @@ bool WriteMesh(const Mesh& mesh, const std::string& path, MeshFormat format, std
                const ExportOptions& options) {
   switch (format) {
     case MeshFormat::Obj:
-      return WriteObj(mesh, path, options.instance_nodes, error);
+      return WriteObj(mesh, path, options.instance_nodes, options.threads, error);
     case MeshFormat::Ply:
       return WritePly(mesh, path, error);
     case MeshFormat::Gltf:

@@ -29,6 +29,8 @@ struct ExportOptions {
   // glTF: where a material's texture is a file of its own, the URI (relative
   // to the glTF file) to refer to instead of embedding it; "" embeds it.
   std::function<std::string(const MeshMaterial&)> texture_uri;
+  // Threads that format OBJ text (0: all cores); the bytes are the same for any number.
+  int threads = 0;
 };
 
 // glTF and GLB stream their binary buffer straight from the mesh, so writing

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <thread>
+#include <unordered_map>
 
 #include "compiler/ir/eval.h"
 #include "runtime/interp/worker.h"
@@ -16,6 +17,7 @@ using interp::Arena;
 using interp::Chunk;
 using interp::EvalCtx;
 using interp::LotContext;
+using interp::PendingParts;
 using interp::ShapeState;
 using interp::Shared;
 using interp::Task;
@@ -23,6 +25,24 @@ using interp::Worker;
 using ir::Value;
 
 namespace {
+
+// Replaces the task on top of the stack, which stands for many parts of a
+// split, by `pieces` tasks for consecutive runs of them, the first on top, so
+// that they can go to other chunks.
+void SplitPending(std::vector<Task>& stack, uint32_t pieces) {
+  Task top = std::move(stack.back());
+  stack.pop_back();
+  const uint32_t n = top.end - top.next;
+  for (uint32_t p = pieces; p-- > 0;) {
+    Task piece;
+    piece.parts = top.parts;
+    piece.frame = top.frame;
+    piece.rule = top.rule;
+    piece.next = top.next + static_cast<uint32_t>(uint64_t{n} * p / pieces);
+    piece.end = top.next + static_cast<uint32_t>(uint64_t{n} * (p + 1) / pieces);
+    if (piece.next < piece.end) stack.push_back(std::move(piece));
+  }
+}
 
 // Runs a stack of tasks depth first. When the stack has grown and this piece
 // has done some work, the remaining tasks are handed to child chunks that run
@@ -35,6 +55,10 @@ void RunChunk(Shared& shared, std::vector<Task> stack, Chunk* chunk, int thread)
   chunk->arena = thread;
   Worker worker(shared, *chunk, shared.arenas[static_cast<size_t>(thread)]);
   while (!stack.empty() && !shared.stop) {
+    if (stack.size() < kSplitStack && worker.processed() >= kMinWork && stack.back().parts &&
+        stack.back().end - stack.back().next >= kSplitStack) {
+      SplitPending(stack, kSplitStack);
+    }
     if (stack.size() >= kSplitStack && worker.processed() >= kMinWork) {
       size_t n = std::min(kMaxChildren, stack.size());
       size_t per = (stack.size() + n - 1) / n;
@@ -87,22 +111,35 @@ void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& 
   mesh.indices.reserve(indices);
   mesh.triangle_group.reserve(indices / 3);
   mesh.symbol_instances.assign(program.symbols.size(), 0);
+  // Where mesh.materials holds each material (by MaterialHash) and
+  // mesh.groups each (symbol, material) pair.
+  std::unordered_multimap<size_t, uint32_t> material_index;
+  std::unordered_map<uint64_t, uint32_t> group_index;
   for (Chunk* c : order) {
     uint32_t base = static_cast<uint32_t>(mesh.positions.size() / 3);
     // Map local materials and groups to global ones by first appearance.
     std::vector<uint32_t> mat_map(c->materials.size()), group_map(c->groups.size());
     for (size_t i = 0; i < c->materials.size(); ++i) {
-      auto it = std::find(mesh.materials.begin(), mesh.materials.end(), c->materials[i]);
-      mat_map[i] = static_cast<uint32_t>(it - mesh.materials.begin());
-      if (it == mesh.materials.end()) mesh.materials.push_back(c->materials[i]);
+      const size_t hash = MaterialHash(c->materials[i]);
+      uint32_t mi = static_cast<uint32_t>(mesh.materials.size());
+      for (auto [it, end] = material_index.equal_range(hash); it != end; ++it) {
+        if (mesh.materials[it->second] == c->materials[i]) {
+          mi = it->second;
+          break;
+        }
+      }
+      if (mi == mesh.materials.size()) {
+        material_index.emplace(hash, mi);
+        mesh.materials.push_back(c->materials[i]);
+      }
+      mat_map[i] = mi;
     }
     for (size_t i = 0; i < c->groups.size(); ++i) {
       MeshGroup g{c->groups[i].first, mat_map[c->groups[i].second]};
-      size_t k = 0;
-      while (k < mesh.groups.size() && !(mesh.groups[k].symbol == g.symbol && mesh.groups[k].material == g.material))
-        ++k;
-      if (k == mesh.groups.size()) mesh.groups.push_back(g);
-      group_map[i] = static_cast<uint32_t>(k);
+      auto [slot, added] = group_index.try_emplace((uint64_t{g.symbol} << 32) | g.material,
+                                                   static_cast<uint32_t>(mesh.groups.size()));
+      if (added) mesh.groups.push_back(g);
+      group_map[i] = slot->second;
     }
     if (c->arena >= 0) {
       Arena& a = shared.arenas[static_cast<size_t>(c->arena)];

@@ -305,7 +305,28 @@ Task Worker::MakeChild(const ShapeState& shape, const ir::Body* body, const Task
   return t;
 }
 
+void Worker::NextPart(Task& task, std::vector<Task>& stack) {
+  const PendingParts& parts = *task.parts;
+  const uint32_t i = task.next;
+  Task child;
+  child.shape = ops::SplitPart(parts, i);
+  child.shape.seed = ChildSeed(parts.seed, parts.first_ordinal + i);
+  child.shape.depth = parts.depth + 1;
+  child.body = parts.slots[i].part->body.get();
+  child.frame = task.frame;
+  child.rule = task.rule;
+  if (i + 1 < task.end) {
+    task.next = i + 1;
+    stack.push_back(std::move(task));
+  }
+  stack.push_back(std::move(child));
+}
+
 void Worker::Run(Task& task, std::vector<Task>& stack) {
+  if (task.parts) {
+    NextPart(task, stack);
+    return;
+  }
   ++processed_;
   if (!CountShape(p_.rules[task.rule].span)) {
     return;
@@ -426,12 +447,24 @@ uint32_t Worker::GroupOf(uint32_t symbol, const ShapeState& shape, uint16_t face
     if (mat) m.name = *mat;
     if (texture != nullptr) m.texture = *texture;
   }
-  uint32_t mi = 0;
-  while (mi < out_.materials.size() && !(out_.materials[mi] == m)) ++mi;
-  if (mi == out_.materials.size()) out_.materials.push_back(std::move(m));
-  uint32_t gi = 0;
-  while (gi < out_.groups.size() && !(out_.groups[gi].first == symbol && out_.groups[gi].second == mi)) ++gi;
-  if (gi == out_.groups.size()) out_.groups.push_back({symbol, mi});
+  // Looked up by hash: a grammar that colours every shape its own way makes
+  // as many materials as shapes.
+  const size_t hash = MaterialHash(m);
+  uint32_t mi = static_cast<uint32_t>(out_.materials.size());
+  for (auto [it, end] = material_index_.equal_range(hash); it != end; ++it) {
+    if (out_.materials[it->second] == m) {
+      mi = it->second;
+      break;
+    }
+  }
+  if (mi == out_.materials.size()) {
+    material_index_.emplace(hash, mi);
+    out_.materials.push_back(std::move(m));
+  }
+  auto [slot, added] = group_index_.try_emplace((uint64_t{symbol} << 32) | mi,
+                                                static_cast<uint32_t>(out_.groups.size()));
+  if (added) out_.groups.push_back({symbol, mi});
+  const uint32_t gi = slot->second;
   last_symbol_ = symbol;
   last_color_ = shape.color;
   last_material_ = mat;

@@ -12,6 +12,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "compiler/ir/ir.h"
@@ -85,11 +86,36 @@ inline ShapeState Successor(const ShapeState& cur) {
 // The values of a rule's parameters, shared by the shapes its body makes.
 using Frame = std::vector<Value>;
 
+// A part of a split: [lo, hi) along the split axis, and the part laid there.
+struct SplitSlot {
+  double lo, hi;
+  const ir::SplitPart* part;
+};
+
+// The parts of one split that are still to be made. A split into many parts
+// leaves one task for all of them on the stack instead of a task per part;
+// Worker::Run makes each part when the derivation reaches it, so a split
+// into a million parts holds its slots, not a million shapes.
+struct PendingParts {
+  ShapeState parent;
+  std::vector<SplitSlot> slots;
+  int axis = 0;
+  bool adjust = true;
+  // The splitting task's seed and depth, and the ordinal of part 0 among its
+  // successors (each part's seed is what it would have been made at once).
+  uint64_t seed = 0;
+  uint32_t depth = 0;
+  uint64_t first_ordinal = 0;
+};
+
 struct Task {
   ShapeState shape;
   const ir::Body* body = nullptr;
   std::shared_ptr<const Frame> frame;
   uint32_t rule = 0;
+  // Set: this task stands for parts [next, end) of a split, not for a shape.
+  std::shared_ptr<const PendingParts> parts;
+  uint32_t next = 0, end = 0;
 };
 
 // One lot's attribute values.
@@ -258,6 +284,9 @@ class Worker {
   Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotContext* lot);
   Value EvalShapeBuiltin(ir::BuiltinKind b, const Value* args, size_t n, const ir::Expr& e, EvalCtx& ctx);
   const ir::Body* Select(const ir::Body* body, EvalCtx& ctx);
+  // Makes the next part of a pending split and pushes it, with the task for
+  // the parts after it beneath.
+  void NextPart(Task& task, std::vector<Task>& stack);
   bool Execute(const ir::Instr& in, ShapeState& cur, Task& task, std::vector<ShapeState>& pushed,
                std::vector<Task>& kids, EvalCtx& ctx, uint64_t& ordinal);
   void Emit(const ShapeState& shape, uint32_t symbol, Span span);
@@ -280,6 +309,10 @@ class Worker {
   const MeshMaterial* last_own_ = nullptr;
   const std::string* last_texture_ = nullptr;
   uint32_t last_group_ = 0;
+  // Where out_.materials holds each material (by MaterialHash) and
+  // out_.groups each (symbol, material) pair.
+  std::unordered_multimap<size_t, uint32_t> material_index_;
+  std::unordered_map<uint64_t, uint32_t> group_index_;
   std::vector<uint32_t> tri_scratch_;
   std::vector<geo::Vec2> flat_scratch_;
   std::vector<ShapeState> pushed_;

@@ -6,6 +6,8 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -30,6 +32,20 @@ struct MeshMaterial {
             (texture_data && o.texture_data && *texture_data == *o.texture_data));
   }
 };
+
+// A hash that agrees with MeshMaterial::operator== (embedded texture bytes
+// count by their size only, so equal bytes behind different pointers hash
+// alike).
+inline size_t MaterialHash(const MeshMaterial& m) {
+  size_t h = std::hash<std::string>()(m.name) ^ (std::hash<std::string>()(m.texture) * 31);
+  for (float c : m.color) {
+    const float same = c == 0 ? 0.0f : c;  // -0 == 0
+    uint32_t bits;
+    std::memcpy(&bits, &same, sizeof bits);
+    h = h * 1000003u ^ bits;
+  }
+  return h * 1000003u ^ (m.texture_data ? m.texture_data->size() + 1 : 0);
+}
 
 struct MeshSymbol {
   std::string name;

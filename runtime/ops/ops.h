@@ -94,6 +94,10 @@ bool UvOperation(OpCall& op);
 bool Set(OpCall& op);
 bool Print(OpCall& op);
 
+// Part i of a split, as a successor of the split shape (without its seed
+// and depth, which the caller sets).
+ShapeState SplitPart(const PendingParts& parts, size_t i);
+
 // CGA's comp function (ir::ExprOp::CompValues): one value per face, or per
 // edge of the first face, from the first selector that takes it.
 Value CompValues(Worker& w, const ir::Expr& e, EvalCtx& ctx);

@@ -15,10 +15,7 @@ namespace {
 // their size, floating parts share what is left in proportion to their nominal
 // sizes, a repeat group is laid as many times as fits (rounded, stretching its
 // floating parts; floor when it has none). Zero and negative sizes make no part.
-struct Slot {
-  double lo, hi;
-  const ir::SplitPart* part;
-};
+using Slot = SplitSlot;
 
 class SplitLayout {
  public:
@@ -139,6 +136,12 @@ class SplitLayout {
 
 namespace ops {
 
+namespace {
+// Splits into more parts than this leave one task for all of them (see
+// PendingParts); fewer are made at once.
+constexpr size_t kMadeAtOnce = 64;
+}  // namespace
+
 bool Split(OpCall& op) {
   Worker& w = op.w;
   const ir::Instr& in = op.in;
@@ -157,25 +160,50 @@ bool Split(OpCall& op) {
     return op.Ok();
   }
   if (!op.Check()) return false;
-  bool adjust = in.args.size() < 2 || in.args[1].keyword != 1;
-  for (size_t i = 0; i < slots.size(); ++i) {
-    const Slot& slot = slots[i];
-    ShapeState child = Successor(cur);
-    child.scope = cur.scope;
-    child.scope.origin += cur.scope.axis[k] * slot.lo;
-    child.scope.size[k] = slot.hi - slot.lo;
-    geo::ClipSlab(cur.geom, k, slot.lo, slot.hi, child.geom);
-    if (adjust && !child.geom.empty()) {
-      // CGA's default: the child's scope fits its geometry.
-      geo::FitScope(child.scope, child.geom);
-    }
-    child.comp_index = cur.comp_index;
-    child.comp_total = cur.comp_total;
-    child.split_index = static_cast<int32_t>(i);
-    child.split_total = static_cast<int32_t>(slots.size());
-    op.AddChild(child, slot.part->body.get());
+  auto pending = std::make_shared<PendingParts>();
+  pending->parent = cur;
+  pending->slots = std::move(slots);
+  pending->axis = static_cast<int>(in.axis);
+  pending->adjust = in.args.size() < 2 || in.args[1].keyword != 1;
+  const size_t n = pending->slots.size();
+  if (n > kMadeAtOnce) {
+    // One task for all the parts; each part's seed uses the ordinal it
+    // would have had made at once.
+    pending->seed = op.task.shape.seed;
+    pending->depth = op.task.shape.depth;
+    pending->first_ordinal = op.ordinal;
+    op.ordinal += n;
+    Task rest;
+    rest.frame = op.task.frame;
+    rest.rule = op.task.rule;
+    rest.parts = std::move(pending);
+    rest.next = 0;
+    rest.end = static_cast<uint32_t>(n);
+    op.kids.push_back(std::move(rest));
+    return op.Ok();
   }
+  for (size_t i = 0; i < n; ++i) op.AddChild(SplitPart(*pending, i), pending->slots[i].part->body.get());
   return op.Ok();
+}
+
+ShapeState SplitPart(const PendingParts& parts, size_t i) {
+  const ShapeState& cur = parts.parent;
+  const int k = parts.axis;
+  const SplitSlot& slot = parts.slots[i];
+  ShapeState child = Successor(cur);
+  child.scope = cur.scope;
+  child.scope.origin += cur.scope.axis[k] * slot.lo;
+  child.scope.size[k] = slot.hi - slot.lo;
+  geo::ClipSlab(cur.geom, k, slot.lo, slot.hi, child.geom);
+  if (parts.adjust && !child.geom.empty()) {
+    // CGA's default: the child's scope fits its geometry.
+    geo::FitScope(child.scope, child.geom);
+  }
+  child.comp_index = cur.comp_index;
+  child.comp_total = cur.comp_total;
+  child.split_index = static_cast<int32_t>(i);
+  child.split_total = static_cast<int32_t>(parts.slots.size());
+  return child;
 }
 
 bool Repeat(OpCall& op) {

@@ -66,6 +66,35 @@ P --> case split.index == 1 && split.total == 2 : Upper. else : Lower.)",
   EXPECT_EQ(Terminals(d.summary, "Lower"), 1u);
 }
 
+// A split into more than 64 parts leaves one task for all of them and makes
+// each part when the derivation reaches it: each part must be the shape, seed
+// and index it would have been made at once. The first 60 of 5,000 parts
+// against a split that makes its 60 parts at once, and 5,000 parts on one
+// thread against two.
+TEST(Split, PartsMadeAsTheDerivationReachesThemAreThoseMadeAtOnce) {
+  const char* grammar = R"(Lot --> split(x) { 0.002 : P }*
+P --> color(rand(), rand(), split.index / 5000) extrude(rand(1, 2)) P.)";
+  DeriveOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  Derived many = DeriveText(grammar, {Box(10, 0, 1)}, one);
+  Derived many2 = DeriveText(grammar, {Box(10, 0, 1)}, two);
+  Derived few = DeriveText(grammar, {Box(0.12, 0, 1)}, one);
+  ASSERT_TRUE(many.result.ok() && many2.result.ok() && few.result.ok());
+  const Mesh &a = many.result.mesh, &b = few.result.mesh;
+  ASSERT_EQ(a.instance_starts.size(), 5000u);
+  ASSERT_EQ(b.instance_starts.size(), 60u);
+  const size_t verts = b.vertex_count();
+  ASSERT_LT(verts, a.vertex_count());
+  for (size_t i = 0; i < 3 * verts; ++i) ASSERT_EQ(a.positions[i], b.positions[i]) << i;
+  for (size_t t = 0; t < b.triangle_count(); ++t) {
+    ASSERT_EQ(a.materials[a.groups[a.triangle_group[t]].material].color,
+              b.materials[b.groups[b.triangle_group[t]].material].color);
+  }
+  EXPECT_TRUE(a.positions == many2.result.mesh.positions);
+  EXPECT_TRUE(a.triangle_group == many2.result.mesh.triangle_group);
+}
+
 TEST(Split, AClosedMassSplitsIntoClosedFloors) {
   Derived d = DeriveText("Lot --> extrude(9) split(y) { ~3 : Floor }*\nFloor --> comp(f) { top : T. | bottom : B. }");
   EXPECT_EQ(Terminals(d.summary, "T"), 3u);

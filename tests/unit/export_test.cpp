@@ -7,7 +7,14 @@
 #include <filesystem>
 #include <fstream>
 
+#include <fmt/format.h>
+
+#include <cstring>
+#include <random>
+#include <sstream>
+
 #include "runtime/export/export.h"
+#include "runtime/export/text_format.h"
 #include "test_support.h"
 
 namespace sg::test {
@@ -134,6 +141,92 @@ TEST(Export, AnUnwritablePathFailsWithoutLeavingFiles) {
   EXPECT_FALSE(WriteMesh(d.result.mesh, "/nonexistent-dir/out.glb", MeshFormat::Glb, error));
   EXPECT_NE(error.find("/nonexistent-dir/out.glb"), std::string::npos) << error;
   EXPECT_FALSE(fs::exists("/nonexistent-dir"));
+}
+
+// The OBJ writer's numbers against fmt's "{}" (the shortest form that reads
+// back): every thousandth below 8192 with both signs (the fast path's domain
+// and past it), random bit patterns, and the edges.
+TEST(TextFormat, FloatsAreTheShortestFormFmtWrites) {
+  char buf[64];
+  size_t mismatches = 0;
+  auto check = [&](float x) {
+    std::string ours(buf, text::AppendFloat(buf, x));
+    std::string want = fmt::format("{}", x);
+    if (ours != want && ++mismatches <= 5) ADD_FAILURE() << fmt::format("{:.9g}: {} instead of {}", x, ours, want);
+  };
+  for (int k = 0; k <= 8192000; k += 3) {
+    check(static_cast<float>(k / 1000.0));
+    check(-static_cast<float>(k / 1000.0));
+  }
+  std::mt19937 rng(7);
+  for (int i = 0; i < 1000000; ++i) {
+    uint32_t bits = rng();
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    check(f);
+  }
+  for (float f : {0.0f, -0.0f, 0.001f, 0.0009999f, 4095.999f, 4096.0f, 4096.5f, 16777215.0f, 16777216.0f, 1e-5f,
+                  1e7f, 1e16f, 3.4028235e38f, 1.17549435e-38f, 1e-45f, INFINITY, -INFINITY, NAN}) {
+    check(f);
+  }
+  EXPECT_EQ(mismatches, 0u);
+  for (uint32_t v : {0u, 9u, 10u, 99u, 100u, 65535u, 99999u, 100000u, 4294967295u}) {
+    EXPECT_EQ(std::string(buf, text::AppendU32(buf, v)), std::to_string(v));
+  }
+}
+
+// More vertices than one formatting job takes (65,536 lines), several groups
+// and instance nodes: the same bytes on 1, 2 and 3 threads, and every `v` line
+// reads back as the mesh's own position.
+TEST(Export, ObjBytesDoNotDependOnThreadsAndReadBackExactly) {
+  Derived d = DeriveText(R"(Lot --> extrude(31.7) comp(f) { top : Roof. | side : Facade }
+Facade --> split(y) { ~0.53 : split(x) { ~0.41 : color(split.index % 3 * 0.3, 0.5, 0.5) Tile. | 0.07 : Gap. }* }*
+)", {Box(43.3, 0, 37.9)});
+  ASSERT_TRUE(d.result.ok());
+  const Mesh& mesh = d.result.mesh;
+  ASSERT_GT(mesh.vertex_count(), 2u * 65536u);
+  fs::path dir = fs::temp_directory_path() / "sg_export_threads";
+  fs::create_directories(dir);
+  for (bool instances : {false, true}) {
+    std::string first;
+    for (int threads : {1, 2, 3}) {
+      ExportOptions o;
+      o.threads = threads;
+      o.instance_nodes = instances;
+      // The same name in each folder: the header names the MTL file.
+      fs::create_directories(dir / fmt::format("t{}", threads));
+      std::string path = (dir / fmt::format("t{}", threads) / "m.obj").string(), error;
+      ASSERT_TRUE(WriteMesh(mesh, path, MeshFormat::Obj, error, o)) << error;
+      std::ifstream in(path, std::ios::binary);
+      std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (threads == 1) {
+        first = bytes;
+      } else {
+        EXPECT_TRUE(bytes == first) << "threads " << threads << ", instance nodes " << instances;
+      }
+    }
+    std::istringstream lines(first);
+    std::string line;
+    size_t v = 0, f = 0;
+    bool exact = true;
+    while (std::getline(lines, line)) {
+      if (line.rfind("v ", 0) == 0) {
+        float xyz[3];
+        ASSERT_EQ(std::sscanf(line.c_str() + 2, "%f %f %f", &xyz[0], &xyz[1], &xyz[2]), 3) << line;
+        for (int k = 0; k < 3; ++k) exact = exact && xyz[k] == mesh.positions[3 * v + k];
+        ++v;
+      } else if (line.rfind("f ", 0) == 0) {
+        ++f;
+      }
+    }
+    EXPECT_TRUE(exact);
+    EXPECT_EQ(v, mesh.vertex_count());
+    EXPECT_EQ(f, mesh.triangle_count());
+    if (!instances) {
+      EXPECT_EQ(ReadTriangles((dir / "t2" / "m.obj").string()), mesh.triangle_count());
+    }
+  }
+  fs::remove_all(dir);
 }
 
 }  // namespace
