@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "extractor/verify.h"
+#include "runtime/geometry/polygons.h"
 
 namespace sg::extract {
 
@@ -216,29 +217,6 @@ std::vector<std::vector<uint32_t>> GrowRegions(const Model& m, const std::vector
   return out;
 }
 
-// 2-D convex hull (x, z) by Andrew's monotone chain.
-std::vector<std::pair<double, double>> Hull(std::vector<std::pair<double, double>> pts) {
-  std::sort(pts.begin(), pts.end());
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  if (pts.size() < 3) return pts;
-  auto cross = [](const std::pair<double, double>& o, const std::pair<double, double>& a,
-                  const std::pair<double, double>& b) {
-    return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first);
-  };
-  std::vector<std::pair<double, double>> h(2 * pts.size());
-  size_t k = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], pts[i]) <= 0) --k;
-    h[k++] = pts[i];
-  }
-  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], pts[i - 1]) <= 0) --k;
-    h[k++] = pts[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 }  // namespace
 
 double WrapDegrees(double deg) {
@@ -324,17 +302,17 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
   c.box = geo::Bounds();
   for (uint32_t v : verts) c.box.Add(m.positions[v]);
   // Yaw of the minimum-area footprint rectangle; ties prefer the world axes.
-  std::vector<std::pair<double, double>> pts;
+  std::vector<geo::Vec2> pts;
   pts.reserve(verts.size());
   for (uint32_t v : verts) pts.push_back({m.positions[v].x, m.positions[v].z});
-  std::vector<std::pair<double, double>> hull = Hull(pts);
+  const std::vector<geo::Vec2> hull = geo::ConvexHull(pts);
   double best_yaw = 0, best_area = 1e300;
   double scale = std::max(1e-12, geo::Length(c.box.max - c.box.min));
   auto rect_area = [&](double yaw) {
     double cs = std::cos(yaw * kDeg), sn = std::sin(yaw * kDeg);
     double lo0 = 1e300, hi0 = -1e300, lo2 = 1e300, hi2 = -1e300;
     for (const auto& p : hull) {
-      double u = p.first * cs - p.second * sn, w = p.first * sn + p.second * cs;
+      double u = p.x * cs - p.y * sn, w = p.x * sn + p.y * cs;
       lo0 = std::min(lo0, u);
       hi0 = std::max(hi0, u);
       lo2 = std::min(lo2, w);
@@ -347,7 +325,7 @@ void Describe(const Model& m, Component& c, const std::vector<uint32_t>& welded_
     for (size_t i = 0; i < hull.size(); ++i) {
       const auto& a = hull[i];
       const auto& b = hull[(i + 1) % hull.size()];
-      double dx = b.first - a.first, dz = b.second - a.second;
+      double dx = b.x - a.x, dz = b.y - a.y;
       if (std::hypot(dx, dz) < 1e-9 * scale) continue;
       double yaw = std::atan2(-dz, dx) / kDeg;
       yaw = std::fmod(yaw + 360.0, 90.0);

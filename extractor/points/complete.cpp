@@ -7,6 +7,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "runtime/geometry/polygons.h"
 #include "runtime/points/point_index.h"
 
 namespace sg::extract::points {
@@ -224,38 +225,24 @@ std::vector<std::pair<long, long>> Flood(PlaneRaster& r, std::vector<std::pair<l
 // both lost points) is then bounded by the outline the rest of the edge
 // gives. Row by row, the hull's span at the row's centre.
 bool MarkOutsideHull(PlaneRaster& r) {
-  std::vector<std::pair<double, double>> pts;
+  std::vector<geo::Vec2> pts;
   for (long b = 0; b < r.nv; ++b)
     for (long a = 0; a < r.nu; ++a)
       if (r.own[size_t(b * r.nu + a)]) pts.push_back({double(a) + 0.5, double(b) + 0.5});
   if (pts.size() < 3) return false;  // no area: the border flood is all there is
-  // Andrew's monotone chain.
-  std::sort(pts.begin(), pts.end());
-  auto cross = [](const auto& o, const auto& a, const auto& b) {
-    return (a.first - o.first) * (b.second - o.second) - (a.second - o.second) * (b.first - o.first);
-  };
-  std::vector<std::pair<double, double>> hull(2 * pts.size());
-  size_t k = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  for (size_t i = pts.size() - 1, t = k + 1; i-- > 0;) {
-    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  hull.resize(k > 1 ? k - 1 : k);
+  const std::vector<geo::Vec2> hull = geo::ConvexHull(pts);
+  if (hull.size() < 3) return false;
   for (long b = 0; b < r.nv; ++b) {
     double y = double(b) + 0.5, lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < hull.size(); ++i) {
-      const auto& p = hull[i];
-      const auto& q = hull[(i + 1) % hull.size()];
-      if ((p.second - y) * (q.second - y) > 0) continue;  // the edge does not reach the row
-      if (p.second == q.second) {
-        lo = std::min({lo, p.first, q.first}), hi = std::max({hi, p.first, q.first});
+      const geo::Vec2& p = hull[i];
+      const geo::Vec2& q = hull[(i + 1) % hull.size()];
+      if ((p.y - y) * (q.y - y) > 0) continue;  // the edge does not reach the row
+      if (p.y == q.y) {
+        lo = std::min({lo, p.x, q.x}), hi = std::max({hi, p.x, q.x});
         continue;
       }
-      double x = p.first + (y - p.second) * (q.first - p.first) / (q.second - p.second);
+      double x = p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
       lo = std::min(lo, x), hi = std::max(hi, x);
     }
     for (long a = 0; a < r.nu; ++a) {

@@ -6,6 +6,7 @@
 #include <CGAL/Polygon_2.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+#include <CGAL/convex_hull_2.h>
 #include <CGAL/create_offset_polygons_2.h>
 #include <CGAL/create_straight_skeleton_2.h>
 
@@ -202,6 +203,18 @@ bool InsetPolygon(const std::vector<Vec2>& ccw, double d, std::vector<std::vecto
     return false;
   }
   return true;
+}
+
+std::vector<Vec2> ConvexHull(const std::vector<Vec2>& pts) {
+  std::vector<Point> in;
+  in.reserve(pts.size());
+  for (const Vec2& p : pts) in.emplace_back(p.x, p.y);
+  std::vector<Point> hull;
+  CGAL::convex_hull_2(in.begin(), in.end(), std::back_inserter(hull));
+  std::vector<Vec2> out;
+  out.reserve(hull.size());
+  for (const Point& p : hull) out.push_back({p.x(), p.y()});
+  return out;
 }
 
 }  // namespace sg::geo

@@ -14,6 +14,11 @@ struct Vec2 {
   double x = 0, y = 0;
 };
 
+// The convex hull of points, counter-clockwise from the lowest-x (then
+// lowest-y) point, without points on its edges (CGAL's convex_hull_2, exact
+// predicates); fewer than three distinct points come back as they are, once.
+std::vector<Vec2> ConvexHull(const std::vector<Vec2>& pts);
+
 // Triangulates a simple polygon (any winding, possibly concave); appends index
 // triples into pts. False if the polygon is not simple.
 bool TriangulatePolygon(const std::vector<Vec2>& pts, std::vector<uint32_t>& triangles);
