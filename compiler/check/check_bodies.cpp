@@ -412,15 +412,24 @@ void Checker::LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& bo
     diags_.Emit(DiagKind::WrongArity, el.span, info.name, ArityText(info.min_args, info.max_args), argc);
     return;
   }
-  bool ok = true;
   ExprCtx ctx = ExprContextOf(rc);
   if (op == ir::OpKind::Set) {
     LowerSet(el, in, body, rc, known, ctx);
     return;
   }
+  std::deque<ast::Arg> replaced;
+  const std::vector<const ast::Arg*> args = ArgsWithKeywordsReplaced(op, el, replaced);
+  if (!LowerOperationArgs(op, el, args, in, ctx) || !LowerBlock(op, el, in, body, rc, known)) return;
+  UpdateKnownSize(in, known);
+  body.instrs.push_back(std::move(in));
+}
+
+// The operation's arguments, keywords CGA writes where splitgram takes a
+// number or an axis replaced (in `replaced`, which must outlive the result).
+std::vector<const ast::Arg*> Checker::ArgsWithKeywordsReplaced(ir::OpKind op, const ast::Element& el,
+                                                               std::deque<ast::Arg>& replaced) {
   // alignScopeToGeometry(up, largest|any|index, longest|any|index): the
   // keywords become -1 (largest, longest) or 0 (any).
-  std::deque<ast::Arg> replaced;
   std::vector<const ast::Arg*> args_of;
   for (size_t i = 0; i < el.args.size(); ++i) {
     const ast::Expr& v = *el.args[i].value;
@@ -456,6 +465,16 @@ void Checker::LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& bo
     }
     args_of.push_back(&a);
   }
+  return args_of;
+}
+
+// Lowers each argument by its kind and checks what the operation's
+// arguments say together; false when one was wrong (reported).
+bool Checker::LowerOperationArgs(ir::OpKind op, const ast::Element& el, const std::vector<const ast::Arg*>& args_of,
+                                 ir::Instr& in, ExprCtx& ctx) {
+  const ir::OpInfo& info = ir::InfoOf(op);
+  const int argc = static_cast<int>(el.args.size());
+  bool ok = true;
   // CGA's r(scopeCenter, x, y, z): a leading pivot keyword.
   // CGA's extrude(world.y, h): a leading direction keyword.
   const char* kinds = op == ir::OpKind::Rotate && argc == 4    ? "knnn"
@@ -471,17 +490,23 @@ void Checker::LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& bo
   }
   if (ok) WarnUvSet(op, el, in);
   if (ok) ok = CheckKeywordPlaces(op, el, in);
-  if (!ok) {
-    return;
-  }
+  return ok;
+}
+
+// Lowers the operation's block (split parts, comp or setback cases, a
+// repeat's or scatter's body); false when it is missing, unexpected or wrong
+// (reported).
+bool Checker::LowerBlock(ir::OpKind op, const ast::Element& el, ir::Instr& in, ir::Body& body, RuleCtx& rc,
+                         KnownSize& known) {
+  const ir::OpInfo& info = ir::InfoOf(op);
   bool wants_block = info.block != ir::BlockKind::None;
   if (wants_block && !el.has_block) {
     diags_.Emit(DiagKind::MissingBlock, el.name_span, info.name);
-    return;
+    return false;
   }
   if (!wants_block && el.has_block) {
     diags_.Emit(DiagKind::UnexpectedBlock, el.name_span, info.name);
-    return;
+    return false;
   }
   switch (info.block) {
     case ir::BlockKind::Split:
@@ -497,7 +522,7 @@ void Checker::LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& bo
           el.parts[0].size_kind == ast::SizeKind::Floating) {
         diags_.Emit(DiagKind::SyntaxError, el.span,
                     "`repeat` takes one part: `{ size : body }` (an absolute or ' relative size)");
-        return;
+        return false;
       }
       in.parts = LowerSplitParts(el.parts, in.axis, rc, known, false);
       body.has_successors = true;
@@ -521,7 +546,7 @@ void Checker::LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& bo
     case ir::BlockKind::Bare: {
       if (el.parts.size() != 1 || el.parts[0].key || el.parts[0].kind != ast::Part::Kind::Sized) {
         diags_.Emit(DiagKind::SyntaxError, el.span, fmt::format("`{}` takes one body: `{{ Tree }}`", info.name));
-        return;
+        return false;
       }
       ir::SelectorCase only;
       only.span = el.parts[0].span;
@@ -537,8 +562,7 @@ void Checker::LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& bo
     case ir::BlockKind::None:
       break;
   }
-  UpdateKnownSize(in, known);
-  body.instrs.push_back(std::move(in));
+  return true;
 }
 
 // set(attr, value); set(material.color, c) and set(material.name, s) are

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <deque>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -228,6 +229,11 @@ class Checker {
   bool CheckKeywordPlaces(ir::OpKind op, const ast::Element& el, const ir::Instr& in);
   std::vector<std::string> KeywordsOf(ir::OpKind op) const;
   void LowerOperation(ir::OpKind op, const ast::Element& el, ir::Body& body, RuleCtx& rc, KnownSize& known);
+  std::vector<const ast::Arg*> ArgsWithKeywordsReplaced(ir::OpKind op, const ast::Element& el,
+                                                        std::deque<ast::Arg>& replaced);
+  bool LowerOperationArgs(ir::OpKind op, const ast::Element& el, const std::vector<const ast::Arg*>& args_of,
+                          ir::Instr& in, ExprCtx& ctx);
+  bool LowerBlock(ir::OpKind op, const ast::Element& el, ir::Instr& in, ir::Body& body, RuleCtx& rc, KnownSize& known);
   // set(attr, value); set(material.color, c) and set(material.name, s) are
   // color(c) and material(s); the other CGA shape attributes are ignored with a warning.
   void LowerSet(const ast::Element& el, ir::Instr& in, ir::Body& body, RuleCtx& rc, KnownSize& known, ExprCtx& ctx);
