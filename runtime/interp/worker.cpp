@@ -151,6 +151,59 @@ Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotC
   return Value::Float(0);
 }
 
+// A built-in function: rand, prob and listRandom draw from the shape's
+// stream; those that read the shape go to shape_builtins.h.
+Value Worker::EvalBuiltin(const ir::Expr& e, EvalCtx& ctx) {
+  auto b = static_cast<ir::BuiltinKind>(e.index);
+  Value args[3];
+  size_t n = std::min<size_t>(e.args.size(), 3);
+  for (size_t i = 0; i < n; ++i) args[i] = Eval(*e.args[i], ctx);
+  if (b == ir::BuiltinKind::Rand) {
+    double lo = n == 2 ? args[0].num : 0, hi = n == 2 ? args[1].num : n == 1 ? args[0].num : 1;
+    return Value::Float(lo + (hi - lo) * Rand01(ctx));
+  }
+  if (ir::NeedsShape(b)) return EvalShapeBuiltin(b, args, n, e, ctx);
+  if (b == ir::BuiltinKind::ListRandom) {
+    return Value::String(
+        ir::ListPick(args[0].type == ir::Type::String ? args[0].text() : args[0].ToString(), Rand01(ctx)));
+  }
+  if (b == ir::BuiltinKind::Prob) {
+    return Value::Bool(Rand01(ctx) < args[0].num);
+  }
+  ir::EvalResult r = ir::ApplyBuiltin(b, args, n);
+  if (!r.ok() && ctx.error.empty()) {
+    ctx.error = r.error;
+    ctx.error_span = e.span;
+  }
+  return r.value;
+}
+
+// A call of a grammar function: its arguments, then its locals, make its frame.
+Value Worker::EvalCall(const ir::Expr& e, EvalCtx& ctx) {
+  if (ctx.call_depth >= 256) {
+    if (ctx.error.empty()) {
+      ctx.error = fmt::format("function `{}` called itself more than 256 times deep", p_.functions[e.index].name);
+      ctx.error_span = e.span;
+    }
+    return Value::Float(0);
+  }
+  const ir::Function& fn = p_.functions[e.index];
+  Frame args;
+  args.reserve(e.args.size() + fn.locals.size());
+  for (const auto& a : e.args) args.push_back(Eval(*a, ctx));
+  const Frame* saved = ctx.frame;
+  ctx.frame = &args;
+  ++ctx.call_depth;
+  for (const auto& local : fn.locals) {
+    Value v = Eval(*local, ctx);
+    args.push_back(std::move(v));
+  }
+  Value v = Eval(*p_.functions[e.index].body, ctx);
+  --ctx.call_depth;
+  ctx.frame = saved;
+  return v;
+}
+
 Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
   if (!ctx.error.empty()) {
     return Value::Float(0);
@@ -169,54 +222,10 @@ Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
       return ctx.frame != nullptr && e.index < ctx.frame->size() ? (*ctx.frame)[e.index] : Value::Float(0);
     case ir::ExprOp::ShapeAttr:
       return EvalShapeAttr(static_cast<ir::ShapeAttrKind>(e.index), *ctx.shape, ctx.lot);
-    case ir::ExprOp::Builtin: {
-      auto b = static_cast<ir::BuiltinKind>(e.index);
-      Value args[3];
-      size_t n = std::min<size_t>(e.args.size(), 3);
-      for (size_t i = 0; i < n; ++i) args[i] = Eval(*e.args[i], ctx);
-      if (b == ir::BuiltinKind::Rand) {
-        double lo = n == 2 ? args[0].num : 0, hi = n == 2 ? args[1].num : n == 1 ? args[0].num : 1;
-        return Value::Float(lo + (hi - lo) * Rand01(ctx));
-      }
-      if (ir::NeedsShape(b)) return EvalShapeBuiltin(b, args, n, e, ctx);
-      if (b == ir::BuiltinKind::ListRandom) {
-        return Value::String(
-            ir::ListPick(args[0].type == ir::Type::String ? args[0].text() : args[0].ToString(), Rand01(ctx)));
-      }
-      if (b == ir::BuiltinKind::Prob) {
-        return Value::Bool(Rand01(ctx) < args[0].num);
-      }
-      ir::EvalResult r = ir::ApplyBuiltin(b, args, n);
-      if (!r.ok() && ctx.error.empty()) {
-        ctx.error = r.error;
-        ctx.error_span = e.span;
-      }
-      return r.value;
-    }
-    case ir::ExprOp::Function: {
-      if (ctx.call_depth >= 256) {
-        if (ctx.error.empty()) {
-          ctx.error = fmt::format("function `{}` called itself more than 256 times deep", p_.functions[e.index].name);
-          ctx.error_span = e.span;
-        }
-        return Value::Float(0);
-      }
-      const ir::Function& fn = p_.functions[e.index];
-      Frame args;
-      args.reserve(e.args.size() + fn.locals.size());
-      for (const auto& a : e.args) args.push_back(Eval(*a, ctx));
-      const Frame* saved = ctx.frame;
-      ctx.frame = &args;
-      ++ctx.call_depth;
-      for (const auto& local : fn.locals) {
-        Value v = Eval(*local, ctx);
-        args.push_back(std::move(v));
-      }
-      Value v = Eval(*p_.functions[e.index].body, ctx);
-      --ctx.call_depth;
-      ctx.frame = saved;
-      return v;
-    }
+    case ir::ExprOp::Builtin:
+      return EvalBuiltin(e, ctx);
+    case ir::ExprOp::Function:
+      return EvalCall(e, ctx);
     case ir::ExprOp::Select:
       return Eval(*e.args[0], ctx).truthy() ? Eval(*e.args[1], ctx) : Eval(*e.args[2], ctx);
     case ir::ExprOp::CompValues:
@@ -461,8 +470,8 @@ uint32_t Worker::GroupOf(uint32_t symbol, const ShapeState& shape, uint16_t face
     material_index_.emplace(hash, mi);
     out_.materials.push_back(std::move(m));
   }
-  auto [slot, added] = group_index_.try_emplace((uint64_t{symbol} << 32) | mi,
-                                                static_cast<uint32_t>(out_.groups.size()));
+  auto [slot, added] =
+      group_index_.try_emplace((uint64_t{symbol} << 32) | mi, static_cast<uint32_t>(out_.groups.size()));
   if (added) out_.groups.push_back({symbol, mi});
   const uint32_t gi = slot->second;
   last_symbol_ = symbol;

@@ -282,6 +282,8 @@ class Worker {
     }
   }
   Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotContext* lot);
+  Value EvalBuiltin(const ir::Expr& e, EvalCtx& ctx);
+  Value EvalCall(const ir::Expr& e, EvalCtx& ctx);
   Value EvalShapeBuiltin(ir::BuiltinKind b, const Value* args, size_t n, const ir::Expr& e, EvalCtx& ctx);
   const ir::Body* Select(const ir::Body* body, EvalCtx& ctx);
   // Makes the next part of a pending split and pushes it, with the task for
