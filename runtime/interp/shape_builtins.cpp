@@ -13,6 +13,7 @@
 #include "runtime/geometry/primitives.h"
 #include "runtime/geometry/scope_ops.h"
 #include "runtime/interp/derive.h"
+#include "runtime/mesh/texture.h"
 
 namespace sg {
 
@@ -112,6 +113,90 @@ std::string Search(const ShapeBuiltinCtx& c, std::string pattern) {
   std::string list;
   for (const std::string& f : found) list += f + ";";
   return list;
+}
+
+// The candidates of assetBestSize and its kin: a string list as it is, else
+// the files a fileSearch pattern finds.
+std::vector<std::string> Candidates(const ShapeBuiltinCtx& c, const std::string& query) {
+  std::string list = query.find(';') != std::string::npos || c.program->project_root.empty() ? query
+                                                                                              : Search(c, query);
+  std::vector<std::string> out;
+  size_t start = 0;
+  while (start < list.size()) {
+    size_t end = list.find(';', start);
+    if (end == std::string::npos) end = list.size();
+    if (end > start) out.push_back(list.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
+
+// The scope axes an axes selector names ("xz": 0 and 2), or false.
+bool AxesOf(const std::string& text, std::vector<int>& axes) {
+  axes.clear();
+  for (char ch : text) {
+    if (ch < 'x' || ch > 'z' || std::find(axes.begin(), axes.end(), ch - 'x') != axes.end()) return false;
+    axes.push_back(ch - 'x');
+  }
+  return !axes.empty();
+}
+
+// How far `size` is from the scope's on `axes`: the sum of |log(size /
+// scope)|, or with `ratio` the same after the best uniform scaling (the
+// proportions only). Axes where either is flat do not count.
+double Misfit(const Vec3& size, const Vec3& scope, const std::vector<int>& axes, bool ratio) {
+  std::vector<double> logs;
+  for (int k : axes) {
+    if (size[k] > 1e-12 && scope[k] > 1e-12) logs.push_back(std::log(size[k] / scope[k]));
+  }
+  double shift = 0;
+  if (ratio && !logs.empty()) {
+    // The median minimises the sum of absolute deviations.
+    std::vector<double> sorted = logs;
+    std::sort(sorted.begin(), sorted.end());
+    shift = sorted[sorted.size() / 2];
+  }
+  double sum = 0;
+  for (double l : logs) sum += std::fabs(l - shift);
+  return sum;
+}
+
+// The candidates ranked best first (ties in list order); those that cannot
+// be read are left out.
+bool RankCandidates(ir::BuiltinKind b, const Value* a, const ShapeBuiltinCtx& c, std::vector<std::string>& ranked,
+                    std::string& error) {
+  using B = ir::BuiltinKind;
+  const bool images = b == B::ImageBestRatio || b == B::ImageApproxRatio || b == B::ImagesSortRatio;
+  const bool ratio = images || b == B::AssetBestRatio || b == B::AssetApproxRatio || b == B::AssetsSortRatio;
+  std::vector<int> axes;
+  if (!AxesOf(Text(a[1]), axes) || (images && axes.size() != 2)) {
+    error = fmt::format("`{}` takes the axes {}, not `{}`", ir::InfoOf(b).name, images ? "xy, xz or yz" : "xy, xz, yz or xyz",
+                        Text(a[1]));
+    return false;
+  }
+  std::vector<std::pair<double, size_t>> fits;
+  const std::vector<std::string> names = Candidates(c, Text(a[0]));
+  for (size_t i = 0; i < names.size(); ++i) {
+    Project::Resolved where = ResolveAsset(*c.program, c.file, names[i]);
+    if (!where.ok()) continue;
+    Vec3 size;
+    std::string why;
+    if (images) {
+      int w = 0, h = 0;
+      if (!ImageFileSize(where.path, w, h, why)) continue;
+      size[axes[0]] = w;
+      size[axes[1]] = h;
+    } else {
+      std::shared_ptr<const Asset> asset = c.assets ? c.assets->Get(where.path, why) : nullptr;
+      if (!asset) continue;
+      size = asset->size;
+    }
+    fits.push_back({Misfit(size, c.scope->size, axes, ratio), i});
+  }
+  std::stable_sort(fits.begin(), fits.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  ranked.clear();
+  for (const auto& f : fits) ranked.push_back(names[f.second]);
+  return true;
 }
 
 }  // namespace
@@ -285,6 +370,33 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
         error = fmt::format("assetInfo takes sx, sy, sz, tx, ty or tz, not `{}`", what);
         return false;
       }
+      return true;
+    }
+    case B::AssetBestSize:
+    case B::AssetBestRatio:
+    case B::AssetApproxSize:
+    case B::AssetApproxRatio:
+    case B::AssetsSortSize:
+    case B::AssetsSortRatio:
+    case B::ImageBestRatio:
+    case B::ImageApproxRatio:
+    case B::ImagesSortRatio: {
+      std::vector<std::string> ranked;
+      if (!RankCandidates(b, a, c, ranked, error)) return false;
+      if (b == B::AssetsSortSize || b == B::AssetsSortRatio || b == B::ImagesSortRatio) {
+        std::string list;
+        for (const std::string& r : ranked) list += r + ";";
+        out = Value::String(list);
+        return true;
+      }
+      size_t pick = 0;
+      if (b == B::AssetApproxSize || b == B::AssetApproxRatio || b == B::ImageApproxRatio) {
+        // One of the n best: n below 1 counts as 1.
+        const double best = std::clamp(std::floor(a[2].num), 1.0, static_cast<double>(std::max<size_t>(ranked.size(), 1)));
+        const double draw = c.draw ? c.draw(c.draw_state) : 0.0;
+        pick = std::min(static_cast<size_t>(draw * best), static_cast<size_t>(best) - 1);
+      }
+      out = Value::String(pick < ranked.size() ? ranked[pick] : std::string());
       return true;
     }
     case B::Inside:

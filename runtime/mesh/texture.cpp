@@ -184,6 +184,33 @@ bool ReadImageFile(const std::string& path, TextureImage& out, std::string& erro
   return true;
 }
 
+bool ImageFileSize(const std::string& path, int& width, int& height, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = fmt::format("cannot open `{}`", path);
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  const std::string bytes = ss.str();
+  int comp = 0;
+  if (bytes.size() < static_cast<size_t>(INT32_MAX) &&
+      stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), static_cast<int>(bytes.size()), &width,
+                            &height, &comp)) {
+    return true;
+  }
+  // Formats stb does not read (SGI): decoded, sizes checked as for textures.
+  TextureImage image;
+  std::string why;
+  if (!DecodeImage(bytes, image, why)) {
+    error = fmt::format("`{}`: {}", path, why);
+    return false;
+  }
+  width = image.width;
+  height = image.height;
+  return true;
+}
+
 std::string EncodePng(const TextureImage& image) {
   std::string out;
   stbi_write_png_to_func(AppendBytes, &out, image.width, image.height, 4, image.rgba.data(), image.width * 4);

@@ -34,6 +34,9 @@ bool DecodeImage(const std::string& bytes, TextureImage& out, std::string& error
 // Reads and decodes an image file.
 bool ReadImageFile(const std::string& path, TextureImage& out, std::string& error);
 // PNG bytes of an image.
+// An image file's width and height in pixels, from its header where stb reads it.
+bool ImageFileSize(const std::string& path, int& width, int& height, std::string& error);
+
 std::string EncodePng(const TextureImage& image);
 // Whether encoded bytes are PNG or JPEG (what glTF may embed as they are).
 const char* GltfMimeType(const std::string& bytes);
