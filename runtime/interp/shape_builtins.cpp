@@ -1,12 +1,12 @@
 #include "runtime/interp/shape_builtins.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
-
-#include <fmt/format.h>
 
 #include "compiler/base/project.h"
 #include "compiler/ir/eval.h"
@@ -118,8 +118,7 @@ std::string Search(const ShapeBuiltinCtx& c, std::string pattern) {
 // The candidates of assetBestSize and its kin: a string list as it is, else
 // the files a fileSearch pattern finds.
 std::vector<std::string> Candidates(const ShapeBuiltinCtx& c, const std::string& query) {
-  std::string list = query.find(';') != std::string::npos || c.program->project_root.empty() ? query
-                                                                                              : Search(c, query);
+  std::string list = query.find(';') != std::string::npos || c.program->project_root.empty() ? query : Search(c, query);
   std::vector<std::string> out;
   size_t start = 0;
   while (start < list.size()) {
@@ -170,8 +169,8 @@ bool RankCandidates(ir::BuiltinKind b, const Value* a, const ShapeBuiltinCtx& c,
   const bool ratio = images || b == B::AssetBestRatio || b == B::AssetApproxRatio || b == B::AssetsSortRatio;
   std::vector<int> axes;
   if (!AxesOf(Text(a[1]), axes) || (images && axes.size() != 2)) {
-    error = fmt::format("`{}` takes the axes {}, not `{}`", ir::InfoOf(b).name, images ? "xy, xz or yz" : "xy, xz, yz or xyz",
-                        Text(a[1]));
+    error = fmt::format("`{}` takes the axes {}, not `{}`", ir::InfoOf(b).name,
+                        images ? "xy, xz or yz" : "xy, xz, yz or xyz", Text(a[1]));
     return false;
   }
   std::vector<std::pair<double, size_t>> fits;
@@ -303,8 +302,8 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
         return true;
       }
       if (what == "azimuth" || what == "zenith") {
-        Vec3 nrm = faces.empty() ? Vec3{0, 1, 0}
-                                 : geo::PolygonNormal(faces[0].data(), static_cast<uint32_t>(faces[0].size()));
+        Vec3 nrm =
+            faces.empty() ? Vec3{0, 1, 0} : geo::PolygonNormal(faces[0].data(), static_cast<uint32_t>(faces[0].size()));
         // North is -z, east +x (CityEngine's world frame).
         double v = what == "zenith" ? std::acos(std::clamp(nrm.y, -1.0, 1.0)) / kDeg
                                     : std::fmod(std::atan2(nrm.x, -nrm.z) / kDeg + 360.0, 360.0);
@@ -318,7 +317,8 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
     case B::GeometryDv: {
       std::string space = Text(a[1]);
       if (space != "unitSpace" && space != "uvSpace") {
-        error = fmt::format("{} takes unitSpace or uvSpace, not `{}`", b == B::GeometryDu ? "geometry.du" : "geometry.dv", space);
+        error = fmt::format("{} takes unitSpace or uvSpace, not `{}`",
+                            b == B::GeometryDu ? "geometry.du" : "geometry.dv", space);
         return false;
       }
       const Vec3& s = c.scope->size;
@@ -353,7 +353,8 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       std::string why;
       std::shared_ptr<const Asset> asset = where.ok() && c.assets ? c.assets->Get(where.path, why) : nullptr;
       if (!asset) {
-        std::string message = fmt::format("assetInfo: cannot read `{}`: {}", Text(a[0]), where.ok() ? why : where.error);
+        std::string message =
+            fmt::format("assetInfo: cannot read `{}`: {}", Text(a[0]), where.ok() ? why : where.error);
         if (c.missing_assets_warn && c.warning) {
           *c.warning = message + "; it gives 0 (--missing-assets warn)";
           out = Value::Float(0);
@@ -392,7 +393,8 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
       size_t pick = 0;
       if (b == B::AssetApproxSize || b == B::AssetApproxRatio || b == B::ImageApproxRatio) {
         // One of the n best: n below 1 counts as 1.
-        const double best = std::clamp(std::floor(a[2].num), 1.0, static_cast<double>(std::max<size_t>(ranked.size(), 1)));
+        const double n_best = std::isfinite(a[2].num) ? std::floor(a[2].num) : 1.0;
+        const double best = std::clamp(n_best, 1.0, static_cast<double>(std::max<size_t>(ranked.size(), 1)));
         const double draw = c.draw ? c.draw(c.draw_state) : 0.0;
         pick = std::min(static_cast<size_t>(draw * best), static_cast<size_t>(best) - 1);
       }
