@@ -1,7 +1,8 @@
 // OBJ + MTL. The vertex, normal, texture-coordinate and face lines are cut
 // into jobs of kLinesPerJob lines; a window of jobs is formatted in parallel
-// (text_format.h), then written in order, so the file is the same for any
-// number of threads and memory stays at one window of text.
+// (text_format.h) while the one before it is written, in order, so the file
+// is the same for any number of threads and memory stays at two windows of
+// text.
 
 #include <algorithm>
 #include <cstring>
@@ -41,7 +42,8 @@ struct Job {
 // Neighbouring vertices share most coordinates (a face's corners, its
 // normal), so each component keeps the text of its last value.
 struct LastNumber {
-  uint32_t bits = 0x7fc00001;  // a NaN no float array holds after a real value
+  bool set = false;
+  uint32_t bits = 0;
   size_t size = 0;
   char text[text::kMaxNumberChars];
 };
@@ -57,11 +59,12 @@ char* FormatVectors(const float* values, size_t begin, size_t end, const char* t
       uint32_t bits;
       std::memcpy(&bits, &v[k], sizeof bits);
       LastNumber& l = last[k];
-      if (bits == l.bits) {
+      if (l.set && bits == l.bits) {
         // Whole-array copy: the buffer has kSlack bytes to spare at its end.
         std::memcpy(p, l.text, sizeof l.text);
       } else {
         char* e = text::AppendFloat(p, v[k]);
+        l.set = true;
         l.bits = bits;
         l.size = static_cast<size_t>(e - p);
         // Fixed-size copies compile to a few moves; the bytes past the number
