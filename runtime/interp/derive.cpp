@@ -113,31 +113,19 @@ void Collect(Chunk& root, Shared& shared, Mesh& mesh, std::vector<std::string>& 
   mesh.symbol_instances.assign(program.symbols.size(), 0);
   // Where mesh.materials holds each material (by MaterialHash) and
   // mesh.groups each (symbol, material) pair.
-  std::unordered_multimap<size_t, uint32_t> material_index;
+  MaterialIndex material_index;
   std::unordered_map<uint64_t, uint32_t> group_index;
   for (Chunk* c : order) {
     uint32_t base = static_cast<uint32_t>(mesh.positions.size() / 3);
     // Map local materials and groups to global ones by first appearance.
     std::vector<uint32_t> mat_map(c->materials.size()), group_map(c->groups.size());
     for (size_t i = 0; i < c->materials.size(); ++i) {
-      const size_t hash = MaterialHash(c->materials[i]);
-      uint32_t mi = static_cast<uint32_t>(mesh.materials.size());
-      for (auto [it, end] = material_index.equal_range(hash); it != end; ++it) {
-        if (mesh.materials[it->second] == c->materials[i]) {
-          mi = it->second;
-          break;
-        }
-      }
-      if (mi == mesh.materials.size()) {
-        material_index.emplace(hash, mi);
-        mesh.materials.push_back(c->materials[i]);
-      }
-      mat_map[i] = mi;
+      mat_map[i] = material_index.FindOrAdd(mesh.materials, c->materials[i]);
     }
     for (size_t i = 0; i < c->groups.size(); ++i) {
       MeshGroup g{c->groups[i].first, mat_map[c->groups[i].second]};
-      auto [slot, added] = group_index.try_emplace((uint64_t{g.symbol} << 32) | g.material,
-                                                   static_cast<uint32_t>(mesh.groups.size()));
+      auto [slot, added] =
+          group_index.try_emplace((uint64_t{g.symbol} << 32) | g.material, static_cast<uint32_t>(mesh.groups.size()));
       if (added) mesh.groups.push_back(g);
       group_map[i] = slot->second;
     }

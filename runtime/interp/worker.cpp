@@ -456,20 +456,7 @@ uint32_t Worker::GroupOf(uint32_t symbol, const ShapeState& shape, uint16_t face
     if (mat) m.name = *mat;
     if (texture != nullptr) m.texture = *texture;
   }
-  // Looked up by hash: a grammar that colours every shape its own way makes
-  // as many materials as shapes.
-  const size_t hash = MaterialHash(m);
-  uint32_t mi = static_cast<uint32_t>(out_.materials.size());
-  for (auto [it, end] = material_index_.equal_range(hash); it != end; ++it) {
-    if (out_.materials[it->second] == m) {
-      mi = it->second;
-      break;
-    }
-  }
-  if (mi == out_.materials.size()) {
-    material_index_.emplace(hash, mi);
-    out_.materials.push_back(std::move(m));
-  }
+  const uint32_t mi = material_index_.FindOrAdd(out_.materials, std::move(m));
   auto [slot, added] =
       group_index_.try_emplace((uint64_t{symbol} << 32) | mi, static_cast<uint32_t>(out_.groups.size()));
   if (added) out_.groups.push_back({symbol, mi});

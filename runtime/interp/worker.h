@@ -313,7 +313,7 @@ class Worker {
   uint32_t last_group_ = 0;
   // Where out_.materials holds each material (by MaterialHash) and
   // out_.groups each (symbol, material) pair.
-  std::unordered_multimap<size_t, uint32_t> material_index_;
+  MaterialIndex material_index_;
   std::unordered_map<uint64_t, uint32_t> group_index_;
   std::vector<uint32_t> tri_scratch_;
   std::vector<geo::Vec2> flat_scratch_;

@@ -10,6 +10,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "runtime/mesh/big_vector.h"
@@ -46,6 +47,26 @@ inline size_t MaterialHash(const MeshMaterial& m) {
   }
   return h * 1000003u ^ (m.texture_data ? m.texture_data->size() + 1 : 0);
 }
+
+// Finds each material's place in a list by MaterialHash, adding the ones not
+// there yet: a grammar that colours every shape its own way makes as many
+// materials as shapes, so a scan per lookup would be quadratic.
+class MaterialIndex {
+ public:
+  uint32_t FindOrAdd(std::vector<MeshMaterial>& materials, MeshMaterial m) {
+    const size_t hash = MaterialHash(m);
+    for (auto [it, end] = index_.equal_range(hash); it != end; ++it) {
+      if (materials[it->second] == m) return it->second;
+    }
+    const auto at = static_cast<uint32_t>(materials.size());
+    index_.emplace(hash, at);
+    materials.push_back(std::move(m));
+    return at;
+  }
+
+ private:
+  std::unordered_multimap<size_t, uint32_t> index_;
+};
 
 struct MeshSymbol {
   std::string name;

@@ -168,7 +168,10 @@ bool DecodeImage(const std::string& bytes, TextureImage& out, std::string& error
   return true;
 }
 
-bool ReadImageFile(const std::string& path, TextureImage& out, std::string& error) {
+namespace {
+
+// A file's bytes, or false with "cannot open `path`".
+bool ReadBytes(const std::string& path, std::string& bytes, std::string& error) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     error = fmt::format("cannot open `{}`", path);
@@ -176,8 +179,17 @@ bool ReadImageFile(const std::string& path, TextureImage& out, std::string& erro
   }
   std::ostringstream ss;
   ss << in.rdbuf();
+  bytes = ss.str();
+  return true;
+}
+
+}  // namespace
+
+bool ReadImageFile(const std::string& path, TextureImage& out, std::string& error) {
+  std::string bytes;
+  if (!ReadBytes(path, bytes, error)) return false;
   std::string why;
-  if (!DecodeImage(ss.str(), out, why)) {
+  if (!DecodeImage(bytes, out, why)) {
     error = fmt::format("`{}`: {}", path, why);
     return false;
   }
@@ -185,14 +197,8 @@ bool ReadImageFile(const std::string& path, TextureImage& out, std::string& erro
 }
 
 bool ImageFileSize(const std::string& path, int& width, int& height, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = fmt::format("cannot open `{}`", path);
-    return false;
-  }
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  const std::string bytes = ss.str();
+  std::string bytes;
+  if (!ReadBytes(path, bytes, error)) return false;
   int comp = 0;
   if (bytes.size() < static_cast<size_t>(INT32_MAX) &&
       stbi_info_from_memory(reinterpret_cast<const stbi_uc*>(bytes.data()), static_cast<int>(bytes.size()), &width,
