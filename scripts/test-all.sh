@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite. First the Release build and every ctest test (labels
 # unit, golden, bad, realdata); then, unless SPLITGRAM_QUICK=1, the asan preset (clang,
-# AddressSanitizer + UndefinedBehaviorSanitizer) running the same tests (but the two
-# whole-library gates) and the
+# AddressSanitizer + UndefinedBehaviorSanitizer) running the same tests (but the
+# longest, listed below) and the
 # fuzz targets for FUZZ_SECONDS each, and the tsan preset running the unit
 # tests (among them Concurrency.ManyLotsOnAllThreadsMatchOneThread) under
 # ThreadSanitizer.
@@ -15,13 +15,31 @@ if [ "${SPLITGRAM_QUICK:-0}" = 1 ]; then
 fi
 cmake --preset asan
 cmake --build --preset asan
-# The two whole-library gates (every shared model extracted, derived and
-# compared; every model widened) run in the Release stage above; under ASan
-# they would take twelve minutes, and each model's round trip, which runs the
-# same extractor code, is a test of its own here (roundtrip/flightgear/...).
+# Every test ran in the Release stage above. Under the sanitizers the tests run
+# 5-10x slower, so these stages leave out the longest ones whose code paths
+# shorter tests also take (CI has 45 minutes in all):
+#  - the two whole-library gates (every shared model extracted, derived and
+#    compared; every model widened), twelve minutes under ASan;
+#  - the Zurich city library (264 s), the Figure 7 guided search (157 s), the
+#    IFC and Easy3D round trips (62-111 s), the scan completion (54 s) and the
+#    bundled city block CLI run (44 s): Rotterdam, the other guided tests, the
+#    small round trips and PointsComplete take the same code;
+#  - 21 of the 61 FlightGear round trips: of the Retail and Industrial families
+#    one wide, one combined and one tiny model stay (Retail130x65Combo,
+#    Industrial110x185, Industrial10x20), and every other family stays whole.
+asan_skip='^roundtrip/(library_gate|resize_wider|fzk_haus|easy3d_building|easy3d_house)$'
+asan_skip+='|^City\.ZurichBecomesALibraryAndTheCitiesBuildEachOther$'
+asan_skip+='|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$'
+asan_skip+='|^PointsRealdata\.CompletionFillsHolesInAScanOfAGrammarsBuilding$'
+asan_skip+='|^CliCity\.TheBundledBlockBecomesALibraryAndCityJsonAgain$'
+asan_skip+='|^roundtrip/flightgear/Retail(65x55|50x40|75x60dr|90x50|100x55|40x40dr|40x40|75x50|35x35)$'
+asan_skip+='|^roundtrip/flightgear/Industrial(150x115|85x160|100x70|130x95|120x90|100x90|55x35|70x75|60x50|50x100|50x75|35x55|70x60)$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
-  -E '^roundtrip/(library_gate|resize_wider)$'
+  -E "$asan_skip"
 bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-60}"
 cmake --preset tsan
 cmake --build --preset tsan --target sg_unit_tests splitgram
-TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan -L unit -E "^fuzz/" --output-on-failure -j2
+# The two single-threaded long runs (guided search, the city block CLI) stay
+# out here too; every test that runs work on several threads stays in.
+TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan -L unit --output-on-failure -j2 \
+  -E '^fuzz/|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$|^CliCity\.TheBundledBlockBecomesALibraryAndCityJsonAgain$'
