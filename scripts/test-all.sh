@@ -24,9 +24,12 @@ cmake --build --preset asan
 #    IFC and Easy3D round trips (62-111 s), the scan completion (54 s) and the
 #    bundled city block CLI run (44 s): Rotterdam, the other guided tests, the
 #    small round trips and PointsComplete take the same code;
-#  - 21 of the 61 FlightGear round trips: of the Retail and Industrial families
+#  - 39 of the 61 FlightGear round trips: of the Retail and Industrial families
 #    one wide, one combined and one tiny model stay (Retail130x65Combo,
-#    Industrial110x185, Industrial10x20), and every other family stays whole.
+#    Industrial110x185, Industrial10x20), of the generic skyscrapers one, of
+#    the towers the two whose footprints are polygons (tower-grey-black,
+#    tower-h-striped) and one striped, of the offices three, and one each of
+#    the petrol stations and the tecalemit pair.
 asan_skip='^roundtrip/(library_gate|resize_wider|fzk_haus|easy3d_building|easy3d_house)$'
 asan_skip+='|^City\.ZurichBecomesALibraryAndTheCitiesBuildEachOther$'
 asan_skip+='|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$'
@@ -34,6 +37,10 @@ asan_skip+='|^PointsRealdata\.CompletionFillsHolesInAScanOfAGrammarsBuilding$'
 asan_skip+='|^CliCity\.TheBundledBlockBecomesALibraryAndCityJsonAgain$'
 asan_skip+='|^roundtrip/flightgear/Retail(65x55|50x40|75x60dr|90x50|100x55|40x40dr|40x40|75x50|35x35)$'
 asan_skip+='|^roundtrip/flightgear/Industrial(150x115|85x160|100x70|130x95|120x90|100x90|55x35|70x75|60x50|50x100|50x75|35x55|70x60)$'
+asan_skip+='|^roundtrip/flightgear/generic_skyscraper_0[2-9]$'
+asan_skip+='|^roundtrip/flightgear/tower-(blue-white|glass-dark-blue|square-dark)$'
+asan_skip+='|^roundtrip/flightgear/Office(15x15|17x17|26x22|30x22)$'
+asan_skip+='|^roundtrip/flightgear/(Petrolstation2|tecalemit-ba)$'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "$asan_skip"
 bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-60}"
