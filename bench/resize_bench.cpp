@@ -123,18 +123,13 @@ int main(int argc, char** argv) {
     }
     DiagnosticEngine diags;
     Compilation c = CompileFile((out / (extract::GrammarStem(path) + ".sg")).string(), diags);
-    if (!c.program || (!c.program->start_scope && c.program->start_lot.size() < 3)) continue;
-    // The recorded start: a box, or a massing grammar's lot (its first edge
-    // and the next as width and depth).
-    std::array<double, 3> sc{0, 0, 0};
-    if (c.program->start_scope) {
-      sc = *c.program->start_scope;
-    } else {
-      const auto& l = c.program->start_lot;
-      sc = {std::hypot(l[1][0] - l[0][0], l[1][1] - l[0][1]), 1, std::hypot(l[2][0] - l[1][0], l[2][1] - l[1][1])};
-    }
+    if (!c.program) continue;
+    // The recorded start: a box, or a massing grammar's lot (its extent
+    // along its first edge and across it).
+    const std::optional<Vec3> sc = RecordedScope(*c.program);
+    if (!sc) continue;
     DeriveResult a, b;
-    if (!DeriveOn(*c.program, {sc[0], sc[1], sc[2]}, a) || !DeriveOn(*c.program, {1.5 * sc[0], sc[1], sc[2]}, b)) {
+    if (!DeriveOn(*c.program, *sc, a) || !DeriveOn(*c.program, {1.5 * sc->x, sc->y, sc->z}, b)) {
       fmt::print("{:<34} derive failed\n", fs::path(path).filename().string());
       continue;
     }

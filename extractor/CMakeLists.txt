@@ -10,6 +10,7 @@ add_library(sg_extractor STATIC
   looks.cpp
   facade.cpp
   massing.cpp
+  outline.cpp
   evaluate.cpp
   guide.cpp
   city.cpp

@@ -144,9 +144,10 @@ class Builder {
   double RoundRatio(double r) const;
   std::string TileKey(const FacadeCell& split, const FacadeRun& run) const;
   void TileSteps(const FacadeCell* trees, size_t count);
+  void GroupFaces(const std::vector<MassingFace>& faces, ast::Element& comp) const;
   std::map<std::string, double> tile_step_;  // tile key -> the step its attr gets
   std::set<std::string> tile_split_;         // tile keys whose runs need steps of their own
-  bool floors_imposed_[4] = {false, false, false, false};  // faces cut along another face's storey lines
+  std::vector<char> floors_imposed_;  // per face: cut along another face's storey lines
   std::vector<ast::Element> TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   std::vector<ast::Element> SharedCell(const MassingFace& face, const FacadeCell& cell, int role, const std::string& base);
   void PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope, const geo::Bounds& box);

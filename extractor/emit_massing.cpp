@@ -338,7 +338,7 @@ ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, co
 
 ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, int role) {
   const int k = cell.axis;
-  const bool imposed = role == kFacade && k == 1 && floors_imposed_[static_cast<int>(face.side)];
+  const bool imposed = role == kFacade && k == 1 && floors_imposed_[static_cast<size_t>(face.index)];
   std::vector<FacadeRun> runs = FindRuns(cell, cut_eps_, imposed ? 1 : 2);
   // Of a face cut along storey lines, the storeys above its first band.
   if (imposed) {
@@ -410,14 +410,53 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
   return e;
 }
 
+// The faces' parts of comp(f), written one per face index (`k : Facade2`,
+// the bottom is face 0) until equal rules are merged: then each side's
+// selector (front, right, back, left) where the faces it takes have one
+// body, `side` where all do, and the face's index where faces of one side
+// differ (an L block's two fronts).
+void Builder::GroupFaces(const std::vector<MassingFace>& faces, ast::Element& comp) const {
+  std::vector<ast::Part> parts = std::move(comp.parts);
+  comp.parts.clear();
+  auto key = [&](size_t i) {
+    const ast::Element& e = parts[i].body->elements.front();
+    return fmt::format("{}|{}|{}", static_cast<int>(e.kind), e.name, e.leaf);
+  };
+  auto as = [&](size_t i, ast::ExprPtr selector) {
+    parts[i].key = std::move(selector);
+    comp.parts.push_back(std::move(parts[i]));
+  };
+  bool all_alike = true;
+  for (size_t i = 1; i < faces.size(); ++i) all_alike &= key(i) == key(0);
+  if (all_alike && !faces.empty()) {
+    as(0, Name("side"));
+  } else {
+    for (int side = 0; side < 4; ++side) {
+      std::vector<size_t> of;
+      for (size_t i = 0; i < faces.size(); ++i) {
+        if (static_cast<int>(faces[i].side) == side) of.push_back(i);
+      }
+      bool alike = true;
+      for (size_t i : of) alike &= key(i) == key(of[0]);
+      if (of.empty()) continue;
+      if (alike) {
+        as(of[0], Name(kSideName[side]));
+      } else {
+        for (size_t i : of) as(i, Num(faces[i].index + 1));
+      }
+    }
+  }
+  for (size_t i = faces.size(); i < parts.size(); ++i) comp.parts.push_back(std::move(parts[i]));
+}
+
 EmitResult Builder::RunMassing(const Massing& ms) {
   cut_eps_ = std::max(1e-4 * m_.diagonal, 4 * seg_.noise);
   // The faces cut into splits; recurring cells counted first, so that the
   // second use of a cell finds the rule the first made.
-  FacadeCell trees[4];
-  MassingFace face_of[4];
-  for (int i = 0; i < 4; ++i) {
-    face_of[i] = ms.faces[i];
+  const size_t faces = ms.faces.size();
+  std::vector<FacadeCell> trees(faces);
+  std::vector<MassingFace> face_of = ms.faces;
+  for (size_t i = 0; i < faces; ++i) {
     MassingFace& f = face_of[i];
     trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
     // A face whose walls leave openings in the cells between its parts (a
@@ -466,8 +505,8 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       for (size_t k = 0; k <= r.count; ++k) floor_lines.push_back(r.start + static_cast<double>(k) * r.step);
     }
   }
-  for (int i = 0; i < 4; ++i) {
-    floors_imposed_[i] = false;
+  floors_imposed_.assign(faces, 0);
+  for (size_t i = 0; i < faces; ++i) {
     if (floor_lines.empty()) continue;
     bool has_run = false;
     if (trees[i].axis == 1) has_run = !FindRuns(trees[i], cut_eps_, 2).empty();
@@ -477,7 +516,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     FacadeCell again = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1, &floor_lines, &along_lines);
     if (along_lines) {
       trees[i] = std::move(again);
-      floors_imposed_[i] = true;
+      floors_imposed_[i] = 1;
     }
   }
   for (const FacadeCell& t : trees) {
@@ -485,14 +524,16 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       if (!c.wall()) ++cell_uses_[c.signature];
     });
   }
-  TileSteps(trees, 4);
+  TileSteps(trees.data(), trees.size());
   // Facades: one rule per distinct face (its cuts and its wall).
   std::vector<ast::Element> mass;
   ast::Element comp = Block("comp", {"f"});
   std::map<std::string, std::string> facade_rule;
   const char* facade_base[4] = {"Facade", "SideFacade", "BackFacade", "SideFacade"};
-  for (int i = 0; i < 4; ++i) {
+  std::vector<std::vector<ast::Element>> face_body(faces);
+  for (size_t i = 0; i < faces; ++i) {
     const MassingFace& f = face_of[i];
+    const char* base = facade_base[static_cast<int>(f.side)];
     wall_terminal_ = f.wall_label >= 0 ? Base(d_.rules[static_cast<size_t>(f.wall_label)].name) : "";
     // The wall's look: its colour, and a texture projected over the face.
     std::vector<int> wall_nodes = f.walls;
@@ -500,13 +541,12 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     const geo::Scope face_scope = FrameScope(f.frame);
     SurfaceLook look = LookOf(m_, seg_, d_, wall_nodes, &face_scope, cut_eps_);
     if (look.material >= 0 && TexturePath(look.material).empty()) look.material = -1;
-    std::vector<ast::Element> body;
+    std::vector<ast::Element>& body = face_body[i];
     if (trees[i].wall() && look.found && !look.one_colour && (look.material < 0 || look.agreement < 0.99)) {
       // A whole-wall face that neither one colour nor one projected texture
       // shows as it was: the wall's own triangles, with their materials and
       // texture coordinates, as an asset the face stretches.
-      body.push_back(Successor(WallAsset(facade_base[i], f.frame, look.triangles)));
-      comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name(kSideName[i]), std::move(body)));
+      body.push_back(Successor(WallAsset(base, f.frame, look.triangles)));
       continue;
     }
     wall_terminal_ = Looked(wall_terminal_, look);
@@ -519,7 +559,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       if (it != facade_rule.end()) {
         name = it->second;
       } else {
-        name = NewRuleName(facade_base[i]);
+        name = NewRuleName(base);
         facade_rule[key] = name;
         std::vector<ast::Element> cells = CellBody(f, trees[i], kFacade);
         if (look.material >= 0) cells.insert(cells.begin(), Projection(look));
@@ -529,7 +569,9 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     } else {
       body.push_back(Nil());
     }
-    comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name(kSideName[i]), std::move(body)));
+  }
+  for (size_t i = 0; i < faces; ++i) {
+    comp.parts.push_back(Sized(ast::SizeKind::Absolute, Num(face_of[i].index + 1), std::move(face_body[i])));
   }
   // The roof.
   {
@@ -618,6 +660,9 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (ast::Decl& r : rules_) all.push_back(std::move(r));
   for (ast::Decl& r : look_rules_) all.push_back(std::move(r));
   MergeEqualRules(all);
+  for (ast::Decl& r : all) {
+    if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
+  }
   for (ast::Decl& r : label_rules) all.push_back(std::move(r));
   rules_ = std::move(all);
   return Finish(rules_.size());

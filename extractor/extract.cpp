@@ -185,16 +185,27 @@ bool ExtractModel(Model model, double read_seconds, const std::string& out_dir, 
                                   e.emitted.assets.size())});
   t0 = std::chrono::steady_clock::now();
   std::string why;
-  if (!EvaluateFile(grammar, e.values, why)) {
+  // The placement form's derivation, for the massing form to be measured against.
+  DeriveResult placed;
+  const bool keep_placed = options.massing && options.massing_measure && !options.massing_force;
+  if (!EvaluateFile(grammar, e.values, why, keep_placed ? &placed : nullptr)) {
     error = fmt::format("the written grammar `{}` does not derive (a bug in the extractor): {}", grammar, why);
     return false;
   }
   e.stages.push_back({"evaluate", Since(t0), FormatValues(e.values)});
-  if (options.massing && !TryMassing(e, out_dir, stem, options, error)) return false;
+  if (options.massing && !TryMassing(e, out_dir, stem, options, error, keep_placed ? &placed : nullptr)) return false;
   return true;
 }
 
 namespace {
+
+// The triangles an emitted grammar's assets hold (what the round trip counts
+// as stored).
+size_t StoredTriangles(const EmitResult& r) {
+  size_t n = 0;
+  for (const AssetOut& a : r.assets) n += a.bytes.empty() ? a.mesh.triangle_count() : 0;
+  return n;
+}
 
 Mesh ModelMesh(const Model& m) {
   Mesh mesh;
@@ -213,28 +224,27 @@ Mesh ModelMesh(const Model& m) {
   return mesh;
 }
 
-}  // namespace
-
-bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& stem, const ExtractOptions& options,
-                std::string& error) {
-  auto t0 = std::chrono::steady_clock::now();
+// One massing hypothesis (e.massing): written, derived, compared and
+// extracted again. When kept, e's grammar, values and stage line are the
+// massing form's (`before` opens the line); else `refused` says why, and
+// the caller writes the placement form back.
+bool TryOneMassing(Extraction& e, const std::string& out_dir, const std::string& stem, const ExtractOptions& options,
+                   const DeriveResult* placed, std::chrono::steady_clock::time_point t0, const std::string& before,
+                   std::string& refused, std::string& error) {
   const Model& m = e.model;
-  e.massing = FindMassing(m, e.segmentation, e.discovery, options.params);
   const Massing& ms = e.massing;
-  if (!ms.found) {
-    e.stages.push_back({"massing", Since(t0), fmt::format("none ({}); the placement form is kept", ms.why)});
-    return true;
-  }
   size_t items = 0, walls = 0;
   for (const MassingFace& f : ms.faces) {
     items += f.items.size();
     walls += f.walls.size() + f.shared_walls.size();
   }
-  std::string found = fmt::format("footprint {:.4g} x {:.4g} turned {:.4g} degrees, eave {:.4g}; {} wall parts, {} facade "
-                                  "parts, roof {}{}, {} parts placed as they are",
-                                  ms.lot.size.x, ms.lot.size.z, ms.lot.yaw, ms.lot.size.y, walls, items, RoofName(ms.roof),
-                                  ms.roof == RoofKind::None || ms.roof == RoofKind::Flat ? "" : fmt::format(" {:.4g}", ms.roof_angle),
-                                  ms.residual.size());
+  std::string found = fmt::format(
+      "footprint {:.4g} x {:.4g}{} turned {:.4g} degrees, eave {:.4g}; {} wall parts, {} facade "
+      "parts, roof {}{}, {} parts placed as they are",
+      ms.lot.size.x, ms.lot.size.z, ms.outline.size() == 4 ? "" : fmt::format(" ({} corners)", ms.outline.size()),
+      ms.lot.yaw, ms.lot.size.y, walls, items, RoofName(ms.roof),
+      ms.roof == RoofKind::None || ms.roof == RoofKind::Flat ? "" : fmt::format(" {:.4g}", ms.roof_angle),
+      ms.residual.size());
   EmitResult mass = EmitMassing(m, e.segmentation, e.discovery, options.params, stem, ms);
   if (!WriteGrammar(mass, out_dir, stem, error)) return false;
   std::string grammar = (fs::path(out_dir) / (stem + ".sg")).string();
@@ -255,6 +265,28 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
     why = fmt::format("its derivation lies {:.3g}% (Chamfer) and {:.3g}% (Hausdorff) of the diagonal from the model", chamfer,
                       hausdorff);
     keep = false;
+  }
+  if (keep && placed && !options.massing_force && ms.outline.size() > 4) {
+    // Over a polygon, no worse than the placement form: no more triangles
+    // stored in assets, and the same colours where the surfaces are
+    // coloured. (Not asked of a rectangle: some store a few more triangles
+    // than the placement form and show the model's colours better.)
+    const size_t stored = StoredTriangles(mass), placement = StoredTriangles(e.emitted);
+    if (stored > placement) {
+      why = fmt::format("its assets store {} triangles, the placement form's {}", stored, placement);
+      keep = false;
+    }
+    CompareOptions co;
+    co.samples = 20'000;
+    co.color = true;
+    Comparison colours;
+    std::string colour_why;
+    if (keep && CompareMeshes(placed->mesh, derived.mesh, co, colours, colour_why) && colours.has_color &&
+        colours.color_within < kMassingColor) {
+      why = fmt::format("{:.1f}% of its surface shows the placement form's colours (ΔE <= 2), under {:.0f}%",
+                        100 * colours.color_within, 100 * kMassingColor);
+      keep = false;
+    }
   }
   if (keep && options.massing_again && !options.massing_force) {
     // And extracting that derivation must give the massing form again, with
@@ -278,6 +310,7 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
     inner.massing_again = false;
     inner.massing_force = true;
     inner.massing_measure = false;
+    inner.footprints = ms.outline.size() > 4 ? Footprints::Polygon : Footprints::Rectangle;
     inner.stem = stem;
     inner.load.up = "y";
     std::string inner_error;
@@ -296,19 +329,46 @@ bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& st
     fs::remove_all(again, ec);
   }
   if (!keep) {
-    if (!WriteGrammar(e.emitted, out_dir, stem, error)) return false;
-    e.stages.push_back({"massing", Since(t0), fmt::format("{}; not kept: {}; the placement form is kept", found, why)});
+    refused = fmt::format("{}; not kept: {}", found, why);
     return true;
   }
   e.emitted = std::move(mass);
   e.values = values;
   e.massing_kept = true;
-  e.stages.push_back({"massing", Since(t0),
-                      fmt::format("{}; kept ({}): {} bytes, {} attrs, {} assets; {}", found,
-                                  options.massing_measure
-                                      ? fmt::format("derivation within {:.3g}% Chamfer, {:.3g}% Hausdorff", chamfer, hausdorff)
-                                      : std::string("derivation not compared"),
-                                  e.emitted.text.size(), e.emitted.attrs, e.emitted.assets.size(), FormatValues(e.values))});
+  e.stages.push_back(
+      {"massing", Since(t0),
+       fmt::format("{}{}; kept ({}): {} bytes, {} attrs, {} assets; {}", before, found,
+                   options.massing_measure
+                       ? fmt::format("derivation within {:.3g}% Chamfer, {:.3g}% Hausdorff", chamfer, hausdorff)
+                       : std::string("derivation not compared"),
+                   e.emitted.text.size(), e.emitted.attrs, e.emitted.assets.size(), FormatValues(e.values))});
+  return true;
+}
+
+}  // namespace
+
+bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& stem, const ExtractOptions& options,
+                std::string& error, const DeriveResult* placed) {
+  auto t0 = std::chrono::steady_clock::now();
+  std::vector<Massing> hypotheses =
+      FindMassings(e.model, e.segmentation, e.discovery, options.params, options.footprints);
+  if (!hypotheses[0].found) {
+    e.massing = std::move(hypotheses[0]);
+    e.stages.push_back({"massing", Since(t0), fmt::format("none ({}); the placement form is kept", e.massing.why)});
+    return true;
+  }
+  // Each footprint in turn (a polygon before its rectangle) until one is kept.
+  std::string refusals;
+  for (Massing& ms : hypotheses) {
+    e.massing = std::move(ms);
+    std::string refused;
+    if (!TryOneMassing(e, out_dir, stem, options, placed, t0, refusals, refused, error)) return false;
+    if (e.massing_kept) return true;
+    refusals += refused + "; then ";
+  }
+  if (!WriteGrammar(e.emitted, out_dir, stem, error)) return false;
+  refusals.resize(refusals.size() - std::string("; then ").size());
+  e.stages.push_back({"massing", Since(t0), refusals + "; the placement form is kept"});
   return true;
 }
 

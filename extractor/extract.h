@@ -62,13 +62,23 @@ struct ExtractOptions {
   // Compare the massing form's derivation with the model (off only for the
   // inner extraction of the fixed-point check, whose geometry was compared).
   bool massing_measure = true;
+  // Which footprints the massing tries (the inner extraction of the
+  // fixed-point check tries the one the outer massing has).
+  Footprints footprints = Footprints::Any;
 };
 
 // The massing step of ExtractModel: finds the massing, writes its form over
 // the placement form, derives and compares it, and writes the placement form
-// back when it does not match.
+// back when it does not match, or, over a polygon footprint, when it is worse
+// than the placement form (`placed`, that form's derivation, when given) on
+// what the round trip gates besides distance: the triangles its assets store
+// and the colours.
 bool TryMassing(Extraction& e, const std::string& out_dir, const std::string& stem, const ExtractOptions& options,
-                std::string& error);
+                std::string& error, const DeriveResult* placed = nullptr);
+
+// The colours a massing over a polygon must keep: this share of its samples
+// within ΔE 2 of the placement form's colours.
+constexpr double kMassingColor = 0.99;
 
 // Runs the pipeline and writes DIR/<stem>.sg with DIR/assets/<stem>/; false
 // with a reason when the model cannot be read, the output cannot be written,

@@ -1,14 +1,16 @@
 #include "extractor/massing.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include <fmt/format.h>
-
+#include "extractor/outline.h"
 #include "extractor/verify.h"
 #include "runtime/compare/compare.h"
 #include "runtime/geometry/footprint_ops.h"
+#include "runtime/geometry/polygons.h"
 
 namespace sg::extract {
 
@@ -123,13 +125,27 @@ bool WallPlanes(const Model& m, const Frame& f, double eps, Plane out[4]) {
   return true;
 }
 
+// A geometry's faces as triangles (nine numbers each): a fan for a convex
+// face, a constrained triangulation in its plane for a concave one (the top
+// of an L-shaped lot), as the derivation writes them.
 std::vector<double> Triangles(const geo::Geometry& g) {
   std::vector<double> out;
+  std::vector<uint32_t> tris;
+  std::vector<geo::Vec2> flat;
   for (const geo::Face& f : g.faces) {
     const Vec3* v = g.FaceVerts(f);
-    for (uint32_t i = 1; i + 1 < f.count; ++i) {
-      for (const Vec3* p : {&v[0], &v[i], &v[i + 1]}) out.insert(out.end(), {p->x, p->y, p->z});
+    const Vec3 n = geo::PolygonNormal(v, f.count);
+    tris.clear();
+    if (!geo::IsConvex(v, f.count, n)) {
+      const Vec3 u = geo::Normalized(v[1] - v[0]), w = geo::Cross(n, u);
+      flat.clear();
+      for (uint32_t i = 0; i < f.count; ++i) flat.push_back({geo::Dot(v[i], u), geo::Dot(v[i], w)});
+      if (!geo::TriangulatePolygon(flat, tris)) tris.clear();
     }
+    if (tris.empty()) {
+      for (uint32_t i = 1; i + 1 < f.count; ++i) tris.insert(tris.end(), {0, i, i + 1});
+    }
+    for (uint32_t i : tris) out.insert(out.end(), {v[i].x, v[i].y, v[i].z});
   }
   return out;
 }
@@ -259,8 +275,8 @@ bool SpreadWall(const Model& m, const Component& c, int node, double flat, doubl
     int found = -1;
     bool above = false;
     std::array<double, 6> tri{};
-    for (int i = 0; i < 4 && found < 0; ++i) {
-      const MassingFace& face = ms.faces[i];
+    for (int i = 0; i < static_cast<int>(ms.faces.size()) && found < 0; ++i) {
+      const MassingFace& face = ms.faces[static_cast<size_t>(i)];
       bool in_plane = true, inside = true, over = true;
       for (int k = 0; k < 3; ++k) {
         const Vec3 p = face.frame.ToLocal(m.positions[m.triangles[t][k]]);
@@ -288,8 +304,8 @@ bool SpreadWall(const Model& m, const Component& c, int node, double flat, doubl
     }
   }
   if (walls.empty()) return false;
-  for (const auto& [i, tri] : walls) ms.faces[i].wall_triangles.push_back(tri);
-  for (int i : faces) ms.faces[i].shared_walls.push_back(node);
+  for (const auto& [i, tri] : walls) ms.faces[static_cast<size_t>(i)].wall_triangles.push_back(tri);
+  for (int i : faces) ms.faces[static_cast<size_t>(i)].shared_walls.push_back(node);
   ms.roof_ends.insert(ms.roof_ends.end(), ends.begin(), ends.end());
   if (!ends.empty()) ms.roof_end_label_nodes.push_back(node);
   return true;
@@ -352,81 +368,58 @@ const char* RoofName(RoofKind k) {
 }
 
 std::vector<std::array<double, 2>> Massing::Footprint() const {
-  // Counter-clockwise seen from above with the first edge along lot x: the
-  // far side first, (0, D) to (W, D), then (W, 0) and (0, 0).
-  const double w = lot.size.x, dd = lot.size.z;
   std::vector<std::array<double, 2>> out;
-  for (const Vec3& l : {Vec3{0, 0, dd}, Vec3{w, 0, dd}, Vec3{w, 0, 0}, Vec3{0, 0, 0}}) {
-    const Vec3 p = lot.ToWorld(l);
+  for (const auto& c : outline) {
+    const Vec3 p = lot.ToWorld({c[0], 0, c[1]});
     out.push_back({p.x, p.z});
   }
   return out;
 }
 
-Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params) {
-  (void)params;
-  Massing ms;
-  if (m.up != UpAxis::Y) {
-    ms.why = "the model is z-up";
-    return ms;
+namespace {
+
+// How a footprint hypothesis fared.
+enum class Fit { Found, Refused };
+
+// Face i on outline edge i: x along the edge, y up, z out of the mass, its
+// origin at the edge's first corner; its comp(f) selector from its normal.
+void SetFaces(Massing& ms) {
+  const size_t n = ms.outline.size();
+  ms.faces.assign(n, MassingFace());
+  for (size_t i = 0; i < n; ++i) {
+    const auto& a = ms.outline[i];
+    const auto& b = ms.outline[(i + 1) % n];
+    const double dx = b[0] - a[0], dz = b[1] - a[1];
+    MassingFace& face = ms.faces[i];
+    face.index = static_cast<int>(i);
+    // The outward normal is (-dz, dx) for edges taken clockwise in (x, z).
+    face.side = -dz > std::fabs(dx) ? Side::Right : dz > std::fabs(dx) ? Side::Left : dx > 0 ? Side::Front : Side::Back;
+    face.frame.SetYaw(WrapDegrees(ms.lot.yaw + std::atan2(-dz + 0.0, dx) * 180 / kPi));
+    face.frame.origin = ms.lot.ToWorld({a[0], 0, a[1]});
+    face.frame.size = {std::hypot(dx, dz), ms.lot.size.y, 0};
   }
-  // `eps`: how far a part may cross a face's edges or the eave; `flat`: how
-  // far a wall may leave its plane (a sash 5 cm proud of a 30 m block is not
-  // wall, nor is a plane 5 cm behind it the same plane).
-  const double eps = std::max(2e-3 * m.diagonal, 8 * seg.noise);
-  const double flat = std::max(2e-5 * m.diagonal, 8 * seg.noise);
-  Frame f;
-  f.SetYaw(WallHeading(m));
-  Plane planes[4];
-  if (!WallPlanes(m, f, flat, planes)) {
-    ms.why = "no wall faces each of four sides";
-    return ms;
-  }
-  const double x0 = planes[1].offset, x1 = planes[0].offset, z0 = planes[3].offset, z1 = planes[2].offset;
-  double ground = 1e300, eave = 1e300;
-  for (const Plane& p : planes) {
-    ground = std::min(ground, p.bottom);
-    eave = std::min(eave, p.top);
-  }
-  const double w = x1 - x0, depth = z1 - z0, height = eave - ground;
-  if (w <= eps || depth <= eps || height <= eps) {
-    ms.why = "the walls enclose no volume";
-    return ms;
-  }
-  const double side_length[4] = {depth, depth, w, w};
-  for (int s = 0; s < 4; ++s) {
-    if (planes[s].area < 0.3 * side_length[s] * height) {
-      ms.why = fmt::format("the wall facing {} covers {:.0f}% of its side", s < 2 ? (s ? "-x" : "+x") : (s == 2 ? "+z" : "-z"),
-                           100 * planes[s].area / (side_length[s] * height));
-      return ms;
+}
+
+// Whether every vertex of a component lies over the footprint (within tol).
+bool OverFootprint(const Model& m, const Component& c, const Massing& ms, double tol) {
+  for (uint32_t t : c.triangles) {
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 p = ms.lot.ToLocal(m.positions[m.triangles[t][k]]);
+      if (ms.Outside(p.x, p.z) > tol) return false;
     }
   }
-  ms.lot = f;
-  ms.lot.origin = f.ToWorld({x0, 0, z0});
-  ms.lot.origin.y = ground;
-  ms.lot.size = {w, height, depth};
-  // The faces: front +z (at z = D), right +x, back -z, left -x, each with
-  // x = up x normal and its origin at its lower corner.
-  const double yaw = f.yaw;
-  const struct {
-    Side side;
-    double yaw;
-    Vec3 corner;
-    double width;
-  } faces[4] = {{Side::Front, 0, {0, 0, depth}, w},
-                {Side::Right, 90, {w, 0, depth}, depth},
-                {Side::Back, 180, {w, 0, 0}, w},
-                {Side::Left, -90, {0, 0, 0}, depth}};
-  for (int i = 0; i < 4; ++i) {
-    MassingFace& face = ms.faces[i];
-    face.side = faces[i].side;
-    face.frame.SetYaw(WrapDegrees(yaw + faces[i].yaw));
-    face.frame.origin = ms.lot.ToWorld(faces[i].corner);
-    face.frame.size = {faces[i].width, height, 0};
-  }
-  // Classify the root's children; a wall's children are classified in turn.
-  const double band = 0.15 * std::min(w, depth);
+  return true;
+}
+
+// Sorts the instance tree's nodes under the root into the faces' walls and
+// parts, the roof, the bottom and the residual, for the footprint set in ms.
+void ClassifyNodes(const Model& m, const Segmentation& seg, const Discovery& d, double eps, double flat, double band,
+                   Massing& ms) {
+  const double height = ms.lot.size.y;
   std::vector<int> todo(d.nodes[0].children.rbegin(), d.nodes[0].children.rend());
+  auto descend = [&](const Node& node) {
+    for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+  };
   while (!todo.empty()) {
     const int n = todo.back();
     todo.pop_back();
@@ -435,20 +428,20 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
     int best = -1;
     double best_depth = 1e300;
     geo::Bounds best_box;
-    for (int i = 0; i < 4; ++i) {
+    for (size_t i = 0; i < ms.faces.size(); ++i) {
       const MassingFace& face = ms.faces[i];
       const geo::Bounds b = PartBounds(m, c, face.frame);
       const bool inside = b.min.x >= -eps && b.max.x <= face.frame.size.x + eps && b.min.y >= -eps &&
                           b.max.y <= height + eps && b.min.z >= -band && b.max.z <= band;
       const double centre = std::fabs(0.5 * (b.min.z + b.max.z));
       if (inside && centre < best_depth) {
-        best = i;
+        best = static_cast<int>(i);
         best_depth = centre;
         best_box = b;
       }
     }
     if (best >= 0) {
-      MassingFace& face = ms.faces[best];
+      MassingFace& face = ms.faces[static_cast<size_t>(best)];
       if (best_box.max.z - best_box.min.z <= flat && std::fabs(best_box.min.z) <= flat) {
         face.walls.push_back(n);
         for (uint32_t t : c.triangles) {
@@ -460,11 +453,11 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
           }
           face.wall_triangles.push_back(tri);
         }
-        for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+        descend(node);
       } else if (SpreadWall(m, c, n, flat, eps, ms)) {
         // Flat in two faces' planes (a strip of wall round a corner): wall of
         // both, not a part of one that would leave the other a hole.
-        for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+        descend(node);
       } else {
         FacadeItem item;
         item.node = n;
@@ -478,22 +471,25 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
       continue;
     }
     if (SpreadWall(m, c, n, flat, eps, ms)) {
-      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+      descend(node);
       continue;
     }
     const geo::Bounds lb = PartBounds(m, c, ms.lot);
-    if (lb.min.y >= height - eps && lb.min.x >= -eps && lb.max.x <= w + eps && lb.min.z >= -eps && lb.max.z <= depth + eps) {
+    if (lb.min.y >= height - eps && OverFootprint(m, c, ms, eps)) {
       // Its children (the roof's other faces, a chimney) are classified in turn.
       ms.roof_nodes.push_back(n);
-      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
-    } else if (lb.max.y - lb.min.y <= eps && std::fabs(lb.min.y) <= eps && lb.min.x >= -eps && lb.max.x <= w + eps &&
-               lb.min.z >= -eps && lb.max.z <= depth + eps) {
+      descend(node);
+    } else if (lb.max.y - lb.min.y <= eps && std::fabs(lb.min.y) <= eps && OverFootprint(m, c, ms, eps)) {
       ms.bottom_nodes.push_back(n);
-      for (auto it = node.children.rbegin(); it != node.children.rend(); ++it) todo.push_back(*it);
+      descend(node);
     } else {
       ms.residual.push_back(n);
     }
   }
+}
+
+// The roof's kind and labels, and the labels of the walls and the bottom.
+void SettleRoof(const Model& m, const Segmentation& seg, const Discovery& d, double eps, Massing& ms) {
   for (MassingFace& face : ms.faces) {
     std::vector<int> all = face.walls;
     all.insert(all.end(), face.shared_walls.begin(), face.shared_walls.end());
@@ -504,37 +500,52 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
   if (ms.roof == RoofKind::None) {
     for (int n : ms.roof_nodes) ms.residual.push_back(n);
     ms.roof_nodes.clear();
-  } else {
-    std::vector<int> vertical, sloped;
-    for (int n : ms.roof_nodes) {
-      const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
-      (c.box.max.y - c.box.min.y > eps && c.desc.normals[2] + c.desc.normals[3] < 0.05 ? vertical : sloped).push_back(n);
-    }
-    ms.roof_label = LargestLabel(d, seg, sloped);
-    ms.gable_label = LargestLabel(d, seg, vertical);
-    // Ends welded to the walls below them are named after those walls.
-    if (ms.gable_label < 0) ms.gable_label = LargestLabel(d, seg, ms.roof_end_label_nodes);
+    return;
   }
+  std::vector<int> vertical, sloped;
+  for (int n : ms.roof_nodes) {
+    const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];
+    (c.box.max.y - c.box.min.y > eps && c.desc.normals[2] + c.desc.normals[3] < 0.05 ? vertical : sloped).push_back(n);
+  }
+  ms.roof_label = LargestLabel(d, seg, sloped);
+  ms.gable_label = LargestLabel(d, seg, vertical);
+  // Ends welded to the walls below them are named after those walls.
+  if (ms.gable_label < 0) ms.gable_label = LargestLabel(d, seg, ms.roof_end_label_nodes);
+}
+
+// The massing over the footprint set in ms (lot frame, outline): the nodes
+// classified, the roof fitted, and the hypothesis checked.
+Fit FitMassing(const Model& m, const Segmentation& seg, const Discovery& d, double eps, double flat, Massing& ms) {
+  SetFaces(ms);
+  const double w = ms.lot.size.x, depth = ms.lot.size.z, height = ms.lot.size.y;
+  const double band = 0.15 * std::min(w, depth);
+  ClassifyNodes(m, seg, d, eps, flat, band, ms);
+  SettleRoof(m, seg, d, eps, ms);
   // Roof ends with no roof over them are not derived.
   if (ms.roof == RoofKind::None && !ms.roof_ends.empty()) {
     ms.why = "walls reach above the eave under no roof the operations make";
-    return ms;
+    return Fit::Refused;
   }
   int walls = 0;
   for (const MassingFace& face : ms.faces) walls += face.walls.empty() && face.shared_walls.empty() ? 0 : 1;
   if (walls == 0) {
     ms.why = "no part lies flat in a wall";
-    return ms;
+    return Fit::Refused;
   }
   // The prism must be the building, not one wing of it: nothing reaches
   // beyond the footprint by more than the depth band, and the parts placed
   // as they are (which a new lot does not move) hold at most a quarter of
   // the surface.
-  geo::Bounds all;
-  for (const Vec3& p : m.positions) all.Add(ms.lot.ToLocal(p));
-  if (all.min.x < -band || all.max.x > w + band || all.min.z < -band || all.max.z > depth + band) {
-    ms.why = fmt::format("the model reaches beyond the {:.4g} x {:.4g} footprint: it is not a prism over a rectangle", w, depth);
-    return ms;
+  for (const Vec3& p : m.positions) {
+    const Vec3 l = ms.lot.ToLocal(p);
+    if (ms.Outside(l.x, l.z) > band) {
+      ms.why = ms.outline.size() == 4
+                   ? fmt::format(
+                         "the model reaches beyond the {:.4g} x {:.4g} footprint: it is not a prism over a rectangle",
+                         w, depth)
+                   : fmt::format("the model reaches beyond the footprint of {} corners", ms.outline.size());
+      return Fit::Refused;
+    }
   }
   // Parts on the roof (above the eave: plant, parapets) ride on the roof
   // as they are and are not counted; parts beside the walls are.
@@ -552,10 +563,133 @@ Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d,
   }
   if (residual > kMaxResidualShare * m.area) {
     ms.why = fmt::format("{:.0f}% of the surface lies beside the walls in no face", 100 * residual / m.area);
-    return ms;
+    return Fit::Refused;
   }
-  ms.found = true;
-  return ms;
+  return Fit::Found;
+}
+
+// The rectangle between the four sides' largest wall planes.
+Fit RectangleFootprint(const Model& m, const Frame& f, double eps, double flat, Massing& ms) {
+  Plane planes[4];
+  if (!WallPlanes(m, f, flat, planes)) {
+    ms.why = "no wall faces each of four sides";
+    return Fit::Refused;
+  }
+  const double x0 = planes[1].offset, x1 = planes[0].offset, z0 = planes[3].offset, z1 = planes[2].offset;
+  double ground = 1e300, eave = 1e300;
+  for (const Plane& p : planes) {
+    ground = std::min(ground, p.bottom);
+    eave = std::min(eave, p.top);
+  }
+  const double w = x1 - x0, depth = z1 - z0, height = eave - ground;
+  if (w <= eps || depth <= eps || height <= eps) {
+    ms.why = "the walls enclose no volume";
+    return Fit::Refused;
+  }
+  const double side_length[4] = {depth, depth, w, w};
+  for (int s = 0; s < 4; ++s) {
+    if (planes[s].area < 0.3 * side_length[s] * height) {
+      ms.why = fmt::format("the wall facing {} covers {:.0f}% of its side",
+                           s < 2 ? (s ? "-x" : "+x") : (s == 2 ? "+z" : "-z"),
+                           100 * planes[s].area / (side_length[s] * height));
+      return Fit::Refused;
+    }
+  }
+  ms.lot = f;
+  ms.lot.origin = f.ToWorld({x0, 0, z0});
+  ms.lot.origin.y = ground;
+  ms.lot.size = {w, height, depth};
+  ms.outline = {{0, depth}, {w, depth}, {w, 0}, {0, 0}};
+  return Fit::Found;
+}
+
+// The rectilinear polygon the walls enclose (outline.h), in the lot frame
+// of its box.
+Fit PolygonFootprint(const Model& m, const Frame& f, double eps, double flat, Massing& ms) {
+  WallOutline o;
+  if (!FindWallOutline(m, f, eps, flat, o)) {
+    ms.why = o.why;
+    return Fit::Refused;
+  }
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
+  for (const auto& p : o.corners) {
+    for (int k = 0; k < 2; ++k) {
+      lo[k] = std::min(lo[k], p[static_cast<size_t>(k)]);
+      hi[k] = std::max(hi[k], p[static_cast<size_t>(k)]);
+    }
+  }
+  ms.lot = f;
+  ms.lot.origin = f.ToWorld({lo[0], 0, lo[1]});
+  ms.lot.origin.y = o.ground;
+  ms.lot.size = {hi[0] - lo[0], o.eave - o.ground, hi[1] - lo[1]};
+  ms.outline.clear();
+  for (const auto& p : o.corners) ms.outline.push_back({p[0] - lo[0], p[1] - lo[1]});
+  return Fit::Found;
+}
+
+}  // namespace
+
+double Massing::Outside(double x, double z) const {
+  // Inside (by crossings of the edges along x) is 0; else the nearest edge.
+  bool in = false;
+  double best = 1e300;
+  const size_t n = outline.size();
+  for (size_t i = 0; i < n; ++i) {
+    const auto& a = outline[i];
+    const auto& b = outline[(i + 1) % n];
+    if ((a[1] > z) != (b[1] > z) && x < a[0] + (z - a[1]) * (b[0] - a[0]) / (b[1] - a[1])) in = !in;
+    // The distance along each axis to the edge's box (edges run along x or z).
+    const double dx = std::max({0.0, std::min(a[0], b[0]) - x, x - std::max(a[0], b[0])});
+    const double dz = std::max({0.0, std::min(a[1], b[1]) - z, z - std::max(a[1], b[1])});
+    best = std::min(best, std::max(dx, dz));
+  }
+  return in ? 0.0 : best;
+}
+
+std::vector<Massing> FindMassings(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params,
+                                  Footprints which) {
+  (void)params;
+  std::vector<Massing> out;
+  if (m.up != UpAxis::Y) {
+    out.emplace_back();
+    out.back().why = "the model is z-up";
+    return out;
+  }
+  // `eps`: how far a part may cross a face's edges or the eave; `flat`: how
+  // far a wall may leave its plane (a sash 5 cm proud of a 30 m block is not
+  // wall, nor is a plane 5 cm behind it the same plane).
+  const double eps = std::max(2e-3 * m.diagonal, 8 * seg.noise);
+  const double flat = std::max(2e-5 * m.diagonal, 8 * seg.noise);
+  Frame f;
+  f.SetYaw(WallHeading(m));
+  // The polygon the walls enclose, when it is more than a rectangle (an L,
+  // T or U block: its rectangle would leave the wings' inner walls and the
+  // roof as parts placed as they are), then the rectangle between the four
+  // sides' largest walls.
+  Massing poly;
+  if (which != Footprints::Rectangle && PolygonFootprint(m, f, eps, flat, poly) == Fit::Found &&
+      poly.outline.size() > 4 && FitMassing(m, seg, d, eps, flat, poly) == Fit::Found) {
+    poly.found = true;
+    out.push_back(std::move(poly));
+    poly = Massing();
+  }
+  Massing rect;
+  if (which == Footprints::Polygon) {
+    rect.why = "no polygon of more than four corners";
+  } else if (RectangleFootprint(m, f, eps, flat, rect) == Fit::Found &&
+             FitMassing(m, seg, d, eps, flat, rect) == Fit::Found) {
+    rect.found = true;
+    out.push_back(std::move(rect));
+  }
+  if (out.empty()) {
+    out.emplace_back();
+    out.back().why = rect.why + (poly.why.empty() ? std::string() : "; over the walls' polygon: " + poly.why);
+  }
+  return out;
+}
+
+Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params) {
+  return std::move(FindMassings(m, seg, d, params).front());
 }
 
 }  // namespace sg::extract

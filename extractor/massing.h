@@ -7,7 +7,11 @@
 // of the vertical triangles' headings (modulo a quarter turn), each side's
 // wall is the plane with the most area facing that way, the footprint is the
 // rectangle between the four planes, and the eave is the lowest top of the
-// four walls. Every instance-tree node under the root is then a wall of one
+// four walls. When the building reaches beyond that rectangle (an L, T or U
+// block), the second hypothesis is the rectilinear polygon the walls enclose:
+// every wall plane that stands on the ground and covers its stretch, the
+// plan cut into the cells of their lines, and a cell inside when the nearest
+// wall each way faces out of it (all four must agree). Every instance-tree node under the root is then a wall of one
 // face (flat in its plane: the facade's background, derived as split cells),
 // a part of one face (within a depth band of its plane, inside it: cut into
 // the facade's splits), part of the roof (above the eave), or residual
@@ -30,12 +34,14 @@
 
 namespace sg::extract {
 
-// comp(f) selectors of the four sides in the lot's scope.
+// comp(f) selectors of the four sides in the lot's scope (a face facing +z
+// is front, +x right, -z back, -x left).
 enum class Side { Front, Right, Back, Left };
 constexpr const char* kSideName[4] = {"front", "right", "back", "left"};
 
 struct MassingFace {
   Side side = Side::Front;
+  int index = 0;  // its footprint edge: comp(f) face index + 1 (the bottom is face 0)
   // As comp(f) makes it: x along the face, y up, z out of the mass; origin
   // at the face's lower corner. size = (width, height, 0).
   Frame frame;
@@ -54,10 +60,14 @@ enum class RoofKind { None, Flat, Gable, Hip, Pyramid, Shed };
 struct Massing {
   bool found = false;
   std::string why;  // what was missing, when not found
-  // The lot's frame: origin at the footprint's corner on the ground, x along
-  // the first lot edge; size = (width, eave - ground, depth).
+  // The lot's frame: origin at the footprint's box corner on the ground, x
+  // along the first lot edge; size = (width, eave - ground, depth).
   Frame lot;
-  MassingFace faces[4];
+  // The footprint in the lot's frame (x, z), the first edge along +x on the
+  // far side, each next corner clockwise in (x, z) (the rectangle is
+  // (0, D), (W, D), (W, 0), (0, 0)); face i stands on edge i.
+  std::vector<std::array<double, 2>> outline;
+  std::vector<MassingFace> faces;
   RoofKind roof = RoofKind::None;
   double roof_angle = 0;
   int roof_edge = 0;            // roofShed's edge
@@ -71,11 +81,21 @@ struct Massing {
   std::vector<int> bottom_nodes;
   int bottom_label = -1;
   std::vector<int> residual;    // nodes placed as they are, in the mass's scope
-  // The footprint's corners (world x, z) in lot order: the first edge along
-  // lot.x, counter-clockwise seen from above.
+  // The footprint's corners (world x, z) in lot order: the outline's.
   std::vector<std::array<double, 2>> Footprint() const;
+  // How far a point (lot x, z) lies outside the footprint, the larger of its
+  // distances along x and along z to the nearest edge (0 inside).
+  double Outside(double x, double z) const;
 };
 
+// The footprint hypotheses that hold, best first: the rectilinear polygon
+// the walls enclose when it has more than four corners, then the rectangle
+// of the four largest walls (`which` may leave either out); when none
+// holds, one that is not found, with why.
+enum class Footprints { Any, Polygon, Rectangle };
+std::vector<Massing> FindMassings(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params,
+                                  Footprints which = Footprints::Any);
+// The first of them.
 Massing FindMassing(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params);
 
 const char* RoofName(RoofKind k);

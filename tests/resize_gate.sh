@@ -24,9 +24,15 @@ for model in $(find "$data" -type f \( -name '*.obj' -o -name '*.glb' -o -name '
   scope=$(sed -n 's/^@StartScope(x=\([^,]*\), y=\([^,]*\), z=\([^)]*\)).*/\1 \2 \3/p' "$grammar")
   if [ -z "$scope" ]; then
     # A massing grammar records its lot (@StartLot("x,z ...")): --scope W x H x D
-    # stretches it along its first edge (W) and across it (D); H is the attrs'.
+    # stretches it along its first edge (W) and across it (D), W and D being the
+    # lot's extent in that frame (any polygon); H is the attrs'.
     scope=$(sed -n 's/^@StartLot("\([^"]*\)").*/\1/p' "$grammar" | tr ', ' '  ' | awk '{
-      w = sqrt(($3 - $1) ^ 2 + ($4 - $2) ^ 2); d = sqrt(($5 - $3) ^ 2 + ($6 - $4) ^ 2); printf "%.6f 1 %.6f", w, d }')
+      ex = $3 - $1; ez = $4 - $2; l = sqrt(ex * ex + ez * ez); ex /= l; ez /= l;
+      for (i = 1; i < NF; i += 2) {
+        u = ($i - $1) * ex + ($(i + 1) - $2) * ez; v = ($(i + 1) - $2) * ex - ($i - $1) * ez;
+        if (i == 1 || u < ulo) ulo = u; if (i == 1 || u > uhi) uhi = u;
+        if (i == 1 || v < vlo) vlo = v; if (i == 1 || v > vhi) vhi = v }
+      printf "%.6f 1 %.6f", uhi - ulo, vhi - vlo }')
   fi
   set -- $scope
   wide=$(awk -v w="$1" 'BEGIN {printf "%.6f", 1.5 * w}')

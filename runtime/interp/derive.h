@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,6 +39,10 @@ StartShape RecordedStart(const ir::Program& program);
 // that lot stretched in its own frame (x along its first edge, z across it)
 // to W x D (the height comes from the grammar's attrs).
 StartShape ScopeStart(const ir::Program& program, const geo::Vec3& box);
+// The size of the start a program records, as `--scope` takes it: its
+// `@StartScope` box, or its lot's extent along its first edge and across it
+// (any polygon; the height 1); nullopt when it records neither.
+std::optional<geo::Vec3> RecordedScope(const ir::Program& program);
 
 struct DeriveLimits {
   // Shapes created in all (each rule application and each split part is one).

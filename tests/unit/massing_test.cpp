@@ -3,14 +3,14 @@
 // comp(f), split repeats and a roof operation that generalize like their
 // sources: derived on wider, deeper, taller and other lots, the extracted
 // grammar gives the source's mesh.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <sstream>
-
-#include <fmt/format.h>
 
 #include "compiler/check/check.h"
 #include "driver/lots.h"
@@ -241,6 +241,98 @@ TEST_P(GableHouse, ComesBackAsMassingFloorsBaysAndARoofThatGeneralize) {
   }
 }
 
+// A grammar (its text) derived on a lot and extracted in DIR/NAME: the
+// input mesh and the extraction; the grammar written is DIR/NAME/NAME.sg.
+struct Extracted {
+  Mesh input;
+  extract::Extraction e;
+  std::string grammar;
+};
+
+Extracted DeriveAndExtract(const fs::path& dir, const std::string& name, const std::string& text,
+                           const std::string& lot) {
+  Extracted out;
+  const std::string source = (dir / (name + "_source.sg")).string();
+  std::ofstream(source) << text;
+  std::unique_ptr<ir::Program> p = Compile(source);
+  if (!p) return out;
+  StartShape start;
+  std::string error;
+  EXPECT_TRUE(ParseLot(lot, {}, start.footprint, error)) << error;
+  out.input = DeriveOn(*p, start);
+  const std::string glb = (dir / (name + ".glb")).string();
+  EXPECT_TRUE(WriteMesh(out.input, glb, MeshFormat::Glb, error)) << error;
+  EXPECT_TRUE(extract::Extract(glb, (dir / name).string(), extract::ExtractOptions(), out.e, error)) << error;
+  out.grammar = (dir / name / (name + ".sg")).string();
+  return out;
+}
+
+// The extracted grammar derives its input again (Hausdorff in % of the diagonal).
+void DerivesItsInput(const Extracted& x, const std::string& name) {
+  std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
+  ASSERT_TRUE(ex) << name;
+  auto [chamfer, hausdorff] = Distance(x.input, DeriveOn(*ex, RecordedStart(*ex)));
+  EXPECT_LE(hausdorff, 1e-4) << name;
+}
+
+constexpr const char* kBlockWall = "Wall --> split(y) { ~1 : Plaster. | 1 : t(0, 0, -0.2) Band. | ~1 : Plaster. }\n";
+
+// Blocks on rectilinear lots that are not rectangles (U, T, stepped): the
+// footprint found is the lot's polygon, corner for corner, and the grammar
+// written derives the block again. An L whose faces facing one way differ
+// takes them by index. Two blocks apart are not one footprint.
+TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
+  const fs::path dir = TestDir();
+  const std::string block =
+      std::string("@StartRule\nLot --> extrude(6) comp(f) { side : Wall | top : Roof. | bottom : NIL }\n") + kBlockWall;
+  struct Case {
+    const char* name;
+    const char* lot;
+    size_t corners;
+  } cases[] = {{"U", "0,0 18,0 18,12 12,12 12,5 6,5 6,12 0,12", 8},
+               {"T", "0,0 6,0 6,8 14,8 14,12 -8,12 -8,8 0,8", 8},
+               {"stepped", "0,0 12,0 12,4 8,4 8,8 4,8 4,12 0,12", 8}};
+  for (const Case& k : cases) {
+    Extracted x = DeriveAndExtract(dir, k.name, block, k.lot);
+    ASSERT_TRUE(x.e.massing_kept) << k.name << ": " << x.e.stages.back().summary;
+    const auto corners = x.e.massing.Footprint();
+    ASSERT_EQ(corners.size(), k.corners) << k.name;
+    // Every corner of the lot is a corner of the footprint.
+    StartShape lot;
+    std::string error;
+    ASSERT_TRUE(ParseLot(k.lot, {}, lot.footprint, error)) << error;
+    for (const geo::Vec3& p : lot.footprint) {
+      double nearest = 1e300;
+      for (const auto& c : corners) nearest = std::min(nearest, std::hypot(c[0] - p.x, c[1] - p.z));
+      EXPECT_LE(nearest, 1e-6) << k.name << " corner " << p.x << "," << p.z;
+    }
+    DerivesItsInput(x, k.name);
+  }
+  // An L whose first edge's face has a door: that face and the other one
+  // facing the same way differ, so comp(f) takes each by its index.
+  {
+    const std::string door =
+        std::string(
+            "@StartRule\nLot --> extrude(6) comp(f) { 1 : Entrance | side : Wall | top : Roof. | bottom : NIL }\n") +
+        kBlockWall +
+        "Entrance --> split(x) { ~1 : Wall | 2 : split(y) { 2.5 : t(0, 0, -0.3) Door. | ~1 : Plaster. } | ~1 : Wall "
+        "}\n";
+    Extracted x = DeriveAndExtract(dir, "door", door, "0,0 20,0 20,8 8,8 8,18 0,18");
+    ASSERT_TRUE(x.e.massing_kept) << x.e.stages.back().summary;
+    EXPECT_EQ(x.e.massing.outline.size(), 6u);
+    std::ifstream in(x.grammar);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_TRUE(std::regex_search(text, std::regex("comp\\(f\\)[^}]*\\b[1-6] : "))) << text;
+    DerivesItsInput(x, "door");
+  }
+  // Two blocks 5 m apart on one lot: neither a rectangle nor one polygon.
+  const std::string apart = std::string("@StartRule\nLot --> split(x) { 8 : Block | 5 : NIL | ~1 : Block }\n") +
+                            "Block --> extrude(6) comp(f) { side : Wall | top : Roof. | bottom : NIL }\n" + kBlockWall;
+  Extracted x = DeriveAndExtract(dir, "apart", apart, "0,0 30,0 30,10 0,10");
+  EXPECT_FALSE(x.e.massing_kept);
+  EXPECT_NE(x.e.massing.why.find("more than one footprint"), std::string::npos) << x.e.massing.why;
+}
+
 // More CGA-style sources (bench/grammars/, examples/): each comes back in the
 // massing form with its roof operation, and derives like its source on a
 // wider, a deeper and another lot and two storeys taller (Chamfer <= 0.5 %,
@@ -252,7 +344,27 @@ struct SourceCase {
   const char* taller_attr;  // the source's, and its value two storeys taller
   double taller_value, taller_eave;
   bool instance_nodes;
+  // A lot that is not the w x d rectangle ("x,z x,z ..." inside it), and the
+  // corners the extracted footprint must have.
+  const char* lot = nullptr;
+  size_t corners = 4;
 };
+
+// The source's lot, or the w x d rectangle, stretched by (sx, sz).
+StartShape SourceLot(const SourceCase& k, double sx, double sz) {
+  if (!k.lot) return LotOf(k.w * sx, k.d * sz);
+  std::string text;
+  std::istringstream in(k.lot);
+  for (std::string pair; in >> pair;) {
+    const size_t comma = pair.find(',');
+    text += fmt::format("{}{},{}", text.empty() ? "" : " ", std::stod(pair.substr(0, comma)) * sx,
+                        std::stod(pair.substr(comma + 1)) * sz);
+  }
+  StartShape s;
+  std::string error;
+  EXPECT_TRUE(ParseLot(text, {}, s.footprint, error)) << error;
+  return s;
+}
 
 class Recovered : public testing::TestWithParam<SourceCase> {};
 
@@ -261,7 +373,7 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
   fs::path dir = TestDir();
   std::unique_ptr<ir::Program> src = Compile(std::string(SG_SOURCE_DIR) + "/" + k.path);
   ASSERT_TRUE(src);
-  Mesh input = DeriveOn(*src, LotOf(k.w, k.d));
+  Mesh input = DeriveOn(*src, SourceLot(k, 1, 1));
   std::string glb = (dir / "model.glb").string(), error;
   ExportOptions eo;
   eo.instance_nodes = k.instance_nodes;
@@ -270,6 +382,7 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
   const extract::ExtractOptions defaults;
   ASSERT_TRUE(extract::Extract(glb, (dir / "out").string(), defaults, e, error)) << error;
   ASSERT_TRUE(e.massing_kept) << e.stages.back().summary;
+  EXPECT_EQ(e.massing.outline.size(), k.corners);
   std::unique_ptr<ir::Program> ex = Compile((dir / "out" / "model.sg").string(), true);
   ASSERT_TRUE(ex);
   if (*k.roof) {
@@ -285,7 +398,7 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
       sa.push_back({k.taller_attr, k.taller_value});
       ea.push_back({"wall_height", k.taller_eave});
     }
-    Mesh a = DeriveOn(*src, LotOf(k.w * sh.sx, k.d * sh.sz), sa);
+    Mesh a = DeriveOn(*src, SourceLot(k, sh.sx, sh.sz), sa);
     Mesh b = DeriveOn(*ex, ScopeStart(*ex, {k.w * sh.sx, 1, k.d * sh.sz}), ea);
     auto [chamfer, hausdorff] = Distance(a, b);
     EXPECT_LE(chamfer, 0.5) << sh.sx << " x " << sh.sz << (sh.taller ? " taller" : "");
@@ -301,7 +414,12 @@ INSTANTIATE_TEST_SUITE_P(
                     SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, true},
                     SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, false},
                     SourceCase{"examples/cga_style.sg", 10, 10, "", "Nbr_of_floors", 6, 19.2, false},
-                    SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, true}),
+                    SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, true},
+                    // Not a rectangle: the footprint is the polygon its walls enclose.
+                    SourceCase{"bench/grammars/l_block.sg", 20, 18, "flat", "floors", 5, 15, false,
+                               "0,0 20,0 20,8 8,8 8,18 0,18", 6},
+                    SourceCase{"bench/grammars/l_block.sg", 20, 18, "flat", "floors", 5, 15, true,
+                               "0,0 20,0 20,8 8,8 8,18 0,18", 6}),
     [](const testing::TestParamInfo<SourceCase>& i) {
       std::string n = fs::path(i.param.path).stem().string();
       for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';

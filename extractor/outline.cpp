@@ -1,0 +1,269 @@
+#include "extractor/outline.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace sg::extract {
+
+using geo::Vec3;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// More wall lines than this along one axis is not a building's plan.
+constexpr size_t kMaxLines = 48;
+// The share of a stretch (its length times its height) its triangles cover.
+constexpr double kMinCover = 0.3;
+
+// A stretch of wall in one plane: the plane faces +x, -x, +z or -z (side 0 to
+// 3) at `offset` along that axis, and runs from lo to hi along the other.
+struct Stretch {
+  int side = 0;
+  double offset = 0, lo = 0, hi = 0, area = 0, bottom = 1e300, top = -1e300;
+};
+
+struct Sample {
+  double offset, area, lo, hi, bottom, top;
+};
+
+// The upright triangles facing each way (within about 10 degrees), in planes
+// within `flat` of each other, each plane cut where its triangles leave a gap
+// longer than `gap`.
+std::vector<Stretch> Stretches(const Model& m, const Frame& f, double flat, double gap) {
+  std::vector<Sample> side[4];
+  const double cos10 = std::cos(10 * kPi / 180);
+  for (const auto& tri : m.triangles) {
+    const Vec3 p[3] = {f.ToLocal(m.positions[tri[0]]), f.ToLocal(m.positions[tri[1]]), f.ToLocal(m.positions[tri[2]])};
+    const Vec3 n = geo::Cross(p[1] - p[0], p[2] - p[0]);
+    const double twice = geo::Length(n);
+    if (twice <= 0) continue;
+    const double nx = n.x / twice, nz = n.z / twice;
+    const int s = nx > cos10 ? 0 : nx < -cos10 ? 1 : nz > cos10 ? 2 : nz < -cos10 ? 3 : -1;
+    if (s < 0) continue;
+    Sample a{0, 0.5 * twice, 1e300, -1e300, 1e300, -1e300};
+    for (const Vec3& q : p) {
+      const double along = s < 2 ? q.z : q.x;
+      a.offset += (s < 2 ? q.x : q.z) / 3;
+      a.lo = std::min(a.lo, along);
+      a.hi = std::max(a.hi, along);
+      a.bottom = std::min(a.bottom, q.y);
+      a.top = std::max(a.top, q.y);
+    }
+    side[s].push_back(a);
+  }
+  std::vector<Stretch> out;
+  for (int s = 0; s < 4; ++s) {
+    auto& v = side[s];
+    std::sort(v.begin(), v.end(), [](const Sample& a, const Sample& b) { return a.offset < b.offset; });
+    for (size_t i = 0; i < v.size();) {
+      size_t j = i;
+      double area = 0, moment = 0;
+      while (j < v.size() && v[j].offset - v[i].offset <= flat) {
+        area += v[j].area;
+        moment += v[j].area * v[j].offset;
+        ++j;
+      }
+      std::vector<Sample> plane(v.begin() + static_cast<std::ptrdiff_t>(i), v.begin() + static_cast<std::ptrdiff_t>(j));
+      std::sort(plane.begin(), plane.end(), [](const Sample& a, const Sample& b) { return a.lo < b.lo; });
+      Stretch cur;
+      for (size_t k = 0; k < plane.size(); ++k) {
+        const Sample& a = plane[k];
+        if (k > 0 && a.lo > cur.hi + gap) {
+          out.push_back(cur);
+          cur = Stretch();
+        }
+        if (cur.area == 0) {
+          cur.side = s;
+          cur.offset = moment / area;
+          cur.lo = a.lo;
+          cur.hi = a.hi;
+        }
+        cur.hi = std::max(cur.hi, a.hi);
+        cur.area += a.area;
+        cur.bottom = std::min(cur.bottom, a.bottom);
+        cur.top = std::max(cur.top, a.top);
+      }
+      if (cur.area > 0) out.push_back(cur);
+      i = j;
+    }
+  }
+  return out;
+}
+
+// Sorted line positions, those within `flat` of each other as one.
+std::vector<double> Lines(const std::vector<Stretch>& walls, bool along_x, double flat) {
+  std::vector<double> v;
+  for (const Stretch& w : walls) {
+    if ((w.side < 2) == along_x) v.push_back(w.offset);
+  }
+  std::sort(v.begin(), v.end());
+  std::vector<double> out;
+  for (double x : v) {
+    if (out.empty() || x - out.back() > flat) out.push_back(x);
+  }
+  return out;
+}
+
+// Whether the nearest wall from (x, z) along one way faces away from the
+// point, as a wall of the building around it does (way: +x, -x, +z, -z).
+bool FacesOut(const std::vector<Stretch>& walls, double x, double z, int way, double eps) {
+  const bool along_x = way < 2;
+  const double from = along_x ? x : z, across = along_x ? z : x, dir = way % 2 == 0 ? 1 : -1;
+  double nearest = 1e300;
+  int side = -1;
+  for (const Stretch& w : walls) {
+    if ((w.side < 2) != along_x || across < w.lo - eps || across > w.hi + eps) continue;
+    const double d = (w.offset - from) * dir;
+    if (d > 0 && d < nearest) {
+      nearest = d;
+      side = w.side;
+    }
+  }
+  return side == way;
+}
+
+using Corner = std::pair<int, int>;  // grid indices (x line, z line)
+
+// The boundary of the inside cells as one loop, clockwise in (x, z), from the
+// +x edge farthest along z (then along -x); false when the cells make more
+// than one loop or touch at a corner.
+bool Trace(const std::vector<std::vector<char>>& in, std::vector<Corner>& loop, std::string& why) {
+  const int nx = static_cast<int>(in.size()), nz = static_cast<int>(in[0].size());
+  auto inside = [&](int i, int j) {
+    return i >= 0 && j >= 0 && i < nx && j < nz && in[static_cast<size_t>(i)][static_cast<size_t>(j)];
+  };
+  std::map<Corner, Corner> next;
+  size_t edges = 0;
+  bool pinched = false;
+  auto add = [&](Corner a, Corner b) {
+    pinched |= !next.emplace(a, b).second;
+    ++edges;
+  };
+  for (int i = 0; i < nx; ++i) {
+    for (int j = 0; j < nz; ++j) {
+      if (!inside(i, j)) continue;
+      if (!inside(i, j + 1)) add({i, j + 1}, {i + 1, j + 1});
+      if (!inside(i + 1, j)) add({i + 1, j + 1}, {i + 1, j});
+      if (!inside(i, j - 1)) add({i + 1, j}, {i, j});
+      if (!inside(i - 1, j)) add({i, j}, {i, j + 1});
+    }
+  }
+  if (edges == 0) {
+    why = "the walls enclose no cell";
+    return false;
+  }
+  if (pinched) {
+    why = "the footprint touches itself at a corner";
+    return false;
+  }
+  Corner start{-1, -1};
+  for (const auto& [a, b] : next) {
+    const bool plus_x = b.first == a.first + 1 && b.second == a.second;
+    if (plus_x && (start.first < 0 || a.second > start.second || (a.second == start.second && a.first < start.first)))
+      start = a;
+  }
+  std::vector<Corner> path{start};
+  for (Corner c = next.at(start); c != start; c = next.at(c)) {
+    path.push_back(c);
+    if (path.size() > edges) break;
+  }
+  if (path.size() != edges) {
+    why = "the walls enclose more than one footprint, or one with a courtyard";
+    return false;
+  }
+  // Corners only: drop the points where the way goes straight on.
+  loop.clear();
+  const size_t n = path.size();
+  for (size_t k = 0; k < n; ++k) {
+    const Corner& a = path[(k + n - 1) % n];
+    const Corner& b = path[k];
+    const Corner& c = path[(k + 1) % n];
+    const bool straight = (a.first == b.first && b.first == c.first) || (a.second == b.second && b.second == c.second);
+    if (!straight) loop.push_back(b);
+  }
+  return loop.size() >= 4;
+}
+
+}  // namespace
+
+bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, WallOutline& out) {
+  double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, ground = 1e300;
+  for (const Vec3& p : m.positions) {
+    const Vec3 l = f.ToLocal(p);
+    lo[0] = std::min(lo[0], l.x);
+    hi[0] = std::max(hi[0], l.x);
+    lo[1] = std::min(lo[1], l.z);
+    hi[1] = std::max(hi[1], l.z);
+    ground = std::min(ground, l.y);
+  }
+  const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
+  // A wall stands on the ground, is at least a twentieth of the plan long
+  // (not a pilaster or a reveal), and its triangles cover its stretch.
+  const double min_length = std::max(4 * eps, 0.05 * extent);
+  std::vector<Stretch> walls;
+  for (const Stretch& s : Stretches(m, f, flat, std::max(eps, 0.02 * m.diagonal))) {
+    const double length = s.hi - s.lo, height = s.top - ground;
+    if (s.bottom <= ground + eps && height > eps && length >= min_length && s.area >= kMinCover * length * height) {
+      walls.push_back(s);
+    }
+  }
+  const std::vector<double> xs = Lines(walls, true, flat), zs = Lines(walls, false, flat);
+  if (xs.size() < 2 || zs.size() < 2) {
+    out.why = "no walls on two lines each way";
+    return false;
+  }
+  if (xs.size() > kMaxLines || zs.size() > kMaxLines) {
+    out.why = fmt::format("{} x {} wall lines: not a plan of walls", xs.size(), zs.size());
+    return false;
+  }
+  // Each cell between the lines is inside when every way's nearest wall
+  // faces out of it, outside when none does.
+  std::vector<std::vector<char>> in(xs.size() - 1, std::vector<char>(zs.size() - 1, 0));
+  for (size_t i = 0; i + 1 < xs.size(); ++i) {
+    for (size_t j = 0; j + 1 < zs.size(); ++j) {
+      const double x = 0.5 * (xs[i] + xs[i + 1]), z = 0.5 * (zs[j] + zs[j + 1]);
+      int votes = 0;
+      for (int way = 0; way < 4; ++way) votes += FacesOut(walls, x, z, way, eps) ? 1 : 0;
+      if (votes != 0 && votes != 4) {
+        out.why = fmt::format("the walls do not close round the plan at ({:.4g}, {:.4g})", x, z);
+        return false;
+      }
+      in[i][j] = votes == 4;
+    }
+  }
+  std::vector<Corner> loop;
+  if (!Trace(in, loop, out.why)) return false;
+  out.corners.clear();
+  for (const Corner& c : loop)
+    out.corners.push_back({xs[static_cast<size_t>(c.first)], zs[static_cast<size_t>(c.second)]});
+  // The eave: the lowest top of the walls the edges stand on.
+  out.ground = ground;
+  out.eave = 1e300;
+  const size_t n = out.corners.size();
+  for (size_t k = 0; k < n; ++k) {
+    const auto& a = out.corners[k];
+    const auto& b = out.corners[(k + 1) % n];
+    const double dx = b[0] - a[0], dz = b[1] - a[1];
+    // The outward normal (-dz, dx): the side of the wall the edge is.
+    const int side = -dz > 0 && dx == 0 ? 0 : dz > 0 && dx == 0 ? 1 : dx > 0 ? 2 : 3;
+    const double line = side < 2 ? a[0] : a[1];
+    const double from = side < 2 ? std::min(a[1], b[1]) : std::min(a[0], b[0]);
+    const double to = side < 2 ? std::max(a[1], b[1]) : std::max(a[0], b[0]);
+    double top = -1e300;
+    for (const Stretch& w : walls) {
+      if (w.side == side && std::fabs(w.offset - line) <= flat && w.lo < to - eps && w.hi > from + eps)
+        top = std::max(top, w.top);
+    }
+    if (top <= ground) {
+      out.why = fmt::format("no wall stands on the footprint's edge {}", k);
+      return false;
+    }
+    out.eave = std::min(out.eave, top);
+  }
+  return true;
+}
+
+}  // namespace sg::extract

@@ -1,0 +1,35 @@
+// The rectilinear footprint a building's walls enclose (issue #14: massing
+// over footprints that are not rectangles: L, T, U and stepped blocks).
+//
+// From geometry alone, in a frame whose axes are the walls' heading: the
+// upright triangles facing +x, -x, +z or -z are gathered into planes (within
+// `flat`), each plane into stretches along it; a stretch is a wall when it
+// stands on the ground, is long enough, and its triangles cover at least
+// 30 % of it up to its top. The plan is cut into the cells between those
+// walls' lines, and a cell is inside when the nearest wall each way along x
+// and z faces out of it; a cell some walls call inside and others outside
+// refuses the hypothesis. The inside cells must make one polygon without
+// holes; its corners are the footprint.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "extractor/model.h"
+#include "extractor/segment.h"
+
+namespace sg::extract {
+
+struct WallOutline {
+  // Corners in the frame's (x, z): the first edge along +x on the far side
+  // (largest z, then smallest x), each next corner clockwise in (x, z).
+  std::vector<std::array<double, 2>> corners;
+  double ground = 0;  // the frame's y of the walls' foot
+  double eave = 0;    // the lowest top of the walls the edges stand on
+  std::string why;    // when none was found
+};
+
+bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, WallOutline& out);
+
+}  // namespace sg::extract
