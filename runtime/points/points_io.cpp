@@ -388,6 +388,9 @@ bool ReadPlyAscii(const std::string& text, const std::string& name, const PlyHea
   for (size_t e = 0; e < h.elements.size(); ++e) {
     const PlyElement& el = h.elements[e];
     bool is_vertex = e == vertex_element;
+    // An element with no properties has nothing to read, however many items
+    // it declares (counting to 10^14 of them would hang).
+    if (el.props.empty()) continue;
     for (uint64_t i = 0; i < el.count; ++i) {
       for (size_t k = 0; k < el.props.size(); ++k) {
         const PlyProperty& p = el.props[k];
