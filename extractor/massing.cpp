@@ -82,13 +82,12 @@ bool WallPlanes(const Model& m, const Frame& f, double eps, Plane out[4]) {
     double offset, area, lo, hi;
   };
   std::vector<Sample> side[4];
-  const double cos10 = std::cos(10 * kPi / 180);
   for (uint32_t t = 0; t < m.triangles.size(); ++t) {
     Vec3 n;
     const double a = TriangleArea(m, t, &n);
     if (a <= 0) continue;
     const Vec3 nl{geo::Dot(n, f.Axis(0)), n.y, geo::Dot(n, f.Axis(2))};
-    int s = nl.x > cos10 ? 0 : nl.x < -cos10 ? 1 : nl.z > cos10 ? 2 : nl.z < -cos10 ? 3 : -1;
+    const int s = WallSide(nl.x, nl.z);
     if (s < 0) continue;
     Vec3 c{0, 0, 0};
     double lo = 1e300, hi = -1e300;

@@ -34,14 +34,13 @@ struct Sample {
 // longer than `gap`.
 std::vector<Stretch> Stretches(const Model& m, const Frame& f, double flat, double gap) {
   std::vector<Sample> side[4];
-  const double cos10 = std::cos(10 * kPi / 180);
   for (const auto& tri : m.triangles) {
     const Vec3 p[3] = {f.ToLocal(m.positions[tri[0]]), f.ToLocal(m.positions[tri[1]]), f.ToLocal(m.positions[tri[2]])};
     const Vec3 n = geo::Cross(p[1] - p[0], p[2] - p[0]);
     const double twice = geo::Length(n);
     if (twice <= 0) continue;
     const double nx = n.x / twice, nz = n.z / twice;
-    const int s = nx > cos10 ? 0 : nx < -cos10 ? 1 : nz > cos10 ? 2 : nz < -cos10 ? 3 : -1;
+    const int s = WallSide(nx, nz);
     if (s < 0) continue;
     Sample a{0, 0.5 * twice, 1e300, -1e300, 1e300, -1e300};
     for (const Vec3& q : p) {
@@ -188,6 +187,11 @@ bool Trace(const std::vector<std::vector<char>>& in, std::vector<Corner>& loop, 
 }
 
 }  // namespace
+
+int WallSide(double nx, double nz) {
+  static const double cos10 = std::cos(10 * kPi / 180);
+  return nx > cos10 ? 0 : nx < -cos10 ? 1 : nz > cos10 ? 2 : nz < -cos10 ? 3 : -1;
+}
 
 bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, WallOutline& out) {
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300}, ground = 1e300;

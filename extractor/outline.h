@@ -32,4 +32,9 @@ struct WallOutline {
 
 bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, WallOutline& out);
 
+// Which way a wall faces, from its unit normal's x and z in a frame: +x, -x,
+// +z, -z (0 to 3) within about 10 degrees, else -1. Shared with the
+// rectangle's wall planes (massing.cpp).
+int WallSide(double nx, double nz);
+
 }  // namespace sg::extract
