@@ -15,6 +15,9 @@ option(SPLITGRAM_WITH_BENCH "Build the benchmarks" ON)
 set(SPLITGRAM_SANITIZE "" CACHE STRING "Sanitizers to build with: empty, address,undefined, or thread")
 # libFuzzer targets under tests/fuzz (clang only).
 option(SPLITGRAM_FUZZ "Build the fuzz targets as libFuzzer binaries" OFF)
+# The optional JIT (runtime/jit/, `derive --engine jit`): ON builds it when
+# LLVM 14 is found and goes on without it (a status line says so) when not.
+option(SPLITGRAM_WITH_LLVM "Build the LLVM JIT for grammar expressions" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -42,6 +45,16 @@ find_package(PkgConfig REQUIRED)
 # point_index.cpp and extractor/points/cloud_segment.cpp, cloud_label.cpp.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features sample_consensus segmentation registration)
 find_program(ANTLR4_TOOL antlr4 REQUIRED)
+if(SPLITGRAM_WITH_LLVM)
+  # Several LLVM versions may be installed; the JIT is written for 14's ORC.
+  find_package(LLVM 14 CONFIG HINTS /usr/lib/llvm-14/lib/cmake/llvm)
+  if(LLVM_FOUND)
+    message(STATUS "JIT: LLVM ${LLVM_PACKAGE_VERSION} from ${LLVM_DIR}")
+  else()
+    message(STATUS "JIT: LLVM 14 not found, building without it (derive runs the interpreter)")
+    set(SPLITGRAM_WITH_LLVM OFF)
+  endif()
+endif()
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 

@@ -36,3 +36,6 @@ target_compile_definitions(cloud_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_D
 
 add_executable(output_bench output_bench.cpp)
 target_link_libraries(output_bench PRIVATE sg_driver)
+
+add_executable(jit_bench jit_bench.cpp)
+target_link_libraries(jit_bench PRIVATE sg_runtime)

@@ -32,6 +32,7 @@
 #include "runtime/export/export.h"
 #include "runtime/interp/assets.h"
 #include "runtime/interp/derive.h"
+#include "runtime/jit/jit.h"
 #include "runtime/render/render.h"
 
 #ifndef SPLITGRAM_VERSION
@@ -227,8 +228,13 @@ struct DeriveArgs {
   bool summary = false;
   bool instance_nodes = false;
   std::string missing_assets = "error";
+  std::string engine = "auto";
   uint64_t max_output_bytes = 4ull << 30;
 };
+
+Engine EngineFromName(const std::string& name) {
+  return name == "interp" ? Engine::Interp : name == "jit" ? Engine::Jit : Engine::Auto;
+}
 
 // Shows a progress line on a terminal while a long derivation runs.
 class Progress {
@@ -353,6 +359,11 @@ int DeriveGrammar(const DeriveArgs& a, Console& con, DeriveResult& r, size_t& lo
   opts.threads = a.threads;
   opts.limits = a.limits;
   opts.missing_assets_warn = a.missing_assets == "warn";
+  opts.engine = EngineFromName(a.engine);
+  if (opts.engine == Engine::Jit && !jit::Available()) {
+    con.err << "splitgram: error: --engine jit: this splitgram was built without LLVM (SPLITGRAM_WITH_LLVM=OFF)\n";
+    return kExitUsage;
+  }
   std::atomic<uint64_t> progress{0};
   opts.progress = &progress;
   {
@@ -404,6 +415,13 @@ int DeriveCityJson(const DeriveArgs& a, Console& con) {
   return kExitOk;
 }
 
+// What the JIT did, for derive's last line (empty when it did not run).
+std::string EngineText(const EngineReport& e) {
+  if (!e.native) return "";
+  return fmt::format("; jit: {} expressions ({} nodes) {} {:.3f} s, {} handed back", e.native_roots, e.native_nodes,
+                     e.cached ? "from the cache, compiled in" : "compiled in", e.compile_seconds, e.deopts);
+}
+
 int RunDerive(const DeriveArgs& a, Console& con) {
   auto t0 = std::chrono::steady_clock::now();
   if (city::LooksLikeCityJson(a.output)) return DeriveCityJson(a, con);
@@ -439,9 +457,10 @@ int RunDerive(const DeriveArgs& a, Console& con) {
   for (const std::string& w : texture_warnings) con.err << "splitgram: warning: " << a.output << ": " << w << "\n";
   auto t2 = std::chrono::steady_clock::now();
   if (a.summary) con.out << FormatSummary(summary);
-  con.err << fmt::format("wrote {}: {} vertices, {} triangles from {} shapes ({} lot{}); derive {:.2f} s, write {:.2f} s\n",
+  con.err << fmt::format("wrote {}: {} vertices, {} triangles from {} shapes ({} lot{}); derive {:.2f} s, write {:.2f} s{}\n",
                          a.output, summary.vertices, summary.triangles, r.shapes, lots, lots == 1 ? "" : "s",
-                         std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count());
+                         std::chrono::duration<double>(t1 - t0).count(), std::chrono::duration<double>(t2 - t1).count(),
+                         EngineText(r.engine));
   return kExitOk;
 }
 
@@ -712,6 +731,11 @@ void AddDeriveOptions(CLI::App* cmd, DeriveArgs& d) {
   cmd->add_option("--missing-assets", d.missing_assets,
                   "An asset that cannot be read: an error, or a warning and no geometry (as in CityEngine)")
       ->check(CLI::IsMember({"error", "warn"}))
+      ->capture_default_str();
+  cmd->add_option("--engine", d.engine,
+                  "Expressions by the interpreter, by native code from the LLVM JIT, or auto: the JIT once they have "
+                  "done enough work to pay for compiling (the output is the same)")
+      ->check(CLI::IsMember({"interp", "jit", "auto"}))
       ->capture_default_str();
   AddGrammarOptions(cmd, d.grammar);
 }

@@ -19,9 +19,24 @@ if(SPLITGRAM_SANITIZE MATCHES "undefined")
   set_source_files_properties(geometry/polygon_union.cpp PROPERTIES COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
 
+# The JIT: jit_plan.cpp decides what native code takes; jit_llvm.cpp, the only
+# file that includes LLVM, compiles it (jit_none.cpp without LLVM).
+if(SPLITGRAM_WITH_LLVM)
+  add_library(sg_jit STATIC jit/jit_plan.cpp jit/jit_llvm.cpp)
+  target_include_directories(sg_jit SYSTEM PRIVATE ${LLVM_INCLUDE_DIRS})
+  separate_arguments(SG_LLVM_DEFINITIONS NATIVE_COMMAND ${LLVM_DEFINITIONS})
+  target_compile_definitions(sg_jit PRIVATE ${SG_LLVM_DEFINITIONS})
+  target_link_libraries(sg_jit PRIVATE LLVM)
+else()
+  add_library(sg_jit STATIC jit/jit_plan.cpp jit/jit_none.cpp)
+endif()
+target_include_directories(sg_jit PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sg_jit PUBLIC sg_compiler fmt::fmt)
+
 add_library(sg_runtime STATIC
   interp/derive.cpp
   interp/worker.cpp
+  interp/native.cpp
   ops/dispatch.cpp
   ops/split.cpp
   ops/comp.cpp
@@ -48,7 +63,7 @@ add_library(sg_runtime STATIC
 # Textures are decoded with stb (Debian's libstb holds its code).
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 target_link_libraries(sg_runtime
-  PUBLIC sg_compiler sg_geometry fmt::fmt Threads::Threads
+  PUBLIC sg_compiler sg_geometry sg_jit fmt::fmt Threads::Threads
   PRIVATE assimp::assimp TinyGLTF::TinyGLTF PkgConfig::STB)
 
 # Previews: Embree ray casting and stb's PNG writer.

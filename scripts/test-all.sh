@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
 # The whole test suite. First the Release build and every ctest test (labels
-# unit, golden, bad, realdata); then, unless SPLITGRAM_QUICK=1, the asan preset (clang,
-# AddressSanitizer + UndefinedBehaviorSanitizer) running the same tests (but the
-# longest, listed below) and the
-# fuzz targets for FUZZ_SECONDS each, and the tsan preset running the unit
-# tests (among them Concurrency.ManyLotsOnAllThreadsMatchOneThread) under
-# ThreadSanitizer.
+# unit, golden, bad, realdata), and the derivation unit tests under the JIT;
+# then, unless SPLITGRAM_QUICK=1, the asan preset (clang, AddressSanitizer +
+# UndefinedBehaviorSanitizer) running the same tests (but the longest, listed
+# below) and the fuzz targets for FUZZ_SECONDS each, and the tsan preset
+# (built without the LLVM JIT) running the unit tests (among them
+# Concurrency.ManyLotsOnAllThreadsMatchOneThread) under ThreadSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 ctest --test-dir build --output-on-failure -j2
+# The derivation unit tests again with native code for every expression the
+# JIT takes (the golden runner compares both engines' bytes on every golden
+# file and example; these add the unit tests' own expectations).
+SPLITGRAM_ENGINE=jit ctest --test-dir build --output-on-failure -j2 -L unit \
+  -R '^(Split|Comp|Transforms|Roofs|Repeat|Stochastic|Limits|Attrs|Lots|FacadeGrid|Determinism|Concurrency|Texture|Texturing|TextureCoordinates|AssetMaterials|ColourLabels|Export|Operations)\.'
 if [ "${SPLITGRAM_QUICK:-0}" = 1 ]; then
   exit 0
 fi

@@ -11,7 +11,10 @@
 // it at the top of the file. Files named fail_* must report an error;
 // the others must not, and are derived and summarised. `--autoupdate` rewrites
 // the expectations from what splitgram does now, for review as a diff.
+// Derivations run in the interpreter; with the JIT built, each runs again
+// under --engine jit and must give the same diagnostics and GLB bytes.
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -22,12 +25,47 @@
 
 #include "compiler/check/check.h"
 #include "driver/lots.h"
+#include "runtime/export/export.h"
 #include "runtime/interp/derive.h"
+#include "runtime/jit/jit.h"
 
 namespace fs = std::filesystem;
 using namespace sg;
 
 namespace {
+
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+std::string DiagText(const DeriveResult& r) {
+  std::string out;
+  for (const Diagnostic& d : r.diagnostics) out += fmt::format("{} {}:{} {}\n", static_cast<int>(d.kind), d.span.file, d.span.begin, d.message);
+  for (const std::string& l : r.log) out += "print: " + l + "\n";
+  return out;
+}
+
+// The same derivation by native code (--engine jit) must give the
+// interpreter's bytes: diagnostics, print() lines and the GLB written.
+// Empty when it does; else what differs.
+std::string EngineMismatch(const ir::Program& program, const std::vector<StartShape>& starts, DeriveOptions d,
+                           const DeriveResult& interp) {
+  d.engine = Engine::Jit;
+  DeriveResult jit = Derive(program, starts, d);
+  if (DiagText(jit) != DiagText(interp)) return "diagnostics or print() lines differ:\n" + DiagText(jit);
+  if (!interp.ok()) return "";
+  std::string base = (fs::temp_directory_path() / fmt::format("sg_golden_{}", ::getpid())).string();
+  std::string error;
+  if (!WriteMesh(interp.mesh, base + "_interp.glb", MeshFormat::Glb, error) ||
+      !WriteMesh(jit.mesh, base + "_jit.glb", MeshFormat::Glb, error)) {
+    return "cannot write the meshes: " + error;
+  }
+  bool same = Bytes(base + "_interp.glb") == Bytes(base + "_jit.glb");
+  fs::remove(base + "_interp.glb");
+  fs::remove(base + "_jit.glb");
+  return same ? "" : "the GLB bytes differ";
+}
 
 struct Options {
   std::string start;
@@ -176,7 +214,12 @@ Outcome RunFile(const std::string& path, const std::string& text, const Options&
     if (o.max_shapes) d.limits.max_shapes = o.max_shapes;
     if (o.max_depth) d.limits.max_depth = o.max_depth;
     d.missing_assets_warn = o.missing_assets_warn;
+    d.engine = Engine::Interp;
     DeriveResult r = Derive(*c.program, starts, d);
+    if (jit::Available()) {
+      std::string mismatch = EngineMismatch(*c.program, starts, d, r);
+      if (!mismatch.empty()) out.mesh.push_back("engine mismatch (--engine jit against interp): " + mismatch);
+    }
     for (const Diagnostic& diag : r.diagnostics) {
       all.push_back(diag);
       if (diag.severity == Severity::Error) out.has_errors = true;

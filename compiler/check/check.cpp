@@ -100,6 +100,7 @@ Compilation CompileLoaded(Compilation c, DiagnosticEngine& diags, const CheckOpt
   Checker checker(c, diags, options);
   checker.Run();
   c.program->attr_order = checker.attr_order_;
+  ir::NumberExprs(*c.program);
   diags.DropCascades(c.sources);
   diags.Sort();
   return c;

@@ -433,4 +433,64 @@ void ForEachInstr(const Body* body, const std::function<void(const Instr&)>& fn)
   ForEachInstr(body->otherwise.get(), fn);
 }
 
+namespace {
+
+void ForEachBodyExpr(const Body* body, const std::function<void(const Expr&)>& fn);
+
+void ForEachPartExpr(const std::vector<SplitPart>& parts, const std::function<void(const Expr&)>& fn) {
+  for (const SplitPart& p : parts) {
+    if (p.size) fn(*p.size);
+    ForEachBodyExpr(p.body.get(), fn);
+    ForEachPartExpr(p.parts, fn);
+  }
+}
+
+void ForEachBodyExpr(const Body* body, const std::function<void(const Expr&)>& fn) {
+  if (body == nullptr) return;
+  for (const Instr& in : body->instrs) {
+    for (const Arg& a : in.args) {
+      if (a.value) fn(*a.value);
+    }
+    for (const ExprPtr& a : in.call_args) fn(*a);
+    ForEachPartExpr(in.parts, fn);
+    for (const SelectorCase& c : in.cases) {
+      if (c.index_expr) fn(*c.index_expr);
+      ForEachBodyExpr(c.body.get(), fn);
+    }
+  }
+  for (const Branch& b : body->branches) {
+    if (b.guard) fn(*b.guard);
+    ForEachBodyExpr(b.body.get(), fn);
+  }
+  ForEachBodyExpr(body->otherwise.get(), fn);
+}
+
+void NumberTree(Expr& e, uint32_t& next) {
+  e.id = ++next;
+  for (ExprPtr& a : e.args) NumberTree(*a, next);
+}
+
+}  // namespace
+
+void ForEachExprRoot(const Program& program, const std::function<void(const Expr&)>& fn) {
+  for (const Attr& a : program.attrs) {
+    if (a.init) fn(*a.init);
+  }
+  for (const Function& f : program.functions) {
+    for (const ExprPtr& l : f.locals) fn(*l);
+    if (f.body) fn(*f.body);
+  }
+  for (const Rule& r : program.rules) {
+    for (const ExprPtr& l : r.locals) fn(*l);
+    ForEachBodyExpr(r.body.get(), fn);
+  }
+}
+
+void NumberExprs(Program& program) {
+  uint32_t next = 0;
+  // The walk hands out const roots; the program is ours to number.
+  ForEachExprRoot(program, [&](const Expr& e) { NumberTree(const_cast<Expr&>(e), next); });
+  program.expr_count = next;
+}
+
 }  // namespace sg::ir

@@ -166,6 +166,10 @@ struct Expr {
   Value constant;
   std::vector<std::unique_ptr<Expr>> args;
   Span span;
+  // The node's number in its program, 1..Program::expr_count, given by
+  // NumberExprs when checking ends (0: not numbered). The runtime keeps tables
+  // by it (the JIT's native code for an expression, runtime/jit/jit.h).
+  uint32_t id = 0;
 };
 using ExprPtr = std::unique_ptr<Expr>;
 
@@ -351,6 +355,8 @@ struct Program {
   // `@Extracted(...)` on the start rule: the extractor's parameters and input.
   std::vector<std::pair<std::string, double>> extracted_params;
   std::string extracted_source;
+  // How many expression nodes NumberExprs numbered.
+  uint32_t expr_count = 0;
 
   int FindAttr(const std::string& name) const;
   int FindRule(const std::string& name) const;
@@ -359,6 +365,15 @@ struct Program {
 // Calls fn for every instruction of a body and of everything nested in it:
 // case and stochastic branches, split, repeat, comp and setback parts.
 void ForEachInstr(const Body* body, const std::function<void(const Instr&)>& fn);
+
+// Calls fn for the root of every expression tree in the program, in one fixed
+// order: attr values, function locals and bodies, then each rule's locals
+// and every expression its body holds (guards, operation and call arguments,
+// split sizes, selector indices).
+void ForEachExprRoot(const Program& program, const std::function<void(const Expr&)>& fn);
+// Numbers every expression node (Expr::id), depth first in ForEachExprRoot's
+// order, so one program text always gives the same numbers.
+void NumberExprs(Program& program);
 
 // Stable text form of the program (`splitgram dump --ir`).
 std::string Dump(const Program& program);

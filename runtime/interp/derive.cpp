@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <memory>
 #include <thread>
@@ -309,9 +310,85 @@ bool ParseAttrValue(const ir::Attr& attr, const std::string& text, Value& out, s
   }
 }
 
+const char* NameOf(Engine engine) {
+  switch (engine) {
+    case Engine::Interp:
+      return "interp";
+    case Engine::Jit:
+      return "jit";
+    case Engine::Auto:
+      break;
+  }
+  return "auto";
+}
+
+namespace {
+
+// Under Engine::Auto the JIT compiles once the interpreter has evaluated this
+// many nodes of the expressions native code would take: a fixed part and a
+// part per compiled node, about the time compiling takes (bench/jit_bench
+// prints both), so that a derivation pays at most about twice its best.
+constexpr uint64_t kAutoBaseWork = 2'000'000;
+constexpr uint64_t kAutoWorkPerNode = 20'000;
+
+// Plans the JIT's part (and for Engine::Jit compiles it); false with the
+// result's error when the JIT was asked for and cannot run.
+bool SetUpEngine(Shared& shared, DeriveResult& result) {
+  // SPLITGRAM_ENGINE=interp|jit stands in for auto (the default), so that a
+  // whole test suite can run under one engine; an engine asked for by name stays.
+  if (shared.engine == Engine::Auto) {
+    const char* env = std::getenv("SPLITGRAM_ENGINE");
+    std::string name = env ? env : "";
+    if (name == "interp") shared.engine = Engine::Interp;
+    if (name == "jit" && jit::Available()) shared.engine = Engine::Jit;
+  }
+  if (shared.engine == Engine::Interp) return true;
+  if (!jit::Available()) {
+    if (shared.engine == Engine::Auto) return true;
+    result.engine.error = "this splitgram was built without LLVM (SPLITGRAM_WITH_LLVM=OFF)";
+    return false;
+  }
+  // A grammar without an expression native code takes runs in the
+  // interpreter alone, whatever the engine.
+  auto plan = std::make_unique<jit::Plan>(jit::PlanNative(shared.program));
+  if (plan->roots.empty()) return true;
+  shared.plan = std::move(plan);
+  shared.native_threshold = kAutoBaseWork + kAutoWorkPerNode * shared.plan->nodes;
+  if (shared.engine == Engine::Jit) {
+    std::string error;
+    shared.native_started = true;
+    shared.native_code = interp::CompileNative(*shared.plan, shared.program, error);
+    if (!shared.native_code) {
+      result.engine.error = error;
+      return false;
+    }
+    shared.native.store(shared.native_code.get(), std::memory_order_release);
+  }
+  return true;
+}
+
+void ReportEngine(const Shared& shared, EngineReport& report) {
+  report.deopts = shared.deopts;
+  if (!shared.native_error.empty()) report.error = shared.native_error;
+  if (const jit::Table* t = shared.native_code.get()) {
+    report.native = true;
+    report.native_roots = t->roots;
+    report.native_nodes = t->nodes;
+    report.compile_seconds = t->compile_seconds;
+    report.cached = t->cached;
+  }
+}
+
+}  // namespace
+
 DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& starts, const DeriveOptions& options) {
   DeriveResult result;
   Shared shared(program, options);
+  if (!SetUpEngine(shared, result)) {
+    Diagnostic d{DiagKind::RuntimeTypeError, Severity::Error, Span{}, "--engine jit: " + result.engine.error, {}, {}};
+    result.diagnostics.push_back(std::move(d));
+    return result;
+  }
   std::vector<Task> roots;
   for (uint32_t lot = 0; lot < starts.size(); ++lot) {
     Task t;
@@ -376,6 +453,7 @@ DeriveResult Derive(const ir::Program& program, const std::vector<StartShape>& s
     shared.pool = nullptr;
   }
   result.shapes = shared.shapes;
+  ReportEngine(shared, result.engine);
   if (!shared.errors.empty()) {
     std::stable_sort(shared.errors.begin(), shared.errors.end(),
                      [](const Diagnostic& a, const Diagnostic& b) { return a.span.begin < b.span.begin; });

@@ -63,8 +63,17 @@ struct DeriveLimits {
   MeshLimits mesh() const { return MeshLimits{max_mesh_bytes, max_mesh_vertices, max_mesh_seconds}; }
 };
 
+// How expressions are evaluated (`derive --engine`): always by the
+// interpreter; through native code from the JIT (runtime/jit/jit.h), compiled
+// before derivation starts; or, by default, by the interpreter until the
+// expressions native code would take have done enough work to pay for
+// compiling them, then natively. All three give the same bytes.
+enum class Engine : uint8_t { Interp, Jit, Auto };
+const char* NameOf(Engine engine);
+
 struct DeriveOptions {
   uint64_t seed = 0;
+  Engine engine = Engine::Auto;
   // Worker threads; 0 uses every core.
   int threads = 0;
   DeriveLimits limits;
@@ -85,8 +94,26 @@ struct PatternTally {
   uint64_t copies = 0;
 };
 
+// What the JIT did in one derivation.
+struct EngineReport {
+  // Expressions (roots) and nodes native code took, and how long compiling
+  // them took (0 when the code came from the cache).
+  size_t native_roots = 0;
+  uint64_t native_nodes = 0;
+  double compile_seconds = 0;
+  bool cached = false;
+  // Whether native code ran at all, and how often it gave an expression back
+  // to the interpreter (a string where a number was expected, a division by
+  // zero, calls nested too deep).
+  bool native = false;
+  uint64_t deopts = 0;
+  // Why the JIT was not used when it was asked for (not built, LLVM failed).
+  std::string error;
+};
+
 struct DeriveResult {
   Mesh mesh;
+  EngineReport engine;
   // Repeat constructs that were applied, in source order.
   std::vector<PatternTally> patterns;
   // Runtime errors and warnings, with the span of the operation that failed.

@@ -204,20 +204,36 @@ Value Worker::EvalCall(const ir::Expr& e, EvalCtx& ctx) {
   return v;
 }
 
+const Value& Worker::AttrValue(uint32_t index, const EvalCtx& ctx) const {
+  if (ctx.shape != nullptr && ctx.shape->set_attrs) {
+    for (const auto& [i, value] : *ctx.shape->set_attrs) {
+      if (i == index) return value;
+    }
+  }
+  return ctx.lot->attrs[index];
+}
+
 Value Worker::Eval(const ir::Expr& e, EvalCtx& ctx) {
   if (!ctx.error.empty()) {
     return Value::Float(0);
   }
+  if (native_ != nullptr) {
+    if (e.id < native_size_ && native_[e.id].fn != nullptr &&
+        (declined_.empty() || declined_[e.id] < kDeclineAfter)) {
+      return RunNative(native_[e.id], e, ctx);
+    }
+  } else if (weights_ != nullptr && e.id < weights_size_) {
+    native_work_ += weights_[e.id];
+  }
+  return Interpret(e, ctx);
+}
+
+Value Worker::Interpret(const ir::Expr& e, EvalCtx& ctx) {
   switch (e.op) {
     case ir::ExprOp::Const:
       return e.constant;
     case ir::ExprOp::Attr:
-      if (ctx.shape != nullptr && ctx.shape->set_attrs) {
-        for (const auto& [index, value] : *ctx.shape->set_attrs) {
-          if (index == e.index) return value;
-        }
-      }
-      return ctx.lot->attrs[e.index];
+      return AttrValue(e.index, ctx);
     case ir::ExprOp::Param:
       return ctx.frame != nullptr && e.index < ctx.frame->size() ? (*ctx.frame)[e.index] : Value::Float(0);
     case ir::ExprOp::ShapeAttr:

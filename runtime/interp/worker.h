@@ -22,6 +22,7 @@
 #include "runtime/interp/assets.h"
 #include "runtime/interp/derive.h"
 #include "runtime/interp/work_pool.h"
+#include "runtime/jit/jit.h"
 
 namespace sg::interp {
 
@@ -178,8 +179,22 @@ struct Shared {
   // Warnings that let derivation go on (Warn), once per source position.
   std::vector<Diagnostic> warnings;
   WorkPool* pool = nullptr;
+  // The JIT: what native code would take (null with the interpreter alone),
+  // the code once compiled (published to the workers through `native`), and
+  // under Engine::Auto the interpreter's work on those expressions so far.
+  Engine engine;
+  std::unique_ptr<jit::Plan> plan;
+  std::shared_ptr<const jit::Table> native_code;
+  std::atomic<const jit::Table*> native{nullptr};
+  std::atomic<uint64_t> native_work{0};
+  uint64_t native_threshold = 0;
+  std::atomic<bool> native_started{false};
+  // Why compiling failed (written by the one worker that compiled).
+  std::string native_error;
+  std::atomic<uint64_t> deopts{0};
 
-  Shared(const ir::Program& p, const DeriveOptions& o) : program(p), options(o), assets(o.limits.mesh()) {}
+  Shared(const ir::Program& p, const DeriveOptions& o)
+      : program(p), options(o), assets(o.limits.mesh()), engine(o.engine) {}
 
   void Fail(DiagKind kind, Span span, std::string message) {
     std::lock_guard<std::mutex> lock(error_mutex);
@@ -215,15 +230,22 @@ struct EvalCtx {
 // into its chunk's range of the thread's arena. The shape operations
 // (runtime/ops/) call back into it to evaluate their arguments and to add
 // successors.
+// Compiles a plan with the interpreter's hooks (worker.cpp).
+std::shared_ptr<const jit::Table> CompileNative(const jit::Plan& plan, const ir::Program& program,
+                                                std::string& error);
+
 class Worker {
  public:
   Worker(Shared& shared, Chunk& out, Arena& arena) : s_(shared), p_(shared.program), out_(out), arena_(arena) {
     out_.symbol_instances.assign(p_.symbols.size(), 0);
     out_.begin = Mark();
     out_.end = out_.begin;
+    AdoptNative();
   }
 
   ~Worker() {
+    // Work counted now is past: it no longer pays to compile for it.
+    closing_ = true;
     Flush();
     out_.end = Mark();
   }
@@ -280,7 +302,17 @@ class Worker {
       if (s_.options.progress) *s_.options.progress += local_shapes_;
       local_shapes_ = 0;
     }
+    if (native_work_ != 0 || deopts_ != 0 || (native_ == nullptr && s_.plan)) FlushNative();
   }
+  // The JIT's side of Flush: counts the work and deopts, then AdoptNative.
+  void FlushNative();
+  // Takes up published native code; under Engine::Auto first compiles it
+  // when the work has passed the threshold (native.cpp).
+  void AdoptNative();
+  Value Interpret(const ir::Expr& e, EvalCtx& ctx);
+  Value RunNative(const jit::Entry& entry, const ir::Expr& e, EvalCtx& ctx);
+  const Value& AttrValue(uint32_t index, const EvalCtx& ctx) const;
+  friend struct NativeCalls;
   Value EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotContext* lot);
   Value EvalBuiltin(const ir::Expr& e, EvalCtx& ctx);
   Value EvalCall(const ir::Expr& e, EvalCtx& ctx);
@@ -319,6 +351,19 @@ class Worker {
   std::vector<geo::Vec2> flat_scratch_;
   std::vector<ShapeState> pushed_;
   Scope entry_scope_;
+  // Native code by Expr::id once this worker has it; before that, under
+  // Engine::Auto, the work each root stands for (jit::Plan::weight).
+  const jit::Entry* native_ = nullptr;
+  size_t native_size_ = 0;
+  const uint16_t* weights_ = nullptr;
+  size_t weights_size_ = 0;
+  uint64_t native_work_ = 0;
+  uint64_t deopts_ = 0;
+  bool closing_ = false;
+  // Deopts per expression (allocated at the first); at kDeclineAfter the
+  // interpreter keeps the expression.
+  static constexpr uint8_t kDeclineAfter = 16;
+  std::vector<uint8_t> declined_;
 };
 
 }  // namespace sg::interp
