@@ -155,20 +155,30 @@ void Checker::LowerElement(const ast::Element& el, ir::Body& body, RuleCtx& rc, 
     LowerRuleCall(el, rule, body, rc);
     return;
   }
-  if (!qualified && NonGeometricCgaOperations().count(el.name)) {
+  if (!qualified && LowerCgaOperation(el, body, rc, known)) return;
+  LowerUnknownName(el, body, rc);
+}
+
+// The CityEngine operations splitgram does not derive as written
+// (cga_names.h): those without geometry, the ones approximated by their
+// block, the ones ignored. False when the name is none of them.
+bool Checker::LowerCgaOperation(const ast::Element& el, ir::Body& body, RuleCtx& rc, KnownSize& known) {
+  ir::Instr in;
+  in.span = el.span;
+  if (NonGeometricCgaOperations().count(el.name)) {
     // Their arguments are not evaluated (a report may call what splitgram lacks).
     in.kind = ir::InstrKind::Ignored;
     body.instrs.push_back(std::move(in));
-    return;
+    return true;
   }
-  if (!qualified && ApproximatedCgaOperations().count(el.name)) {
+  if (ApproximatedCgaOperations().count(el.name)) {
     if (!el.has_block) {
       diags_.Emit(DiagKind::MissingBlock, el.name_span, el.name);
-      return;
+      return true;
     }
-    if (LowerApproximatedBlock(el, body, rc, known)) return;
+    if (LowerApproximatedBlock(el, body, rc, known)) return true;
   }
-  if (!qualified && (IgnoredCgaOperations().count(el.name) || ApproximatedCgaOperations().count(el.name))) {
+  if (IgnoredCgaOperations().count(el.name) || ApproximatedCgaOperations().count(el.name)) {
     diags_.Emit(DiagKind::UnsupportedOperation, el.name_span, el.name);
     // The block's rules are still checked (and count as used), though
     // nothing derives them.
@@ -176,8 +186,16 @@ void Checker::LowerElement(const ast::Element& el, ir::Body& body, RuleCtx& rc, 
     for (const ast::Part& p : el.parts) LowerPartBodies(p, rc, unused);
     in.kind = ir::InstrKind::Ignored;
     body.instrs.push_back(std::move(in));
-    return;
+    return true;
   }
+  return false;
+}
+
+// A successor that names no operation, rule or CGA operation: a name from an
+// import (reported there when the import failed), else an undefined rule or
+// an implicit leaf, with the names it may have meant.
+void Checker::LowerUnknownName(const ast::Element& el, ir::Body& body, RuleCtx& rc) {
+  bool qualified = el.name.find('.') != std::string::npos;
   if (qualified) {
     std::string alias = el.name.substr(0, el.name.rfind('.') + 1);
     auto known = [&](const std::set<std::string>& set) {

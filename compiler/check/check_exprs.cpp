@@ -305,6 +305,62 @@ ir::ExprPtr Checker::ShapeAttr(ir::ShapeAttrKind kind, Span span) {
   return x;
 }
 
+// A call of a built-in: its arity and argument types, the approximations it
+// stands for, folded when pure and constant.
+ir::ExprPtr Checker::LowerBuiltinCall(const ast::Expr& e, ir::BuiltinKind b, std::vector<ir::ExprPtr> args,
+                                      bool poisoned) {
+  int argc = static_cast<int>(args.size());
+  const ir::BuiltinInfo& info = ir::InfoOf(b);
+  if (argc < info.min_args || argc > info.max_args) {
+    diags_.Emit(DiagKind::WrongArity, e.span, e.text, ArityText(info.min_args, info.max_args), argc);
+    return Poison(e.span);
+  }
+  if (poisoned) {
+    return Poison(e.span);
+  }
+  if (b == ir::BuiltinKind::GeometryDu || b == ir::BuiltinKind::GeometryDv) {
+    diags_.Emit(DiagKind::Approximated, e.span, e.text, "the scope's extent in unitSpace and 1 in uvSpace",
+                "splitgram shapes have no texture coordinates");
+  }
+  if (b >= ir::BuiltinKind::GeometryUMin && b <= ir::BuiltinKind::GeometryVMax) {
+    bool low = b == ir::BuiltinKind::GeometryUMin || b == ir::BuiltinKind::GeometryVMin;
+    diags_.Emit(DiagKind::Approximated, e.span, e.text, low ? "0" : "1",
+                "splitgram shapes have no texture coordinates");
+  }
+  if (b >= ir::BuiltinKind::Inside && b <= ir::BuiltinKind::MinimumDistance) {
+    diags_.Emit(DiagKind::Approximated, e.span, e.text, b == ir::BuiltinKind::MinimumDistance ? "1e9" : "false",
+                "splitgram has no occlusion queries: no other shape is ever near");
+  }
+  for (int i = 0; i < argc; ++i) {
+    char k = ir::ArgKindAt(info.args, static_cast<size_t>(i));
+    Type t = args[i]->type;
+    bool single = b == ir::BuiltinKind::ToFloat || b == ir::BuiltinKind::ToBool || b == ir::BuiltinKind::Len;
+    const char* want = k == 'n' ? "a number" : k == 'a' ? "an array" : single ? "a single value" : nullptr;
+    bool ok = k == 'n' ? NumericType(t) : k == 'a' ? (ir::IsArray(t) || t == Type::Any) : !(single && ir::IsArray(t));
+    if (!ok) {
+      diags_.Emit(DiagKind::WrongArgType, args[i]->span, i + 1, e.text, want, ir::TypeName(t));
+      return Poison(e.span);
+    }
+  }
+  bool all_const = ir::IsPure(b) && std::all_of(args.begin(), args.end(), [](auto& a) { return IsConst(*a); });
+  if (all_const) {
+    std::vector<ir::Value> vals;
+    for (auto& a : args) vals.push_back(a->constant);
+    ir::EvalResult r = ir::ApplyBuiltin(b, vals.data(), vals.size());
+    if (r.ok()) {
+      return Const(r.value, e.span);
+    }
+  }
+  auto x = std::make_unique<ir::Expr>();
+  x->op = ir::ExprOp::Builtin;
+  // transpose keeps its argument's type.
+  x->type = info.result == Type::Any && argc > 0 ? args[0]->type : info.result;
+  x->index = static_cast<uint32_t>(b);
+  x->args = std::move(args);
+  x->span = e.span;
+  return x;
+}
+
 ir::ExprPtr Checker::LowerCall(const ast::Expr& e, ExprCtx& ctx) {
   std::vector<ir::ExprPtr> args;
   bool poisoned = false;
@@ -336,57 +392,7 @@ ir::ExprPtr Checker::LowerCall(const ast::Expr& e, ExprCtx& ctx) {
     x->span = e.span;
     return x;
   }
-  if (auto b = ir::FindBuiltin(e.text)) {
-    const ir::BuiltinInfo& info = ir::InfoOf(*b);
-    if (argc < info.min_args || argc > info.max_args) {
-      diags_.Emit(DiagKind::WrongArity, e.span, e.text, ArityText(info.min_args, info.max_args), argc);
-      return Poison(e.span);
-    }
-    if (poisoned) {
-      return Poison(e.span);
-    }
-    if (*b == ir::BuiltinKind::GeometryDu || *b == ir::BuiltinKind::GeometryDv) {
-      diags_.Emit(DiagKind::Approximated, e.span, e.text, "the scope's extent in unitSpace and 1 in uvSpace",
-                  "splitgram shapes have no texture coordinates");
-    }
-    if (*b >= ir::BuiltinKind::GeometryUMin && *b <= ir::BuiltinKind::GeometryVMax) {
-      bool low = *b == ir::BuiltinKind::GeometryUMin || *b == ir::BuiltinKind::GeometryVMin;
-      diags_.Emit(DiagKind::Approximated, e.span, e.text, low ? "0" : "1",
-                  "splitgram shapes have no texture coordinates");
-    }
-    if (*b >= ir::BuiltinKind::Inside && *b <= ir::BuiltinKind::MinimumDistance) {
-      diags_.Emit(DiagKind::Approximated, e.span, e.text, *b == ir::BuiltinKind::MinimumDistance ? "1e9" : "false",
-                  "splitgram has no occlusion queries: no other shape is ever near");
-    }
-    for (int i = 0; i < argc; ++i) {
-      char k = ir::ArgKindAt(info.args, static_cast<size_t>(i));
-      Type t = args[i]->type;
-      bool single = *b == ir::BuiltinKind::ToFloat || *b == ir::BuiltinKind::ToBool || *b == ir::BuiltinKind::Len;
-      const char* want = k == 'n' ? "a number" : k == 'a' ? "an array" : single ? "a single value" : nullptr;
-      bool ok = k == 'n' ? NumericType(t) : k == 'a' ? (ir::IsArray(t) || t == Type::Any) : !(single && ir::IsArray(t));
-      if (!ok) {
-        diags_.Emit(DiagKind::WrongArgType, args[i]->span, i + 1, e.text, want, ir::TypeName(t));
-        return Poison(e.span);
-      }
-    }
-    bool all_const = ir::IsPure(*b) && std::all_of(args.begin(), args.end(), [](auto& a) { return IsConst(*a); });
-    if (all_const) {
-      std::vector<ir::Value> vals;
-      for (auto& a : args) vals.push_back(a->constant);
-      ir::EvalResult r = ir::ApplyBuiltin(*b, vals.data(), vals.size());
-      if (r.ok()) {
-        return Const(r.value, e.span);
-      }
-    }
-    auto x = std::make_unique<ir::Expr>();
-    x->op = ir::ExprOp::Builtin;
-    // transpose keeps its argument's type.
-    x->type = info.result == Type::Any && argc > 0 ? args[0]->type : info.result;
-    x->index = static_cast<uint32_t>(*b);
-    x->args = std::move(args);
-    x->span = e.span;
-    return x;
-  }
+  if (auto b = ir::FindBuiltin(e.text)) return LowerBuiltinCall(e, *b, std::move(args), poisoned);
   if (auto sa = ir::FindShapeAttr(e.text); sa && argc == 0) {
     return ShapeAttr(*sa, e.span);
   }

@@ -177,6 +177,7 @@ class Checker {
   // evaluates both once, before any rule is applied).
   ir::ExprPtr ShapeAttr(ir::ShapeAttrKind kind, Span span);
   ir::ExprPtr LowerCall(const ast::Expr& e, ExprCtx& ctx);
+  ir::ExprPtr LowerBuiltinCall(const ast::Expr& e, ir::BuiltinKind b, std::vector<ir::ExprPtr> args, bool poisoned);
   static ir::ExprOp IrOp(ast::Op op);
   // The type of an operator with an array operand: `==` and `!=` compare whole
   // arrays, `&&` and `||` take none, the others apply item by item.
@@ -209,6 +210,8 @@ class Checker {
   ExprCtx ExprContextOf(const RuleCtx& rc);
   ir::BodyPtr LowerBody(const ast::Body& b, RuleCtx& rc, KnownSize known);
   void LowerElement(const ast::Element& el, ir::Body& body, RuleCtx& rc, KnownSize& known);
+  bool LowerCgaOperation(const ast::Element& el, ir::Body& body, RuleCtx& rc, KnownSize& known);
+  void LowerUnknownName(const ast::Element& el, ir::Body& body, RuleCtx& rc);
   // True when a name is an attr, const or parameter visible in the rule.
   bool IsValueName(const std::string& name, const RuleCtx& rc) const;
   void LowerPartBodies(const ast::Part& p, RuleCtx& rc, std::vector<ir::BodyPtr>& out);
