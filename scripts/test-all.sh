@@ -34,7 +34,14 @@ cmake --build --preset asan
 #    Industrial110x185, Industrial10x20), of the generic skyscrapers one, of
 #    the towers the two whose footprints are polygons (tower-grey-black,
 #    tower-h-striped) and one striped, of the offices three, and one each of
-#    the petrol stations and the tecalemit pair.
+#    the petrol stations and the tecalemit pair; and Helgo_Toilets and
+#    Cinema90x54 (40 and 24 s), whose kinds of parts the others have;
+#  - the library gate's orchestration tests (a baseline, the report's order
+#    under --jobs, 54 s each), the hand-edit gate (39 s) and suggest (47 s):
+#    their extraction runs in the round trips, their own logic in Release;
+#  - the --instance-nodes twins of the office-grid and L-block recoveries and
+#    of the gable house (22-29 s each): the per-terminal ones take the same
+#    extraction.
 asan_skip='^roundtrip/(library_gate|resize_wider|fzk_haus|easy3d_building|easy3d_house)$'
 asan_skip+='|^City\.ZurichBecomesALibraryAndTheCitiesBuildEachOther$'
 asan_skip+='|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$'
@@ -45,7 +52,11 @@ asan_skip+='|^roundtrip/flightgear/Industrial(150x115|85x160|100x70|130x95|120x9
 asan_skip+='|^roundtrip/flightgear/generic_skyscraper_0[2-9]$'
 asan_skip+='|^roundtrip/flightgear/tower-(blue-white|glass-dark-blue|square-dark)$'
 asan_skip+='|^roundtrip/flightgear/Office(15x15|17x17|26x22|30x22)$'
-asan_skip+='|^roundtrip/flightgear/(Petrolstation2|tecalemit-ba)$'
+asan_skip+='|^roundtrip/flightgear/(Petrolstation2|tecalemit-ba|Helgo_Toilets|Cinema90x54)$'
+asan_skip+='|^RoundtripLibrary\.(ABaselineCatchesARegressionUnderTheThresholds|TheReportsOrderDoesNotDependOnJobs)$'
+asan_skip+='|^Roundtrip\.HandEditFailsTheGateAndUndoPassesIt$|^ExtractCli\.SuggestWritesDistinctGrammarsAndAContactSheet$'
+asan_skip+='|^Sources/Recovered\.InTheMassingFormAndGeneralizesLikeItsSource/(office_grid|l_block)_instances'
+asan_skip+='|^Nodes/GableHouse\.ComesBackAsMassingFloorsBaysAndARoofThatGeneralize/PerInstance'
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "$asan_skip"
 bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-60}"
