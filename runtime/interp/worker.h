@@ -226,14 +226,14 @@ struct EvalCtx {
   Span error_span;
 };
 
+// Compiles a plan with the interpreter's hooks (native.cpp).
+std::shared_ptr<const jit::Table> CompileNative(const jit::Plan& plan, const ir::Program& program,
+                                                std::string& error);
+
 // Runs tasks on one thread, writing the triangles of the terminals it reaches
 // into its chunk's range of the thread's arena. The shape operations
 // (runtime/ops/) call back into it to evaluate their arguments and to add
 // successors.
-// Compiles a plan with the interpreter's hooks (worker.cpp).
-std::shared_ptr<const jit::Table> CompileNative(const jit::Plan& plan, const ir::Program& program,
-                                                std::string& error);
-
 class Worker {
  public:
   Worker(Shared& shared, Chunk& out, Arena& arena) : s_(shared), p_(shared.program), out_(out), arena_(arena) {

@@ -16,7 +16,6 @@ namespace detail {
 
 using ir::BuiltinKind;
 using ir::ExprOp;
-using ir::ShapeAttrKind;
 
 bool Compiled(BuiltinKind b) {
   switch (b) {
@@ -52,11 +51,6 @@ bool Compiled(BuiltinKind b) {
 }
 
 namespace {
-
-bool NumericShapeAttr(uint32_t kind) {
-  auto a = static_cast<ShapeAttrKind>(kind);
-  return a != ShapeAttrKind::CompSel && a != ShapeAttrKind::InitialStartRule && a != ShapeAttrKind::InitialName;
-}
 
 // The kind of a value that is one of two (a conditional's branches).
 Kind Join(Kind a, Kind b) {
@@ -114,7 +108,8 @@ Kind Analysis::Of(const ir::Expr& e, int fn) const {
       return local < f.locals.size() ? Of(*f.locals[local], fn) : Kind::None;
     }
     case ExprOp::ShapeAttr:
-      return NumericShapeAttr(e.index) ? Kind::Float : Kind::None;
+      // The checker types the text ones (comp.sel, initialShape.name, ...) String.
+      return e.type == ir::Type::Float ? Kind::Float : Kind::None;
     case ExprOp::Builtin: {
       auto b = static_cast<BuiltinKind>(e.index);
       if (!Compiled(b) || e.args.size() > 3) return Kind::None;
