@@ -19,6 +19,16 @@ option(SPLITGRAM_FUZZ "Build the fuzz targets as libFuzzer binaries" OFF)
 # LLVM 14 is found and goes on without it (a status line says so) when not.
 option(SPLITGRAM_WITH_LLVM "Build the LLVM JIT for grammar expressions" ON)
 
+# LLVM's linker when it is there: it links the test and tool executables in
+# well under a second each, where GNU ld takes 5-15 s (most of a warm rebuild).
+option(SPLITGRAM_USE_LLD "Link with ld.lld when it is installed" ON)
+if(SPLITGRAM_USE_LLD)
+  find_program(SPLITGRAM_LLD ld.lld)
+  if(SPLITGRAM_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})

@@ -11,7 +11,7 @@ PACKAGES=(
   libtinygltf-dev nlohmann-json3-dev libtomlplusplus-dev libstb-dev libembree-dev
   libgtest-dev libbenchmark-dev libcli11-dev libfmt-dev libtbb-dev libassimp-dev
   python3
-  clang-14 libclang-rt-14-dev
+  clang-14 libclang-rt-14-dev lld
 )
 
 missing=()

@@ -62,7 +62,14 @@ ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir bu
 bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-60}"
 cmake --preset tsan
 cmake --build --preset tsan --target sg_unit_tests splitgram
-# The two single-threaded long runs (guided search, the city block CLI) stay
-# out here too; every test that runs work on several threads stays in.
-TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan -L unit --output-on-failure -j2 \
-  -E '^fuzz/|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$|^CliCity\.TheBundledBlockBecomesALibraryAndCityJsonAgain$'
+# The single-threaded long runs (guided search, the city block CLI) and the
+# long twins ASan leaves out (the library gate's baseline, the hand-edit gate,
+# suggest, the --instance-nodes recoveries) stay out here too; every test that
+# runs work on several threads stays in (the library gate's --jobs order test
+# among them).
+tsan_skip='^fuzz/|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$|^CliCity\.TheBundledBlockBecomesALibraryAndCityJsonAgain$'
+tsan_skip+='|^RoundtripLibrary\.ABaselineCatchesARegressionUnderTheThresholds$'
+tsan_skip+='|^Roundtrip\.HandEditFailsTheGateAndUndoPassesIt$|^ExtractCli\.SuggestWritesDistinctGrammarsAndAContactSheet$'
+tsan_skip+='|^Sources/Recovered\.InTheMassingFormAndGeneralizesLikeItsSource/(office_grid|l_block)_instances'
+tsan_skip+='|^Nodes/GableHouse\.ComesBackAsMassingFloorsBaysAndARoofThatGeneralize/PerInstance'
+TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan -L unit --output-on-failure -j2 -E "$tsan_skip"
