@@ -6,6 +6,8 @@
 // attached to its sides, as the placement form places them.
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 
 #include "extractor/emit_builder.h"
 
@@ -95,6 +97,63 @@ void MergeEqualRules(std::vector<ast::Decl>& rules) {
     }
     rules = std::move(kept);
   }
+}
+
+void CountCalls(const ast::Body& b, std::map<std::string, int>& n);
+
+void CountCalls(const ast::Element& e, std::map<std::string, int>& n) {
+  if (e.kind == ast::ElementKind::Call && !e.leaf && !e.has_block) ++n[e.name];
+  for (const ast::Element& c : e.children) CountCalls(c, n);
+  std::vector<const ast::Part*> parts;
+  for (const ast::Part& p : e.parts) parts.push_back(&p);
+  while (!parts.empty()) {
+    const ast::Part* p = parts.back();
+    parts.pop_back();
+    if (p->body) CountCalls(*p->body, n);
+    for (const ast::Part& g : p->group) parts.push_back(&g);
+  }
+}
+
+void CountCalls(const ast::Body& b, std::map<std::string, int>& n) {
+  for (const ast::Element& e : b.elements) CountCalls(e, n);
+  for (const ast::Branch& br : b.branches) {
+    if (br.body) CountCalls(*br.body, n);
+  }
+  if (b.otherwise) CountCalls(*b.otherwise, n);
+}
+
+// `A --> B` where B is called from A alone: A takes B's body (`Roof -->
+// Roof2`, `Roof2 --> color(...)` is `Roof --> color(...)`).
+void InlineChains(std::vector<ast::Decl>& rules) {
+  std::map<std::string, int> calls;
+  for (const ast::Decl& r : rules) {
+    if (r.kind == ast::DeclKind::Rule && r.body) CountCalls(*r.body, calls);
+  }
+  std::map<std::string, ast::Decl*> by_name;
+  for (ast::Decl& r : rules) {
+    if (r.kind == ast::DeclKind::Rule) by_name[r.name] = &r;
+  }
+  std::set<std::string> gone;
+  for (ast::Decl& a : rules) {
+    if (a.kind != ast::DeclKind::Rule || !a.body || gone.count(a.name)) continue;
+    const ast::Body& body = *a.body;
+    if (body.elements.size() != 1 || !body.branches.empty() || body.otherwise) continue;
+    const ast::Element& e = body.elements[0];
+    if (e.kind != ast::ElementKind::Call || e.leaf || e.has_block || !e.args.empty()) continue;
+    auto it = by_name.find(e.name);
+    if (it == by_name.end() || it->second == &a || calls[e.name] != 1) continue;
+    ast::Decl& b = *it->second;
+    if (!b.annotations.empty() || !b.params.empty() || !b.body || gone.count(b.name)) continue;
+    a.body = std::move(b.body);
+    gone.insert(b.name);
+  }
+  if (gone.empty()) return;
+  std::vector<ast::Decl> kept;
+  for (ast::Decl& r : rules) {
+    if (r.kind == ast::DeclKind::Rule && gone.count(r.name)) continue;
+    kept.push_back(std::move(r));
+  }
+  rules = std::move(kept);
 }
 
 }  // namespace
@@ -228,6 +287,7 @@ std::vector<ast::Element> Builder::SharedCell(const MassingFace& face, const Fac
 // One tile of a run: the cell with its share of the wall on each side,
 // `split(axis) { ~before : Wall | size : Cell | ~after : Wall }`.
 std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role) {
+  if (run.span > 1) return PeriodTile(face, split, run, role);
   const FacadeCell& cell = split.parts[run.first];
   const int k = split.axis;
   const double w = cell.Size(k), before = run.offset, after = run.step - w - run.offset;
@@ -246,6 +306,40 @@ std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeC
   return out;
 }
 
+// One tile of a period run: its share of the wall on each side floating in
+// the ratio they had, its parts at their sizes between; flush, its walls
+// float in their ratio (with none, its largest part).
+std::vector<ast::Element> Builder::PeriodTile(const MassingFace& face, const FacadeCell& split, const FacadeRun& run,
+                                              int role) {
+  const int k = split.axis;
+  const size_t end = run.first + run.span;
+  const double w = split.parts[end - 1].hi[k] - split.parts[run.first].lo[k];
+  const double before = run.offset, after = run.step - w - run.offset;
+  const bool flush = Round(before) <= 0 && Round(after) <= 0;
+  double unit = Round(before) > 0 ? before : after;
+  bool inner_wall = false;
+  size_t largest = run.first;
+  for (size_t i = run.first; i < end; ++i) {
+    const FacadeCell& p = split.parts[i];
+    if (p.wall() && !inner_wall && flush) unit = p.Size(k);
+    inner_wall |= p.wall();
+    if (p.Size(k) > split.parts[largest].Size(k)) largest = i;
+  }
+  ast::Element e = Block("split", {kAxisName[k]});
+  if (Round(before) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(1), WallBody()));
+  for (size_t i = run.first; i < end; ++i) {
+    const FacadeCell& p = split.parts[i];
+    const bool floats = flush && (inner_wall ? p.wall() : i == largest);
+    ast::ExprPtr size = Num(floats && p.wall() ? RoundRatio(p.Size(k) / unit) : p.Size(k));
+    e.parts.push_back(Sized(floats ? ast::SizeKind::Floating : ast::SizeKind::Absolute, std::move(size),
+                            p.wall() ? WallBody() : SharedCell(face, p, kInner, "")));
+  }
+  if (Round(after) > 0) e.parts.push_back(Sized(ast::SizeKind::Floating, Num(RoundRatio(after / unit)), WallBody()));
+  std::vector<ast::Element> out;
+  out.push_back(std::move(e));
+  return out;
+}
+
 // A wall ratio in steps of a thousandth (tiles of spans that differ by a
 // rounding are one).
 double Builder::RoundRatio(double r) const { return std::round(r * 1000) / 1000; }
@@ -253,6 +347,16 @@ double Builder::RoundRatio(double r) const { return std::round(r * 1000) / 1000;
 // Tiles alike: one axis, one cell, the cell flush, centred or with its walls
 // in one ratio; their spans may differ (the walls float).
 std::string Builder::TileKey(const FacadeCell& split, const FacadeRun& run) const {
+  if (run.span > 1) {
+    // A period: its walls' ratio and its parts, each by its signature (their
+    // sizes are in them).
+    const double w = split.parts[run.first + run.span - 1].hi[split.axis] - split.parts[run.first].lo[split.axis];
+    const double before = run.offset, after = run.step - w - run.offset;
+    std::string key = fmt::format("P{}|{}|{}|", split.axis, Round(before) > 0,
+                                  Round(after) > 0 ? RoundRatio(after / (Round(before) > 0 ? before : after)) : 0);
+    for (size_t i = run.first; i < run.first + run.span; ++i) key += split.parts[i].signature + "|";
+    return key;
+  }
   const FacadeCell& cell = split.parts[run.first];
   const double w = cell.Size(split.axis), before = run.offset, after = run.step - w - run.offset;
   std::string layout = Round(before) <= 0 && Round(after) <= 0 ? "flush"
@@ -305,13 +409,19 @@ ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, co
   const bool floors = role == kFacade && k == 1;
   const std::string key = TileKey(split, run);
   const auto nominal = tile_step_.find(key);
-  const std::string step = AddAttr(floors ? "floor_height" : k == 0 ? "bay_width" : "row_height",
-                                   nominal != tile_step_.end() ? nominal->second : run.step,
-                                   floors ? "height of a storey (a repeat: a taller facade gets more)"
-                                   : k == 0 ? "width of a bay (a repeat: a wider facade gets more)"
-                                            : "height of a row (a repeat)");
+  const double value = nominal != tile_step_.end() ? nominal->second : run.step;
+  const char* attr = floors ? "floor_height" : k == 0 ? "bay_width" : "row_height";
+  const char* about = floors   ? "height of a storey (a repeat: a taller facade gets more)"
+                      : k == 0 ? "width of a bay (a repeat: a wider facade gets more)"
+                               : "height of a row (a repeat)";
+  if (run.span > 1) {
+    attr = k == 0 ? "unit_width" : "unit_height";
+    about = k == 0 ? "width of a unit of several parts (a repeat: a wider facade gets more)"
+                   : "height of a unit of several parts (a repeat: a taller facade gets more)";
+  }
+  const std::string step = AddAttr(attr, value, about);
   ast::Part tile = Sized(ast::SizeKind::Floating, Name(step), {});
-  const std::string tile_rule = floors ? "Floor" : k == 0 ? "Bay" : "Row";
+  const std::string tile_rule = run.span > 1 ? "Unit" : floors ? "Floor" : k == 0 ? "Bay" : "Row";
   std::vector<ast::Element> body = TileOf(face, split, run, role);
   const bool call = body.size() == 1 && body[0].kind == ast::ElementKind::Call && body[0].args.empty() &&
                     !body[0].has_block && !body[0].leaf;
@@ -344,7 +454,7 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
   if (imposed) {
     std::vector<FacadeRun> upper;
     for (const FacadeRun& r : runs) {
-      if (r.first > 0 && r.first + (r.count - 1) * r.stride + 1 == cell.parts.size()) upper.push_back(r);
+      if (r.first > 0 && r.Last() + 1 == cell.parts.size()) upper.push_back(r);
     }
     runs = std::move(upper);
   }
@@ -366,8 +476,8 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
         e.parts.push_back(RunGroup(face, cell, run, role));
       } else {
         // Several: each is a floating part that repeats its tiles.
-        const std::string sig = fmt::format("R{}|{}|{}|", run.count, Round(run.step), Round(run.offset)) +
-                                cell.parts[run.first].signature;
+        const std::string sig =
+            fmt::format("R{}|{}|{}|", run.count, Round(run.step), Round(run.offset)) + TileKey(cell, run);
         auto it = cell_rule_.find(sig);
         std::string name;
         if (it != cell_rule_.end()) {
@@ -385,12 +495,12 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
         call.push_back(Successor(name));
         e.parts.push_back(Sized(ast::SizeKind::Floating, Num(run.end - run.start), std::move(call)));
       }
-      i = run.first + (run.count - 1) * run.stride;
+      i = run.Last();
       continue;
     }
     double lo = p.lo[k], hi = p.hi[k];
     for (const FacadeRun& r : runs) {
-      const size_t last = r.first + (r.count - 1) * r.stride;
+      const size_t last = r.Last();
       if (i + 1 == r.first) hi = std::min(hi, r.start);
       if (i == last + 1) lo = std::max(lo, r.end);
     }
@@ -411,10 +521,11 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
 }
 
 // The faces' parts of comp(f), written one per face index (`k : Facade2`,
-// the bottom is face 0) until equal rules are merged: then each side's
-// selector (front, right, back, left) where the faces it takes have one
-// body, `side` where all do, and the face's index where faces of one side
-// differ (an L block's two fronts).
+// the bottom is face 0) until equal rules are merged: then `side` for the
+// body most faces have, after the faces that differ from it (comp(f) gives a
+// face to the first selector that takes it, as CGA's does), each under its
+// side's selector (front, right, back, left) where that side's faces are
+// alike, else under its index (an L block's two fronts).
 void Builder::GroupFaces(const std::vector<MassingFace>& faces, ast::Element& comp) const {
   std::vector<ast::Part> parts = std::move(comp.parts);
   comp.parts.clear();
@@ -426,26 +537,33 @@ void Builder::GroupFaces(const std::vector<MassingFace>& faces, ast::Element& co
     parts[i].key = std::move(selector);
     comp.parts.push_back(std::move(parts[i]));
   };
-  bool all_alike = true;
-  for (size_t i = 1; i < faces.size(); ++i) all_alike &= key(i) == key(0);
-  if (all_alike && !faces.empty()) {
-    as(0, Name("side"));
-  } else {
-    for (int side = 0; side < 4; ++side) {
-      std::vector<size_t> of;
-      for (size_t i = 0; i < faces.size(); ++i) {
-        if (static_cast<int>(faces[i].side) == side) of.push_back(i);
-      }
-      bool alike = true;
-      for (size_t i : of) alike &= key(i) == key(of[0]);
-      if (of.empty()) continue;
-      if (alike) {
-        as(of[0], Name(kSideName[side]));
-      } else {
-        for (size_t i : of) as(i, Num(faces[i].index + 1));
-      }
+  // The most common body (the first face's on a tie) goes to `side`; with
+  // every face its own, none does.
+  size_t common = faces.size();
+  int most = 1;
+  for (size_t i = 0; i < faces.size(); ++i) {
+    int n = 0;
+    for (size_t j = 0; j < faces.size(); ++j) n += key(j) == key(i);
+    if (n > most) most = n, common = i;
+  }
+  const std::string common_key = common < faces.size() ? key(common) : std::string();
+  for (int side = 0; side < 4; ++side) {
+    std::vector<size_t> of;
+    for (size_t i = 0; i < faces.size(); ++i) {
+      if (static_cast<int>(faces[i].side) == side && key(i) != common_key) of.push_back(i);
+    }
+    if (of.empty()) continue;
+    bool whole = true;  // every face of this side is here, with one body
+    for (size_t i = 0; i < faces.size(); ++i) {
+      if (static_cast<int>(faces[i].side) == side) whole &= key(i) == key(of[0]);
+    }
+    if (whole) {
+      as(of[0], Name(kSideName[side]));
+    } else {
+      for (size_t i : of) as(i, Num(faces[i].index + 1));
     }
   }
+  if (common < faces.size()) as(common, Name("side"));
   for (size_t i = faces.size(); i < parts.size(); ++i) comp.parts.push_back(std::move(parts[i]));
 }
 
@@ -499,7 +617,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (const FacadeCell& t : trees) {
     if (t.axis != 1) continue;
     for (const FacadeRun& r : FindRuns(t, cut_eps_, 2)) {
-      if (r.count <= most) continue;
+      if (r.count <= most || r.span > 1) continue;  // a period's lines are not storeys
       most = r.count;
       floor_lines.clear();
       for (size_t k = 0; k <= r.count; ++k) floor_lines.push_back(r.start + static_cast<double>(k) * r.step);
@@ -660,6 +778,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (ast::Decl& r : rules_) all.push_back(std::move(r));
   for (ast::Decl& r : look_rules_) all.push_back(std::move(r));
   MergeEqualRules(all);
+  InlineChains(all);
   for (ast::Decl& r : all) {
     if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
   }

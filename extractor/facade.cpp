@@ -206,6 +206,46 @@ void ForEachCell(const FacadeCell& root, const std::function<void(const FacadeCe
   }
 }
 
+namespace {
+
+// The shortest period from parts[i]: 2-8 parts that begin and end with a
+// cell (two cells at least, walls among them), repeated back to back or with
+// one wall between repeats, each repeat's parts with the first's signatures,
+// the repeats one step apart (within eps). Its count is 1 when there is none.
+FacadeRun PeriodRun(const std::vector<FacadeCell>& parts, size_t i, int k, double eps) {
+  FacadeRun run;
+  run.first = i;
+  run.count = 1;
+  for (size_t p = 2; p <= 8 && i + 2 * p <= parts.size(); ++p) {
+    if (parts[i + p - 1].wall()) continue;
+    size_t cells = 0;
+    for (size_t q = 0; q < p; ++q) cells += !parts[i + q].wall();
+    if (cells < 2) continue;
+    for (size_t gap = 0; gap <= 1; ++gap) {
+      const size_t stride = p + gap;
+      if (i + stride + p > parts.size() || (gap && !parts[i + p].wall())) continue;
+      const double step = parts[i + stride].lo[k] - parts[i].lo[k];
+      size_t count = 1;
+      for (size_t base = i + stride; base + p <= parts.size(); base += stride) {
+        bool same =
+            std::fabs(parts[base].lo[k] - parts[base - stride].lo[k] - step) <= eps && (!gap || parts[base - 1].wall());
+        for (size_t q = 0; q < p && same; ++q) same = parts[base + q].signature == parts[i + q].signature;
+        if (!same) break;
+        ++count;
+      }
+      if (count < 2) continue;
+      run.count = count;
+      run.stride = stride;
+      run.span = p;
+      run.step = step;
+      return run;
+    }
+  }
+  return run;
+}
+
+}  // namespace
+
 std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_count) {
   std::vector<FacadeRun> runs;
   if (split.axis < 0) return runs;
@@ -239,10 +279,15 @@ std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_
         ++run.count;
       }
     }
-    const double w = parts[i].Size(k);
+    // Else a period of several cells.
+    if (run.count == 1) {
+      FacadeRun period = PeriodRun(parts, i, k, eps);
+      if (period.count >= std::max<size_t>(min_count, 2)) run = period;
+    }
+    const double w = parts[run.first + run.span - 1].hi[k] - parts[run.first].lo[k];
     if (run.count == 1) run.step = w;
     const double gap = run.step - w;
-    const size_t last = run.first + (run.count - 1) * run.stride;
+    const size_t last = run.Last();
     const double before = run.first > 0 ? wall_size(run.first - 1) - taken[run.first - 1] : 0.0;
     const double after = wall_size(last + 1);
     if (run.count >= min_count && gap >= -eps) {

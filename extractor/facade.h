@@ -48,15 +48,25 @@ void ForEachCell(const FacadeCell& root, const std::function<void(const FacadeCe
 // the part list (walls between them), `count` of them, centres `step` apart.
 // The tile of a run is `step` long with the cell in it at `offset` from its
 // start (the wall on each side split between neighbours).
+//
+// A run of a period (`span` > 1) repeats a sequence of `span` parts that
+// begins and ends with a cell (walls among them), back to back (`stride` =
+// `span`) or with a wall between repeats (`stride` = `span` + 1), the walls
+// shared as a single cell's are: a row of houses, each a door between two
+// windows, is `{ ~unit_width : Unit }*` with
+// `Unit --> split(x) { ~1 : Wall | 1.1 : Window | 0.27 : Wall | 1.1 : Door | ... | ~4.06 : Wall }`.
 struct FacadeRun {
-  size_t first = 0, count = 0, stride = 1;
+  size_t first = 0, count = 0, stride = 1, span = 1;
   double step = 0, offset = 0;
   double start = 0, end = 0;  // what the tiles cover along the axis
+  size_t Last() const { return first + (count - 1) * stride + span - 1; }  // the last tile's last cell
 };
 
 // The runs along a split cell's axis: cells with one signature, consecutive
 // but for walls, at one spacing (within eps), at least `min_count` of them;
-// tiles of neighbouring runs never overlap. Longest first.
+// where a cell starts none, the shortest period of two to eight parts (two of
+// them cells, the first and the last) that repeats from it at least
+// `min_count` times. Tiles of neighbouring runs never overlap. Longest first.
 std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_count = 2);
 
 }  // namespace sg::extract

@@ -583,8 +583,57 @@ bool Checker::LowerBlock(ir::OpKind op, const ast::Element& el, ir::Instr& in, i
   return true;
 }
 
-// set(attr, value); set(material.color, c) and set(material.name, s) are
-// color(c) and material(s); the other CGA shape attributes are ignored with a warning.
+// set(material.color, c) and set(material.name, s) are color(c) and
+// material(s); set(scope.sy, h) is s('1, h, '1). False for any other name.
+bool Checker::LowerSetShapeAttr(const std::string& name, const ast::Element& el, ir::Instr& in, ir::Body& body,
+                                KnownSize& known, ExprCtx& ctx) {
+  if (name == "material.color" || name == "material.name") {
+    ir::OpKind as = name == "material.color" ? ir::OpKind::Color : ir::OpKind::Material;
+    if (LowerArg(as, name == "material.color" ? 'c' : 's', 0, el.args[1], in, ctx)) {
+      in.op = as;
+      UpdateKnownSize(in, known);
+      body.instrs.push_back(std::move(in));
+    }
+    return true;
+  }
+  if (name != "scope.sx" && name != "scope.sy" && name != "scope.sz") return false;
+  in.op = ir::OpKind::Scale;
+  for (int k = 0; k < 3; ++k) {
+    ir::Arg arg;
+    if (k == name.back() - 'x') {
+      arg.value = LowerExpr(*el.args[1].value, ctx);
+      arg.relative = el.args[1].relative;
+    } else {
+      arg.value = Const(ir::Value::Float(1), el.span);
+      arg.relative = true;
+    }
+    in.args.push_back(std::move(arg));
+  }
+  UpdateKnownSize(in, known);
+  body.instrs.push_back(std::move(in));
+  return true;
+}
+
+// set() of a name no attr has: the other CGA shape attributes are ignored
+// with a warning, anything else is undefined.
+void Checker::LowerSetUnknown(const std::string& name, const ast::Element& el, ir::Instr& in, ir::Body& body,
+                              RuleCtx& rc) {
+  static const char* const kShapeAttrPrefixes[] = {"material.",     "trim.",  "comp.", "seedian",
+                                                   "initialShape.", "scope.", "pivot."};
+  for (const char* prefix : kShapeAttrPrefixes) {
+    if (name.rfind(prefix, 0) == 0) {
+      diags_.Emit(DiagKind::UnsupportedOperation, el.name_span, fmt::format("set({})", name));
+      in.kind = ir::InstrKind::Ignored;
+      body.instrs.push_back(std::move(in));
+      return;
+    }
+  }
+  if (!MayComeFromFailedImport(name, *rc.mod)) {
+    diags_.Emit(DiagKind::UndefinedName, el.args[0].value->span, name, DidYouMean(name, NamesOf(attr_names_)));
+  }
+}
+
+// set(attr, value), or of a CGA shape attribute (LowerSetShapeAttr).
 void Checker::LowerSet(const ast::Element& el, ir::Instr& in, ir::Body& body, RuleCtx& rc, KnownSize& known,
                        ExprCtx& ctx) {
   const ast::Expr& target = *el.args[0].value;
@@ -593,48 +642,10 @@ void Checker::LowerSet(const ast::Element& el, ir::Instr& in, ir::Body& body, Ru
     return;
   }
   const std::string& name = target.text;
-  if (name == "material.color" || name == "material.name") {
-    ir::OpKind as = name == "material.color" ? ir::OpKind::Color : ir::OpKind::Material;
-    if (LowerArg(as, name == "material.color" ? 'c' : 's', 0, el.args[1], in, ctx)) {
-      in.op = as;
-      UpdateKnownSize(in, known);
-      body.instrs.push_back(std::move(in));
-    }
-    return;
-  }
-  if (name == "scope.sx" || name == "scope.sy" || name == "scope.sz") {
-    // set(scope.sy, h) is s('1, h, '1).
-    in.op = ir::OpKind::Scale;
-    for (int k = 0; k < 3; ++k) {
-      ir::Arg arg;
-      if (k == name.back() - 'x') {
-        arg.value = LowerExpr(*el.args[1].value, ctx);
-        arg.relative = el.args[1].relative;
-      } else {
-        arg.value = Const(ir::Value::Float(1), el.span);
-        arg.relative = true;
-      }
-      in.args.push_back(std::move(arg));
-    }
-    UpdateKnownSize(in, known);
-    body.instrs.push_back(std::move(in));
-    return;
-  }
+  if (LowerSetShapeAttr(name, el, in, body, known, ctx)) return;
   int a = Lookup(attr_names_, name, *rc.mod);
   if (a < 0) {
-    static const char* const kShapeAttrPrefixes[] = {"material.",     "trim.",  "comp.", "seedian",
-                                                     "initialShape.", "scope.", "pivot."};
-    for (const char* prefix : kShapeAttrPrefixes) {
-      if (name.rfind(prefix, 0) == 0) {
-        diags_.Emit(DiagKind::UnsupportedOperation, el.name_span, fmt::format("set({})", name));
-        in.kind = ir::InstrKind::Ignored;
-        body.instrs.push_back(std::move(in));
-        return;
-      }
-    }
-    if (!MayComeFromFailedImport(name, *rc.mod)) {
-      diags_.Emit(DiagKind::UndefinedName, target.span, name, DidYouMean(name, NamesOf(attr_names_)));
-    }
+    LowerSetUnknown(name, el, in, body, rc);
     return;
   }
   const ir::Attr& attr = p_->attrs[a];

@@ -463,6 +463,68 @@ Type Checker::ArrayOperatorType(const ast::Expr& e, ir::ExprOp op, const std::ve
   return ir::ArrayOf(result);
 }
 
+// The type of an operator on scalars, or Error after its diagnostic.
+Type Checker::ScalarOperatorType(const ast::Expr& e, ir::ExprOp op, const std::vector<ir::ExprPtr>& args) {
+  auto mismatch = [&](const std::string& what) {
+    diags_.Emit(DiagKind::TypeMismatch, e.span, what);
+    return Type::Error;
+  };
+  switch (op) {
+    case ir::ExprOp::Neg:
+      if (!NumericType(args[0]->type)) {
+        return mismatch(fmt::format("operator `-` needs a number, not {}", ir::TypeName(args[0]->type)));
+      }
+      return Type::Float;
+    case ir::ExprOp::Add:
+      return (args[0]->type == Type::String || args[1]->type == Type::String) ? Type::String
+             : (args[0]->type == Type::Any || args[1]->type == Type::Any)     ? Type::Any
+                                                                              : Type::Float;
+    case ir::ExprOp::Not:
+    case ir::ExprOp::Eq:
+    case ir::ExprOp::Ne:
+    case ir::ExprOp::And:
+    case ir::ExprOp::Or:
+      return Type::Bool;
+    case ir::ExprOp::Select: {
+      if (args[0]->type == Type::String || ir::IsArray(args[0]->type)) {
+        diags_.Emit(DiagKind::ConditionNotBool, args[0]->span, ir::TypeName(args[0]->type));
+        return Type::Error;
+      }
+      Type a = args[1]->type, b = args[2]->type;
+      return a == b ? a : Type::Any;
+    }
+    default: {
+      for (auto& a : args) {
+        if (!NumericType(a->type)) {
+          return mismatch(
+              fmt::format("operator `{}` needs numbers, not {}", ast::OpSpelling(e.op), ir::TypeName(a->type)));
+        }
+      }
+      bool cmp = op == ir::ExprOp::Lt || op == ir::ExprOp::Le || op == ir::ExprOp::Gt || op == ir::ExprOp::Ge;
+      return cmp ? Type::Bool : Type::Float;
+    }
+  }
+}
+
+// An operator whose operands are all constants, applied now.
+ir::ExprPtr Checker::FoldOperator(const ast::Expr& e, ir::ExprOp op, std::vector<ir::ExprPtr>& args) {
+  if (op == ir::ExprOp::Select) {
+    return std::move(args[0]->constant.truthy() ? args[1] : args[2]);
+  }
+  std::vector<ir::Value> vals;
+  for (auto& a : args) vals.push_back(a->constant);
+  ir::EvalResult r = ir::ApplyOperator(op, vals.data(), vals.size());
+  if (!r.ok()) {
+    if (r.error == "division by zero") {
+      diags_.Emit(DiagKind::DivisionByZero, e.span);
+    } else {
+      diags_.Emit(DiagKind::TypeMismatch, e.span, r.error);
+    }
+    return Poison(e.span);
+  }
+  return Const(r.value, e.span);
+}
+
 ir::ExprPtr Checker::LowerOperator(const ast::Expr& e, ExprCtx& ctx) {
   std::vector<ir::ExprPtr> args;
   for (const auto& a : e.args) {
@@ -475,73 +537,10 @@ ir::ExprPtr Checker::LowerOperator(const ast::Expr& e, ExprCtx& ctx) {
     return std::move(args[0]);
   }
   ir::ExprOp op = e.kind == ast::ExprKind::Ternary ? ir::ExprOp::Select : IrOp(e.op);
-  Type type = Type::Float;
-  auto mismatch = [&](const std::string& what) {
-    diags_.Emit(DiagKind::TypeMismatch, e.span, what);
-    return Poison(e.span);
-  };
   bool arrays = std::any_of(args.begin(), args.end(), [](auto& a) { return ir::IsArray(a->type); });
-  if (arrays && op != ir::ExprOp::Select) {
-    type = ArrayOperatorType(e, op, args);
-    if (type == Type::Error) return Poison(e.span);
-  } else
-    switch (op) {
-      case ir::ExprOp::Neg:
-        if (!NumericType(args[0]->type))
-          return mismatch(fmt::format("operator `-` needs a number, not {}", ir::TypeName(args[0]->type)));
-        break;
-      case ir::ExprOp::Not:
-        type = Type::Bool;
-        break;
-      case ir::ExprOp::Add:
-        type = (args[0]->type == Type::String || args[1]->type == Type::String) ? Type::String
-               : (args[0]->type == Type::Any || args[1]->type == Type::Any)     ? Type::Any
-                                                                                : Type::Float;
-        break;
-      case ir::ExprOp::Eq:
-      case ir::ExprOp::Ne:
-      case ir::ExprOp::And:
-      case ir::ExprOp::Or:
-        type = Type::Bool;
-        break;
-      case ir::ExprOp::Select: {
-        if (args[0]->type == Type::String || ir::IsArray(args[0]->type)) {
-          diags_.Emit(DiagKind::ConditionNotBool, args[0]->span, ir::TypeName(args[0]->type));
-          return Poison(e.span);
-        }
-        Type a = args[1]->type, b = args[2]->type;
-        type = a == b ? a : Type::Any;
-        break;
-      }
-      default: {
-        for (auto& a : args) {
-          if (!NumericType(a->type)) {
-            return mismatch(
-                fmt::format("operator `{}` needs numbers, not {}", ast::OpSpelling(e.op), ir::TypeName(a->type)));
-          }
-        }
-        bool cmp = op == ir::ExprOp::Lt || op == ir::ExprOp::Le || op == ir::ExprOp::Gt || op == ir::ExprOp::Ge;
-        type = cmp ? Type::Bool : Type::Float;
-      }
-    }
-  bool all_const = std::all_of(args.begin(), args.end(), [](auto& a) { return IsConst(*a); });
-  if (all_const) {
-    if (op == ir::ExprOp::Select) {
-      return std::move(args[0]->constant.truthy() ? args[1] : args[2]);
-    }
-    std::vector<ir::Value> vals;
-    for (auto& a : args) vals.push_back(a->constant);
-    ir::EvalResult r = ir::ApplyOperator(op, vals.data(), vals.size());
-    if (!r.ok()) {
-      if (r.error == "division by zero") {
-        diags_.Emit(DiagKind::DivisionByZero, e.span);
-      } else {
-        diags_.Emit(DiagKind::TypeMismatch, e.span, r.error);
-      }
-      return Poison(e.span);
-    }
-    return Const(r.value, e.span);
-  }
+  Type type = arrays && op != ir::ExprOp::Select ? ArrayOperatorType(e, op, args) : ScalarOperatorType(e, op, args);
+  if (type == Type::Error) return Poison(e.span);
+  if (std::all_of(args.begin(), args.end(), [](auto& a) { return IsConst(*a); })) return FoldOperator(e, op, args);
   auto x = std::make_unique<ir::Expr>();
   x->op = op;
   x->type = type;

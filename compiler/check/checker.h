@@ -183,6 +183,8 @@ class Checker {
   // arrays, `&&` and `||` take none, the others apply item by item.
   Type ArrayOperatorType(const ast::Expr& e, ir::ExprOp op, const std::vector<ir::ExprPtr>& args);
   ir::ExprPtr LowerOperator(const ast::Expr& e, ExprCtx& ctx);
+  Type ScalarOperatorType(const ast::Expr& e, ir::ExprOp op, const std::vector<ir::ExprPtr>& args);
+  ir::ExprPtr FoldOperator(const ast::Expr& e, ir::ExprOp op, std::vector<ir::ExprPtr>& args);
 
   // Attributes and functions (check_decls.cpp)
   void LowerAttrs();
@@ -240,6 +242,9 @@ class Checker {
   // set(attr, value); set(material.color, c) and set(material.name, s) are
   // color(c) and material(s); the other CGA shape attributes are ignored with a warning.
   void LowerSet(const ast::Element& el, ir::Instr& in, ir::Body& body, RuleCtx& rc, KnownSize& known, ExprCtx& ctx);
+  bool LowerSetShapeAttr(const std::string& name, const ast::Element& el, ir::Instr& in, ir::Body& body,
+                         KnownSize& known, ExprCtx& ctx);
+  void LowerSetUnknown(const std::string& name, const ast::Element& el, ir::Instr& in, ir::Body& body, RuleCtx& rc);
   bool LowerArg(ir::OpKind op, char kind, int i, const ast::Arg& a, ir::Instr& in, ExprCtx& ctx);
   std::vector<ir::SplitPart> LowerSplitParts(const std::vector<ast::Part>& parts, ir::Axis axis, RuleCtx& rc,
                                              const KnownSize& known, bool in_repeat);

@@ -165,7 +165,7 @@ OneSided Distances(const std::vector<Sample>& samples, const Tree& tree, double 
                    Iterator first = {}, Nearest* nearest = nullptr) {
   d.assign(samples.size(), 0);
   if (nearest != nullptr) {
-    nearest->point.assign(samples.size(), Point());
+    nearest->point.assign(samples.size(), Point(0, 0, 0));
     nearest->triangle.assign(samples.size(), 0);
   }
   std::vector<double> cosines(samples.size());

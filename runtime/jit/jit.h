@@ -52,6 +52,9 @@ struct Plan {
   // Nodes compiled: the roots' and the compiled functions'.
   uint64_t nodes = 0;
   size_t functions = 0;
+  // The analysis's result kind of each grammar function (jit_plan.h's Kind),
+  // so that keying and compiling the plan do not find them again.
+  std::vector<uint8_t> function_kinds;
 };
 Plan PlanNative(const ir::Program& program);
 // A canonical text of everything a plan compiles (each node's number,

@@ -67,8 +67,8 @@ const Library kLibrary[] = {
 // Builds one module: a function per compiled grammar function, then one per root.
 class Codegen {
  public:
-  Codegen(const ir::Program& program, llvm::LLVMContext& context, llvm::Module& module)
-      : p_(program), an_(program), c_(context), m_(module), b_(context) {
+  Codegen(const Plan& plan, const ir::Program& program, llvm::LLVMContext& context, llvm::Module& module)
+      : p_(program), an_(program, plan.function_kinds), c_(context), m_(module), b_(context) {
     dbl_ = b_.getDoubleTy();
     ptr_ = b_.getInt8PtrTy();
     auto fn = [&](const char* name, llvm::Type* result, std::vector<llvm::Type*> args) {
@@ -428,7 +428,7 @@ std::shared_ptr<const Table> Compile(const Plan& plan, const ir::Program& progra
   auto context = std::make_unique<llvm::LLVMContext>();
   auto module = std::make_unique<llvm::Module>("splitgram", *context);
   module->setDataLayout(jit->getDataLayout());
-  Codegen gen(program, *context, *module);
+  Codegen gen(plan, program, *context, *module);
   gen.Functions();
   std::vector<std::pair<uint32_t, std::string>> names;
   for (const ir::Expr* root : plan.roots) names.emplace_back(root->id, gen.Root(*root));

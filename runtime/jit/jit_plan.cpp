@@ -63,6 +63,20 @@ Kind Join(Kind a, Kind b) {
 }  // namespace
 
 Analysis::Analysis(const ir::Program& program) : p_(program), fn_kind_(program.functions.size(), Kind::Bottom) {
+  Solve();
+}
+
+Analysis::Analysis(const ir::Program& program, const std::vector<uint8_t>& function_kinds) : p_(program) {
+  if (function_kinds.size() != program.functions.size()) {
+    fn_kind_.assign(program.functions.size(), Kind::Bottom);
+    Solve();
+    return;
+  }
+  for (uint8_t k : function_kinds) fn_kind_.push_back(static_cast<Kind>(k));
+}
+
+void Analysis::Solve() {
+  const ir::Program& program = p_;
   // Every function starts as compilable with its result not known; each pass
   // finds the kinds the bodies give under what the last pass found, until
   // nothing changes (a function that fails stays failed, and kinds only rise
@@ -83,6 +97,12 @@ Analysis::Analysis(const ir::Program& program) : p_(program), fn_kind_(program.f
     }
     if (!changed) break;
   }
+}
+
+std::vector<uint8_t> Analysis::FunctionKinds() const {
+  std::vector<uint8_t> out;
+  for (Kind k : fn_kind_) out.push_back(static_cast<uint8_t>(k));
+  return out;
 }
 
 Kind Analysis::Of(const ir::Expr& e, int fn) const {
@@ -192,6 +212,7 @@ Plan PlanNative(const ir::Program& program) {
     for (const ir::ExprPtr& a : e.args) visit(*a);
   };
   ir::ForEachExprRoot(program, visit);
+  plan.function_kinds = an.FunctionKinds();
   for (size_t f = 0; f < program.functions.size(); ++f) {
     if (!an.FunctionCompiled(static_cast<uint32_t>(f))) continue;
     const ir::Function& fn = program.functions[f];
@@ -203,7 +224,7 @@ Plan PlanNative(const ir::Program& program) {
 }
 
 std::string PlanKey(const Plan& plan, const ir::Program& program) {
-  detail::Analysis an(program);
+  detail::Analysis an(program, plan.function_kinds);
   std::string key;
   for (const ir::Expr* r : plan.roots) detail::Describe(*r, key);
   for (size_t f = 0; f < program.functions.size(); ++f) {

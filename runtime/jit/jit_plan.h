@@ -21,6 +21,10 @@ bool Compiled(ir::BuiltinKind b);
 class Analysis {
  public:
   explicit Analysis(const ir::Program& program);
+  // The analysis PlanNative made (Plan::function_kinds); found again when
+  // they are not the program's.
+  Analysis(const ir::Program& program, const std::vector<uint8_t>& function_kinds);
+  std::vector<uint8_t> FunctionKinds() const;
 
   // The kind of `e` evaluated in function `fn` (parameters and locals are
   // native values) or, with fn < 0, anywhere else (they are read from the
@@ -30,6 +34,8 @@ class Analysis {
   Kind FunctionKind(uint32_t f) const { return fn_kind_[f] == Kind::Bottom ? Kind::Num : fn_kind_[f]; }
 
  private:
+  void Solve();  // the fixed point over the functions
+
   const ir::Program& p_;
   std::vector<Kind> fn_kind_;
 };

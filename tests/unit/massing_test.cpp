@@ -101,6 +101,37 @@ TEST(Facade, ADifferentCellSplitsARowIntoTwoRuns) {
   EXPECT_GE(right.start, 5.7 - 1e-9);
 }
 
+// Five houses 6 wide, each a window, a door and a window (1.1 wide, the door
+// taller): the period of cells is one run, its tile the house with its share
+// of the wall on each side, covering the row.
+TEST(Facade, APeriodOfSeveralCellsIsOneRun) {
+  std::vector<FacadeItem> items;
+  for (int house = 0; house < 5; ++house) {
+    const double x = 6.0 * house;
+    items.push_back(Item(x + 0.26667, 1, x + 1.36667, 2.4, 7));
+    items.push_back(Item(x + 1.63333, 0, x + 2.73333, 2.2, 9));
+    items.push_back(Item(x + 3.81667, 1, x + 4.91667, 2.4, 7));
+  }
+  FacadeCell row = extract::SplitFacade(items, 30, 3, 1e-6, 0);
+  ASSERT_EQ(row.axis, 0);
+  ASSERT_EQ(row.parts.size(), 31u);  // 15 cells, 16 walls
+  std::vector<FacadeRun> runs = extract::FindRuns(row, 1e-4);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].first, 1u);
+  EXPECT_EQ(runs[0].span, 5u);    // window, wall, door, wall, window
+  EXPECT_EQ(runs[0].stride, 6u);  // and the wall between two houses
+  EXPECT_EQ(runs[0].count, 5u);
+  EXPECT_EQ(runs[0].Last(), 29u);
+  EXPECT_NEAR(runs[0].step, 6.0, 1e-4);
+  EXPECT_NEAR(runs[0].offset, 0.26667, 1e-4);  // the wall before the first window
+  EXPECT_NEAR(runs[0].start, 0.0, 1e-4);
+  EXPECT_NEAR(runs[0].end, 30.0, 1e-4);
+  // A row whose houses differ (the third has no door) has no period.
+  items.erase(items.begin() + 7);
+  FacadeCell broken = extract::SplitFacade(items, 30, 3, 1e-6, 0);
+  for (const FacadeRun& r : extract::FindRuns(broken, 1e-4)) EXPECT_LT(r.count, 5u);
+}
+
 TEST(Facade, PartsNoLineSeparatesStayOneCell) {
   // A frame and the pane inside it: every line across one crosses the other.
   std::vector<FacadeItem> items = {Item(1, 1, 3, 3, 1), Item(1.5, 1.5, 2.5, 2.5, 2)};
@@ -385,6 +416,21 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
   EXPECT_EQ(e.massing.outline.size(), k.corners);
   std::unique_ptr<ir::Program> ex = Compile((dir / "out" / "model.sg").string(), true);
   ASSERT_TRUE(ex);
+  std::ifstream in(dir / "out" / "model.sg");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The facade most sides have is comp(f)'s `side`, after the sides that
+  // differ (the door side of the hip and shed houses). cga_style's four
+  // facades differ (its windows are a stochastic choice), so none is.
+  if (std::string(k.path).find("cga_style") == std::string::npos) {
+    EXPECT_TRUE(std::regex_search(text, std::regex("comp\\(f\\) \\{[^}]*\\bside : [A-Za-z0-9]+\\s*\\|\\s*top : ")))
+        << text;
+  }
+  // The row block's ground floor is a row of houses, each a window, a door
+  // and a window: one repeat of that period, at the source's house width.
+  if (std::string(k.path).find("row_block") != std::string::npos) {
+    EXPECT_TRUE(std::regex_search(text, std::regex("\\{ \\{ ~unit_width : Unit \\}\\* \\}"))) << text;
+    EXPECT_NE(text.find("attr unit_width = 6\n"), std::string::npos) << text;
+  }
   if (*k.roof) {
     EXPECT_STREQ(extract::RoofName(e.massing.roof), k.roof);
   }
