@@ -122,13 +122,18 @@ void CountCalls(const ast::Body& b, std::map<std::string, int>& n) {
   if (b.otherwise) CountCalls(*b.otherwise, n);
 }
 
-// `A --> B` where B is called from A alone: A takes B's body (`Roof -->
-// Roof2`, `Roof2 --> color(...)` is `Roof --> color(...)`).
-void InlineChains(std::vector<ast::Decl>& rules) {
+// `A --> B` where B is called from A alone (among `rules` and `others`): A
+// takes B's body (`Roof --> Roof2`, `Roof2 --> color(...)` is
+// `Roof --> color(...)`). Only rules of `rules` are inlined.
+void InlineChains(std::vector<ast::Decl>& rules, const std::vector<ast::Decl>& others) {
   std::map<std::string, int> calls;
-  for (const ast::Decl& r : rules) {
-    if (r.kind == ast::DeclKind::Rule && r.body) CountCalls(*r.body, calls);
-  }
+  auto count = [&](const std::vector<ast::Decl>& list) {
+    for (const ast::Decl& r : list) {
+      if (r.kind == ast::DeclKind::Rule && r.body) CountCalls(*r.body, calls);
+    }
+  };
+  count(rules);
+  count(others);
   std::map<std::string, ast::Decl*> by_name;
   for (ast::Decl& r : rules) {
     if (r.kind == ast::DeclKind::Rule) by_name[r.name] = &r;
@@ -778,7 +783,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (ast::Decl& r : rules_) all.push_back(std::move(r));
   for (ast::Decl& r : look_rules_) all.push_back(std::move(r));
   MergeEqualRules(all);
-  InlineChains(all);
+  InlineChains(all, label_rules);
   for (ast::Decl& r : all) {
     if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
   }
