@@ -149,8 +149,7 @@ class Builder {
   std::set<std::string> tile_split_;         // tile keys whose runs need steps of their own
   std::vector<char> floors_imposed_;  // per face: cut along another face's storey lines
   std::vector<ast::Element> TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
-  std::vector<ast::Element> PeriodTile(const MassingFace& face, const FacadeCell& split, const FacadeRun& run,
-                                       int role);
+  std::vector<ast::Element> PeriodTile(const MassingFace& face, const FacadeCell& split, const FacadeRun& run);
   std::vector<ast::Element> SharedCell(const MassingFace& face, const FacadeCell& cell, int role, const std::string& base);
   void PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope, const geo::Bounds& box);
   geo::Bounds NodeBox(int node, const Frame& f) const;

@@ -6,6 +6,7 @@
 // attached to its sides, as the placement form places them.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -38,30 +39,37 @@ std::vector<int> Closure(const Discovery& d, std::vector<int> labels) {
 
 std::string Base(const std::string& n) { return n.substr(0, n.find_last_not_of("0123456789") + 1); }
 
-void RenameIn(ast::Body& b, const std::map<std::string, std::string>& to);
-
-void RenameIn(ast::Element& e, const std::map<std::string, std::string>& to) {
-  if (e.kind == ast::ElementKind::Call && !e.leaf && !e.has_block) {
-    auto it = to.find(e.name);
-    if (it != to.end()) e.name = it->second;
+// Calls `fn` on every rule call in a body: the elements, their children,
+// their split parts and groups, and the case branches.
+void ForEachCall(ast::Body& b, const std::function<void(ast::Element&)>& fn) {
+  std::vector<ast::Element*> elements;
+  for (ast::Element& e : b.elements) elements.push_back(&e);
+  while (!elements.empty()) {
+    ast::Element& e = *elements.back();
+    elements.pop_back();
+    if (e.kind == ast::ElementKind::Call && !e.leaf && !e.has_block) fn(e);
+    for (ast::Element& c : e.children) elements.push_back(&c);
+    std::vector<ast::Part*> parts;
+    for (ast::Part& p : e.parts) parts.push_back(&p);
+    while (!parts.empty()) {
+      ast::Part* p = parts.back();
+      parts.pop_back();
+      if (p->body) ForEachCall(*p->body, fn);
+      for (ast::Part& g : p->group) parts.push_back(&g);
+    }
   }
-  for (ast::Element& c : e.children) RenameIn(c, to);
-  std::vector<ast::Part*> parts;
-  for (ast::Part& p : e.parts) parts.push_back(&p);
-  while (!parts.empty()) {
-    ast::Part* p = parts.back();
-    parts.pop_back();
-    if (p->body) RenameIn(*p->body, to);
-    for (ast::Part& g : p->group) parts.push_back(&g);
+  for (ast::Branch& br : b.branches) {
+    if (br.body) ForEachCall(*br.body, fn);
   }
+  if (b.otherwise) ForEachCall(*b.otherwise, fn);
 }
 
 void RenameIn(ast::Body& b, const std::map<std::string, std::string>& to) {
-  for (ast::Element& e : b.elements) RenameIn(e, to);
-  for (ast::Branch& br : b.branches) {
-    if (br.body) RenameIn(*br.body, to);
-  }
-  if (b.otherwise) RenameIn(*b.otherwise, to);
+  auto rename = [&](ast::Element& e) {
+    auto it = to.find(e.name);
+    if (it != to.end()) e.name = it->second;
+  };
+  ForEachCall(b, rename);
 }
 
 // Rules whose bodies print alike are one (the first keeps its name): a floor
@@ -99,37 +107,15 @@ void MergeEqualRules(std::vector<ast::Decl>& rules) {
   }
 }
 
-void CountCalls(const ast::Body& b, std::map<std::string, int>& n);
-
-void CountCalls(const ast::Element& e, std::map<std::string, int>& n) {
-  if (e.kind == ast::ElementKind::Call && !e.leaf && !e.has_block) ++n[e.name];
-  for (const ast::Element& c : e.children) CountCalls(c, n);
-  std::vector<const ast::Part*> parts;
-  for (const ast::Part& p : e.parts) parts.push_back(&p);
-  while (!parts.empty()) {
-    const ast::Part* p = parts.back();
-    parts.pop_back();
-    if (p->body) CountCalls(*p->body, n);
-    for (const ast::Part& g : p->group) parts.push_back(&g);
-  }
-}
-
-void CountCalls(const ast::Body& b, std::map<std::string, int>& n) {
-  for (const ast::Element& e : b.elements) CountCalls(e, n);
-  for (const ast::Branch& br : b.branches) {
-    if (br.body) CountCalls(*br.body, n);
-  }
-  if (b.otherwise) CountCalls(*b.otherwise, n);
-}
-
 // `A --> B` where B is called from A alone (among `rules` and `others`): A
 // takes B's body (`Roof --> Roof2`, `Roof2 --> color(...)` is
 // `Roof --> color(...)`). Only rules of `rules` are inlined.
 void InlineChains(std::vector<ast::Decl>& rules, const std::vector<ast::Decl>& others) {
   std::map<std::string, int> calls;
+  auto one = [&](const ast::Element& e) { ++calls[e.name]; };
   auto count = [&](const std::vector<ast::Decl>& list) {
     for (const ast::Decl& r : list) {
-      if (r.kind == ast::DeclKind::Rule && r.body) CountCalls(*r.body, calls);
+      if (r.kind == ast::DeclKind::Rule && r.body) ForEachCall(*r.body, one);
     }
   };
   count(rules);
@@ -292,7 +278,7 @@ std::vector<ast::Element> Builder::SharedCell(const MassingFace& face, const Fac
 // One tile of a run: the cell with its share of the wall on each side,
 // `split(axis) { ~before : Wall | size : Cell | ~after : Wall }`.
 std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role) {
-  if (run.span > 1) return PeriodTile(face, split, run, role);
+  if (run.span > 1) return PeriodTile(face, split, run);
   const FacadeCell& cell = split.parts[run.first];
   const int k = split.axis;
   const double w = cell.Size(k), before = run.offset, after = run.step - w - run.offset;
@@ -314,11 +300,10 @@ std::vector<ast::Element> Builder::TileOf(const MassingFace& face, const FacadeC
 // One tile of a period run: its share of the wall on each side floating in
 // the ratio they had, its parts at their sizes between; flush, its walls
 // float in their ratio (with none, its largest part).
-std::vector<ast::Element> Builder::PeriodTile(const MassingFace& face, const FacadeCell& split, const FacadeRun& run,
-                                              int role) {
+std::vector<ast::Element> Builder::PeriodTile(const MassingFace& face, const FacadeCell& split, const FacadeRun& run) {
   const int k = split.axis;
   const size_t end = run.first + run.span;
-  const double w = split.parts[end - 1].hi[k] - split.parts[run.first].lo[k];
+  const double w = RunWidth(split, run);
   const double before = run.offset, after = run.step - w - run.offset;
   const bool flush = Round(before) <= 0 && Round(after) <= 0;
   double unit = Round(before) > 0 ? before : after;
@@ -355,7 +340,7 @@ std::string Builder::TileKey(const FacadeCell& split, const FacadeRun& run) cons
   if (run.span > 1) {
     // A period: its walls' ratio and its parts, each by its signature (their
     // sizes are in them).
-    const double w = split.parts[run.first + run.span - 1].hi[split.axis] - split.parts[run.first].lo[split.axis];
+    const double w = RunWidth(split, run);
     const double before = run.offset, after = run.step - w - run.offset;
     std::string key = fmt::format("P{}|{}|{}|", split.axis, Round(before) > 0,
                                   Round(after) > 0 ? RoundRatio(after / (Round(before) > 0 ? before : after)) : 0);
@@ -534,10 +519,13 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
 void Builder::GroupFaces(const std::vector<MassingFace>& faces, ast::Element& comp) const {
   std::vector<ast::Part> parts = std::move(comp.parts);
   comp.parts.clear();
-  auto key = [&](size_t i) {
+  // Each face's body, taken before any part moves to comp.
+  std::vector<std::string> keys;
+  for (size_t i = 0; i < faces.size(); ++i) {
     const ast::Element& e = parts[i].body->elements.front();
-    return fmt::format("{}|{}|{}", static_cast<int>(e.kind), e.name, e.leaf);
-  };
+    keys.push_back(fmt::format("{}|{}|{}", static_cast<int>(e.kind), e.name, e.leaf));
+  }
+  auto key = [&](size_t i) -> const std::string& { return keys[i]; };
   auto as = [&](size_t i, ast::ExprPtr selector) {
     parts[i].key = std::move(selector);
     comp.parts.push_back(std::move(parts[i]));
@@ -548,7 +536,7 @@ void Builder::GroupFaces(const std::vector<MassingFace>& faces, ast::Element& co
   int most = 1;
   for (size_t i = 0; i < faces.size(); ++i) {
     int n = 0;
-    for (size_t j = 0; j < faces.size(); ++j) n += key(j) == key(i);
+    for (size_t j = 0; j < faces.size(); ++j) n += keys[j] == keys[i];
     if (n > most) most = n, common = i;
   }
   const std::string common_key = common < faces.size() ? key(common) : std::string();

@@ -246,6 +246,10 @@ FacadeRun PeriodRun(const std::vector<FacadeCell>& parts, size_t i, int k, doubl
 
 }  // namespace
 
+double RunWidth(const FacadeCell& split, const FacadeRun& run) {
+  return split.parts[run.first + run.span - 1].hi[split.axis] - split.parts[run.first].lo[split.axis];
+}
+
 std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_count) {
   std::vector<FacadeRun> runs;
   if (split.axis < 0) return runs;
@@ -284,7 +288,7 @@ std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_
       FacadeRun period = PeriodRun(parts, i, k, eps);
       if (period.count >= std::max<size_t>(min_count, 2)) run = period;
     }
-    const double w = parts[run.first + run.span - 1].hi[k] - parts[run.first].lo[k];
+    const double w = RunWidth(split, run);
     if (run.count == 1) run.step = w;
     const double gap = run.step - w;
     const size_t last = run.Last();

@@ -62,6 +62,9 @@ struct FacadeRun {
   size_t Last() const { return first + (count - 1) * stride + span - 1; }  // the last tile's last cell
 };
 
+// The length along the split of one tile's cells and the walls among them.
+double RunWidth(const FacadeCell& split, const FacadeRun& run);
+
 // The runs along a split cell's axis: cells with one signature, consecutive
 // but for walls, at one spacing (within eps), at least `min_count` of them;
 // where a cell starts none, the shortest period of two to eight parts (two of

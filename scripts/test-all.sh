@@ -42,6 +42,11 @@ cmake --build --preset asan
 #  - the --instance-nodes twins of the office-grid and L-block recoveries and
 #    of the gable house (22-29 s each): the per-terminal ones take the same
 #    extraction.
+# The long single-threaded twins both sanitizer stages leave out.
+twins='^RoundtripLibrary\.ABaselineCatchesARegressionUnderTheThresholds$'
+twins+='|^Roundtrip\.HandEditFailsTheGateAndUndoPassesIt$|^ExtractCli\.SuggestWritesDistinctGrammarsAndAContactSheet$'
+twins+='|^Sources/Recovered\.InTheMassingFormAndGeneralizesLikeItsSource/(office_grid|l_block)_instances'
+twins+='|^Nodes/GableHouse\.ComesBackAsMassingFloorsBaysAndARoofThatGeneralize/PerInstance'
 asan_skip='^roundtrip/(library_gate|resize_wider|fzk_haus|easy3d_building|easy3d_house)$'
 asan_skip+='|^City\.ZurichBecomesALibraryAndTheCitiesBuildEachOther$'
 asan_skip+='|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$'
@@ -53,10 +58,8 @@ asan_skip+='|^roundtrip/flightgear/generic_skyscraper_0[2-9]$'
 asan_skip+='|^roundtrip/flightgear/tower-(blue-white|glass-dark-blue|square-dark)$'
 asan_skip+='|^roundtrip/flightgear/Office(15x15|17x17|26x22|30x22)$'
 asan_skip+='|^roundtrip/flightgear/(Petrolstation2|tecalemit-ba|Helgo_Toilets|Cinema90x54)$'
-asan_skip+='|^RoundtripLibrary\.(ABaselineCatchesARegressionUnderTheThresholds|TheReportsOrderDoesNotDependOnJobs)$'
-asan_skip+='|^Roundtrip\.HandEditFailsTheGateAndUndoPassesIt$|^ExtractCli\.SuggestWritesDistinctGrammarsAndAContactSheet$'
-asan_skip+='|^Sources/Recovered\.InTheMassingFormAndGeneralizesLikeItsSource/(office_grid|l_block)_instances'
-asan_skip+='|^Nodes/GableHouse\.ComesBackAsMassingFloorsBaysAndARoofThatGeneralize/PerInstance'
+asan_skip+='|^RoundtripLibrary\.TheReportsOrderDoesNotDependOnJobs$'
+asan_skip+="|$twins"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "$asan_skip"
 bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-60}"
@@ -68,8 +71,5 @@ cmake --build --preset tsan --target sg_unit_tests splitgram
 # runs work on several threads stays in (the library gate's --jobs order test
 # among them).
 tsan_skip='^fuzz/|^Guided\.TargetsChooseTheTerminalsOfTheFigure7Facade$|^CliCity\.TheBundledBlockBecomesALibraryAndCityJsonAgain$'
-tsan_skip+='|^RoundtripLibrary\.ABaselineCatchesARegressionUnderTheThresholds$'
-tsan_skip+='|^Roundtrip\.HandEditFailsTheGateAndUndoPassesIt$|^ExtractCli\.SuggestWritesDistinctGrammarsAndAContactSheet$'
-tsan_skip+='|^Sources/Recovered\.InTheMassingFormAndGeneralizesLikeItsSource/(office_grid|l_block)_instances'
-tsan_skip+='|^Nodes/GableHouse\.ComesBackAsMassingFloorsBaysAndARoofThatGeneralize/PerInstance'
+tsan_skip+="|$twins"
 TSAN_OPTIONS=halt_on_error=1 ctest --test-dir build-tsan -L unit --output-on-failure -j2 -E "$tsan_skip"
