@@ -11,6 +11,7 @@
 #include <set>
 
 #include "extractor/emit_builder.h"
+#include "extractor/emit_rules.h"
 
 namespace sg::extract::detail {
 
@@ -37,114 +38,24 @@ std::vector<int> Closure(const Discovery& d, std::vector<int> labels) {
   return labels;
 }
 
-std::string Base(const std::string& n) { return n.substr(0, n.find_last_not_of("0123456789") + 1); }
-
-// Calls `fn` on every rule call in a body: the elements, their children,
-// their split parts and groups, and the case branches.
-void ForEachCall(ast::Body& b, const std::function<void(ast::Element&)>& fn) {
-  std::vector<ast::Element*> elements;
-  for (ast::Element& e : b.elements) elements.push_back(&e);
-  while (!elements.empty()) {
-    ast::Element& e = *elements.back();
-    elements.pop_back();
-    if (e.kind == ast::ElementKind::Call && !e.leaf && !e.has_block) fn(e);
-    for (ast::Element& c : e.children) elements.push_back(&c);
-    std::vector<ast::Part*> parts;
-    for (ast::Part& p : e.parts) parts.push_back(&p);
-    while (!parts.empty()) {
-      ast::Part* p = parts.back();
-      parts.pop_back();
-      if (p->body) ForEachCall(*p->body, fn);
-      for (ast::Part& g : p->group) parts.push_back(&g);
+// A step that lays runs of lengths L as round(L / step) tiles for every step
+// in (lo, hi): the roundest number (a multiple of 1, 0.5, 0.1, 0.05 or 0.01,
+// the one nearest the middle) in the middle half of that interval in counts
+// (1 / step), as a person would write it; else the middle. Kept off the
+// interval's ends, so that a longer span still gets the count the source's
+// step gave it.
+double RoundStep(double lo, double hi) {
+  const double a = 1 / hi, b = 1 / lo, mid = 0.5 * (a + b), q = 0.25 * (b - a);
+  const double from = 1 / (mid + q), to = 1 / (mid - q);
+  for (double unit : {1.0, 0.5, 0.1, 0.05, 0.01}) {
+    double best = 0;
+    for (double v = std::ceil(from / unit) * unit; v <= to; v += unit) {
+      const double r = std::round(v / unit) * unit;
+      if (r >= from && r <= to && (best == 0 || std::fabs(1 / r - mid) < std::fabs(1 / best - mid))) best = r;
     }
+    if (best > 0) return best;
   }
-  for (ast::Branch& br : b.branches) {
-    if (br.body) ForEachCall(*br.body, fn);
-  }
-  if (b.otherwise) ForEachCall(*b.otherwise, fn);
-}
-
-void RenameIn(ast::Body& b, const std::map<std::string, std::string>& to) {
-  auto rename = [&](ast::Element& e) {
-    auto it = to.find(e.name);
-    if (it != to.end()) e.name = it->second;
-  };
-  ForEachCall(b, rename);
-}
-
-// Rules whose bodies print alike are one (the first keeps its name): a floor
-// of one facade and of another that differ only in their span, and then
-// facades that differ only in those floors.
-void MergeEqualRules(std::vector<ast::Decl>& rules) {
-  for (bool changed = true; changed;) {
-    changed = false;
-    std::map<std::string, std::string> first, to;
-    for (ast::Decl& r : rules) {
-      if (r.kind != ast::DeclKind::Rule || !r.annotations.empty() || !r.params.empty()) continue;
-      ast::Decl copy;
-      copy.kind = ast::DeclKind::Rule;
-      copy.name = "_";
-      copy.body = std::make_unique<ast::Body>();
-      // Print the body through a file holding just it.
-      ast::File f;
-      f.decls.push_back(std::move(copy));
-      std::swap(f.decls[0].body, r.body);
-      SourceFile empty("_.sg", "");
-      const std::string text = ast::Print(f, empty);
-      std::swap(f.decls[0].body, r.body);
-      auto [it, fresh] = first.emplace(text, r.name);
-      if (!fresh) to[r.name] = it->second;
-    }
-    if (to.empty()) break;
-    changed = true;
-    std::vector<ast::Decl> kept;
-    for (ast::Decl& r : rules) {
-      if (r.kind == ast::DeclKind::Rule && to.count(r.name)) continue;
-      if (r.body) RenameIn(*r.body, to);
-      kept.push_back(std::move(r));
-    }
-    rules = std::move(kept);
-  }
-}
-
-// `A --> B` where B is called from A alone (among `rules` and `others`): A
-// takes B's body (`Roof --> Roof2`, `Roof2 --> color(...)` is
-// `Roof --> color(...)`). Only rules of `rules` are inlined.
-void InlineChains(std::vector<ast::Decl>& rules, const std::vector<ast::Decl>& others) {
-  std::map<std::string, int> calls;
-  auto one = [&](const ast::Element& e) { ++calls[e.name]; };
-  auto count = [&](const std::vector<ast::Decl>& list) {
-    for (const ast::Decl& r : list) {
-      if (r.kind == ast::DeclKind::Rule && r.body) ForEachCall(*r.body, one);
-    }
-  };
-  count(rules);
-  count(others);
-  std::map<std::string, ast::Decl*> by_name;
-  for (ast::Decl& r : rules) {
-    if (r.kind == ast::DeclKind::Rule) by_name[r.name] = &r;
-  }
-  std::set<std::string> gone;
-  for (ast::Decl& a : rules) {
-    if (a.kind != ast::DeclKind::Rule || !a.body || gone.count(a.name)) continue;
-    const ast::Body& body = *a.body;
-    if (body.elements.size() != 1 || !body.branches.empty() || body.otherwise) continue;
-    const ast::Element& e = body.elements[0];
-    if (e.kind != ast::ElementKind::Call || e.leaf || e.has_block || !e.args.empty()) continue;
-    auto it = by_name.find(e.name);
-    if (it == by_name.end() || it->second == &a || calls[e.name] != 1) continue;
-    ast::Decl& b = *it->second;
-    if (!b.annotations.empty() || !b.params.empty() || !b.body || gone.count(b.name)) continue;
-    a.body = std::move(b.body);
-    gone.insert(b.name);
-  }
-  if (gone.empty()) return;
-  std::vector<ast::Decl> kept;
-  for (ast::Decl& r : rules) {
-    if (r.kind == ast::DeclKind::Rule && gone.count(r.name)) continue;
-    kept.push_back(std::move(r));
-  }
-  rules = std::move(kept);
+  return 1 / mid;
 }
 
 }  // namespace
@@ -360,8 +271,9 @@ std::string Builder::TileKey(const FacadeCell& split, const FacadeRun& run) cons
 }
 
 // Each tile's step: one that lays every run of it as many times as it had at
-// its span (round(L / step) = n for each), the middle of that interval in
-// counts; tiles whose runs allow no common step are keyed by their step.
+// its span (round(L / step) = n for each): the step measured where every run
+// has it, else a round number well inside that interval (RoundStep). Tiles
+// whose runs allow no common step are keyed by their step.
 void Builder::TileSteps(const FacadeCell* trees, size_t count) {
   // Every split's runs, found once; the second pass keys them again.
   std::vector<std::pair<const FacadeCell*, FacadeRun>> runs;
@@ -371,25 +283,50 @@ void Builder::TileSteps(const FacadeCell* trees, size_t count) {
       for (const FacadeRun& run : FindRuns(c, cut_eps_, 2)) runs.push_back({&c, run});
     });
   }
-  std::map<std::string, std::vector<std::pair<double, size_t>>> seen;
+  using Runs = std::vector<std::pair<double, size_t>>;  // (length, count)
+  // The step for runs of a tile, or 0 when none lays them all.
+  auto step_of = [&](const Runs& obs) {
+    double lo = 0, hi = 1e300;
+    for (const auto& [length, n] : obs) {
+      lo = std::max(lo, length / (static_cast<double>(n) + 0.5));
+      hi = std::min(hi, length / (static_cast<double>(n) - 0.5));
+    }
+    if (lo >= hi) return 0.0;
+    const double measured = obs[0].first / static_cast<double>(obs[0].second);
+    bool one_step = true;
+    for (const auto& [length, n] : obs) {
+      one_step = one_step && Round(length / static_cast<double>(n)) == Round(measured);
+    }
+    return one_step ? measured : RoundStep(lo, hi);
+  };
+  std::map<std::string, Runs> seen;
   for (int pass = 0; pass < 2; ++pass) {
     seen.clear();
     for (const auto& [cell, run] : runs) seen[TileKey(*cell, run)].push_back({run.end - run.start, run.count});
     bool split = false;
     for (const auto& [key, obs] : seen) {
-      double lo = 0, hi = 1e300;
-      for (const auto& [length, n] : obs) {
-        lo = std::max(lo, length / (static_cast<double>(n) + 0.5));
-        hi = std::min(hi, length / (static_cast<double>(n) - 0.5));
-      }
-      if (lo < hi) {
-        tile_step_[key] = obs.size() == 1 ? obs[0].first / static_cast<double>(obs[0].second) : 2 / (1 / lo + 1 / hi);
+      if (const double step = step_of(obs); step > 0) {
+        tile_step_[key] = step;
       } else {
         tile_split_.insert(key);
         split = true;
       }
     }
     if (!split) break;
+  }
+  // Bays of several tiles (a storey's windows, the ground floor's beside the
+  // door) take one step where one lays all their runs: one bay_width, as the
+  // source would have it.
+  Runs bays;
+  std::vector<std::string> bay_keys;
+  for (const auto& [key, obs] : seen) {
+    if (key.rfind("T0|", 0) != 0 || !tile_step_.count(key)) continue;
+    bay_keys.push_back(key);
+    bays.insert(bays.end(), obs.begin(), obs.end());
+  }
+  if (bay_keys.size() < 2) return;
+  if (const double step = step_of(bays); step > 0) {
+    for (const std::string& key : bay_keys) tile_step_[key] = step;
   }
 }
 
@@ -456,36 +393,42 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
     any_wall |= cell.parts[i].wall();
     if (cell.parts[i].Size(k) > cell.parts[largest].Size(k)) largest = i;
   }
+  // The repeats first, then the fixed parts between them: a repeat's attrs
+  // take the plain names (`bay_width` for a storey's bays, not for the
+  // ground floor's shop windows beside them).
+  std::vector<ast::Part> repeats;
+  for (const FacadeRun& run : runs) {
+    if (runs.size() == 1) {
+      // One run: its repeat is a group of this split, between fixed parts.
+      repeats.push_back(RunGroup(face, cell, run, role));
+    } else {
+      // Several: each is a floating part that repeats its tiles.
+      const std::string sig =
+          fmt::format("R{}|{}|{}|", run.count, Round(run.step), Round(run.offset)) + TileKey(cell, run);
+      auto it = cell_rule_.find(sig);
+      std::string name;
+      if (it != cell_rule_.end()) {
+        name = it->second;
+      } else {
+        name = NewRuleName(k == 0 ? "Bays" : "Rows");
+        cell_rule_[sig] = name;
+        ast::Element inner = Block("split", {kAxisName[k]});
+        inner.parts.push_back(RunGroup(face, cell, run, role));
+        std::vector<ast::Element> body;
+        body.push_back(std::move(inner));
+        rules_.push_back(Rule(name, std::move(body)));
+      }
+      std::vector<ast::Element> call;
+      call.push_back(Successor(name));
+      repeats.push_back(Sized(ast::SizeKind::Floating, Num(run.end - run.start), std::move(call)));
+    }
+  }
   size_t next = 0;  // the next run
   for (size_t i = 0; i < cell.parts.size(); ++i) {
     const FacadeCell& p = cell.parts[i];
     if (next < runs.size() && i == runs[next].first) {
-      const FacadeRun& run = runs[next++];
-      if (runs.size() == 1) {
-        // One run: its repeat is a group of this split, between fixed parts.
-        e.parts.push_back(RunGroup(face, cell, run, role));
-      } else {
-        // Several: each is a floating part that repeats its tiles.
-        const std::string sig =
-            fmt::format("R{}|{}|{}|", run.count, Round(run.step), Round(run.offset)) + TileKey(cell, run);
-        auto it = cell_rule_.find(sig);
-        std::string name;
-        if (it != cell_rule_.end()) {
-          name = it->second;
-        } else {
-          name = NewRuleName(k == 0 ? "Bays" : "Rows");
-          cell_rule_[sig] = name;
-          ast::Element inner = Block("split", {kAxisName[k]});
-          inner.parts.push_back(RunGroup(face, cell, run, role));
-          std::vector<ast::Element> body;
-          body.push_back(std::move(inner));
-          rules_.push_back(Rule(name, std::move(body)));
-        }
-        std::vector<ast::Element> call;
-        call.push_back(Successor(name));
-        e.parts.push_back(Sized(ast::SizeKind::Floating, Num(run.end - run.start), std::move(call)));
-      }
-      i = run.Last();
+      e.parts.push_back(std::move(repeats[next]));
+      i = runs[next++].Last();
       continue;
     }
     double lo = p.lo[k], hi = p.hi[k];
@@ -645,7 +588,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (size_t i = 0; i < faces; ++i) {
     const MassingFace& f = face_of[i];
     const char* base = facade_base[static_cast<int>(f.side)];
-    wall_terminal_ = f.wall_label >= 0 ? Base(d_.rules[static_cast<size_t>(f.wall_label)].name) : "";
+    wall_terminal_ = f.wall_label >= 0 ? NameBase(d_.rules[static_cast<size_t>(f.wall_label)].name) : "";
     // The wall's look: its colour, and a texture projected over the face.
     std::vector<int> wall_nodes = f.walls;
     wall_nodes.insert(wall_nodes.end(), f.shared_walls.begin(), f.shared_walls.end());
@@ -689,7 +632,8 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     std::vector<ast::Element> body;
     if (ms.roof != RoofKind::None) {
       std::vector<ast::Element> roof;
-      std::string surface = ms.roof_label >= 0 ? Base(d_.rules[static_cast<size_t>(ms.roof_label)].name) : "RoofSurface";
+      std::string surface =
+          ms.roof_label >= 0 ? NameBase(d_.rules[static_cast<size_t>(ms.roof_label)].name) : "RoofSurface";
       // A flat roof is the top face itself: its texture may be one projection
       // over that face's scope, set up before the roof's surface applies it.
       SurfaceLook roof_look;
@@ -715,7 +659,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       if (ms.gable_label >= 0) {
         ast::Element split = Block("comp", {"f"});
         std::vector<ast::Element> gable, all;
-        const std::string gable_name = Base(d_.rules[static_cast<size_t>(ms.gable_label)].name);
+        const std::string gable_name = NameBase(d_.rules[static_cast<size_t>(ms.gable_label)].name);
         // The gable ends: the upright triangles above the eave, in the roof's
         // parts or welded to a wall.
         std::vector<int> gable_nodes = ms.roof_nodes;
@@ -747,7 +691,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   {
     std::vector<ast::Element> body;
     if (ms.bottom_label >= 0) {
-      const std::string bottom = Looked(Base(d_.rules[static_cast<size_t>(ms.bottom_label)].name),
+      const std::string bottom = Looked(NameBase(d_.rules[static_cast<size_t>(ms.bottom_label)].name),
                                         LookOf(m_, seg_, d_, ms.bottom_nodes, nullptr, cut_eps_));
       body.push_back(Successor(bottom, !look_key_.count(bottom)));
     } else {
@@ -775,7 +719,12 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (ast::Decl& r : all) {
     if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
   }
-  for (ast::Decl& r : label_rules) all.push_back(std::move(r));
+  std::set<std::string> label_names;
+  for (ast::Decl& r : label_rules) {
+    label_names.insert(r.name);
+    all.push_back(std::move(r));
+  }
+  MergeEqualRules(all, label_names);
   rules_ = std::move(all);
   return Finish(rules_.size());
 }

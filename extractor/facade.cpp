@@ -296,14 +296,23 @@ std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_
     const double after = wall_size(last + 1);
     if (run.count >= min_count && gap >= -eps) {
       // Where the cell sits in its tile: centred (bays), else taking the
-      // whole wall before it (floors from the ground up), else the wall after.
+      // whole wall before it (floors from the ground up), else the wall after;
+      // first of all, where the tiles then reach the split's start or end
+      // (storeys up to the eaves, not a strip of wall left above them).
       bool ok = gap <= eps;
       run.offset = 0;
-      for (double o : {gap / 2, std::min(before, gap), gap - std::min(after, gap)}) {
-        if (ok) break;
-        if (o <= before + eps && gap - o <= after + eps) {
-          ok = true;
-          run.offset = o;
+      const bool first_wall = run.first == 1, last_wall = last + 2 == parts.size();
+      const double candidates[] = {gap / 2, std::min(before, gap), gap - std::min(after, gap)};
+      for (int reach = 1; reach >= 0 && !ok; --reach) {
+        for (double o : candidates) {
+          const bool fits = o <= before + eps && gap - o <= after + eps;
+          const bool reaches =
+              (first_wall && std::fabs(o - before) <= eps) || (last_wall && std::fabs(gap - o - after) <= eps);
+          if (fits && (reaches || !reach)) {
+            ok = true;
+            run.offset = o;
+            break;
+          }
         }
       }
       if (ok) {

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "compiler/check/check.h"
@@ -132,6 +133,28 @@ TEST(Facade, APeriodOfSeveralCellsIsOneRun) {
   for (const FacadeRun& r : extract::FindRuns(broken, 1e-4)) EXPECT_LT(r.count, 5u);
 }
 
+// A ground floor of shop windows (0.4 to 3.6), then five storeys of 3.2 whose
+// windows (1.6 high) sit 0.9 above each storey line, up to eaves at 20.4:
+// the storeys' tiles end at the eaves (each the sill, the window and the
+// wall above it), not a strip of wall left over above the top storey.
+TEST(Facade, StoreysReachTheEaves) {
+  std::vector<FacadeItem> items;
+  items.push_back(Item(0.3, 0.4, 23.7, 3.6, 5));
+  for (int floor = 0; floor < 5; ++floor) {
+    const double y = 4.4 + 3.2 * floor + 0.9;
+    items.push_back(Item(0.7, y, 2.3, y + 1.6, 7));
+  }
+  FacadeCell face = extract::SplitFacade(items, 24, 20.4, 1e-6, 1);
+  ASSERT_EQ(face.axis, 1);
+  std::vector<FacadeRun> runs = extract::FindRuns(face, 1e-6);
+  ASSERT_EQ(runs.size(), 1u);
+  EXPECT_EQ(runs[0].count, 5u);
+  EXPECT_NEAR(runs[0].step, 3.2, 1e-9);
+  EXPECT_NEAR(runs[0].offset, 0.9, 1e-9);
+  EXPECT_NEAR(runs[0].start, 4.4, 1e-9);  // the source's storey line
+  EXPECT_NEAR(runs[0].end, 20.4, 1e-9);
+}
+
 TEST(Facade, PartsNoLineSeparatesStayOneCell) {
   // A frame and the pane inside it: every line across one crosses the other.
   std::vector<FacadeItem> items = {Item(1, 1, 3, 3, 1), Item(1.5, 1.5, 2.5, 2.5, 2)};
@@ -241,6 +264,10 @@ TEST_P(GableHouse, ComesBackAsMassingFloorsBaysAndARoofThatGeneralize) {
   EXPECT_NEAR(attr("wall_height"), 6, 1e-6);
   EXPECT_NEAR(attr("floor_height"), 3, 1e-6);
   EXPECT_NEAR(attr("roof_angle"), 35, 1e-3);
+  // And its tile_width 2.5 for every bay: the storeys' (five on the 12 m
+  // fronts, three on the 8 m ends) and the ground floor's beside the door.
+  EXPECT_NEAR(attr("bay_width"), 2.5, 1e-6);
+  EXPECT_LT(ex->FindAttr("bay_width_2"), 0);
   // Unedited, the grammar derives the input.
   auto [c0, h0] = Distance(input, DeriveOn(*ex, RecordedStart(*ex)));
   EXPECT_LE(h0, 1e-4);
@@ -379,6 +406,7 @@ struct SourceCase {
   // corners the extracted footprint must have.
   const char* lot = nullptr;
   size_t corners = 4;
+  double bay_width = 0;  // the source's, which the extracted `bay_width` must be (0: not asked)
 };
 
 // The source's lot, or the w x d rectangle, stretched by (sx, sz).
@@ -431,6 +459,28 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
     EXPECT_TRUE(std::regex_search(text, std::regex("\\{ \\{ ~unit_width : Unit \\}\\* \\}"))) << text;
     EXPECT_NE(text.find("attr unit_width = 6\n"), std::string::npos) << text;
   }
+  // The bays' width is the source's (a round number that lays every face's
+  // bays as they were, one attr for the storeys' and the ground floor's
+  // bays), and the rules of one label name (Glass, Glass2) that place one
+  // asset are one rule (a door and a window that place one box stay two).
+  if (k.bay_width > 0) {
+    EXPECT_NE(text.find(fmt::format("attr bay_width = {}\n", k.bay_width)), std::string::npos) << text;
+    EXPECT_EQ(text.find("attr bay_width_2 = " + fmt::format("{}\n", k.bay_width)), std::string::npos) << text;
+  }
+  std::set<std::string> placed;
+  const std::regex asset_rule("([A-Za-z]+)[0-9]* --> (i\\(\"[^\"]+\"\\))");
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    std::smatch m;
+    if (std::regex_match(line, m, asset_rule)) {
+      EXPECT_TRUE(placed.insert(m[1].str() + " " + m[2].str()).second) << line << " twice in\n" << text;
+    }
+  }
+  // The office grid's panes (shop windows of two widths, windows) are one
+  // rule and asset, and its frames another.
+  if (std::string(k.path).find("office_grid") != std::string::npos) {
+    EXPECT_EQ(placed.size(), 2u) << text;
+  }
   if (*k.roof) {
     EXPECT_STREQ(extract::RoofName(e.massing.roof), k.roof);
   }
@@ -455,10 +505,12 @@ TEST_P(Recovered, InTheMassingFormAndGeneralizesLikeItsSource) {
 INSTANTIATE_TEST_SUITE_P(
     Sources, Recovered,
     testing::Values(SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, false},
-                    SourceCase{"bench/grammars/shed_house.sg", 10, 7, "roofShed", "wall_height", 10.5, 10.5, false},
+                    SourceCase{"bench/grammars/shed_house.sg", 10, 7, "roofShed", "wall_height", 10.5, 10.5, false,
+                               nullptr, 4, 2.5},
                     SourceCase{"bench/grammars/row_block.sg", 30, 9, "roofGable", "floors", 5, 14.5, false},
-                    SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, true},
-                    SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, false},
+                    SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, true, nullptr, 4, 3},
+                    SourceCase{"bench/grammars/office_grid.sg", 24, 15, "flat", "floors", 7, 26.8, false, nullptr, 4,
+                               3},
                     SourceCase{"examples/cga_style.sg", 10, 10, "", "Nbr_of_floors", 6, 19.2, false},
                     SourceCase{"bench/grammars/hip_house.sg", 14, 10, "roofHip", "wall_height", 9.6, 9.6, true},
                     // Not a rectangle: the footprint is the polygon its walls enclose.
