@@ -1,8 +1,8 @@
 // Runs golden `.sg` tests: each file carries its expectations inline.
 //
 //   // args: --scope 10x3x0 --attr floors=2      how to derive it (optional)
-//   Lot --> Foo(1)
-//   // expect error 9: undefined rule `Foo` [E0201]
+//   Lot --> extrude(hieght) X.
+//   // expect error 17: undefined name `hieght` [E0203]
 //   ...
 //   // mesh triangles: 12                        summary of the derived mesh
 //

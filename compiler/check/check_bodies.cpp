@@ -217,7 +217,17 @@ void Checker::LowerUnknownName(const ast::Element& el, ir::Body& body, RuleCtx& 
     return;
   }
   std::vector<std::string> candidates = NamesOf(rule_names_);
-  if (el.has_parens || qualified) {
+  if (el.has_parens && !qualified) {
+    // CGA makes a shape no rule matches a leaf, whatever its arguments
+    // (CityEngine warns that the rule is not defined and generates).
+    const size_t n = el.args.size();
+    diags_.Emit(DiagKind::ImplicitLeafCall, el.name_span, el.name,
+                n == 0 ? std::string("no arguments") : fmt::format("{} argument{}", n, n == 1 ? "" : "s"),
+                DidYouMean(el.name, candidates));
+    AddLeaf(el, body, rc);
+    return;
+  }
+  if (qualified) {
     Diagnostic& d = diags_.Emit(DiagKind::UndefinedRule, el.name_span, el.name);
     d.hint = DidYouMean(el.name, candidates).empty() ? std::string() : DidYouMean(el.name, candidates).substr(2);
     AddLeaf(el, body, rc);

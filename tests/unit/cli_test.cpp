@@ -54,18 +54,21 @@ TEST(Cli, CheckReportsEveryErrorWithLineAndColumnAndExits1) {
   CliRun r = Splitgram("check " + f);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.err.find("bad.sg:1:17: error: undefined name `hieght` [E0203]"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("bad.sg:1:25: error: undefined rule `Foo` [E0201]"), std::string::npos) << r.err;
+  // A shape no rule matches is a leaf, as in CityEngine: a warning.
+  EXPECT_NE(r.err.find("bad.sg:1:25: warning: no rule `Foo` takes 1 argument, so it becomes a leaf, as in CityEngine"),
+            std::string::npos)
+      << r.err;
   EXPECT_NE(r.err.find("bad.sg:3:13: error:"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("  Lot --> extrude(hieght) Foo(1)\n                  ^^^^^^"), std::string::npos) << r.err;
 }
 
 TEST(Cli, JsonDiagnosticsForTools) {
-  std::string f = Write("bad_json.sg", "Lot --> Foo(1)\n");
+  std::string f = Write("bad_json.sg", "Lot --> extrude(hieght) X.\n");
   CliRun r = Splitgram("check --diagnostics=json " + f);
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.out.find("\"code\": \"E0201\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"code\": \"E0203\""), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"line\": 1"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("\"column\": 9"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"column\": 17"), std::string::npos) << r.out;
 }
 
 TEST(Cli, MissingFileIsAnIoErrorNamingTheFile) {

@@ -38,7 +38,9 @@ TEST(Parse, MalformedUtf8IsRecodedOrRejectedBeforeAntlrSeesIt) {
     EXPECT_TRUE(Has(codes, "W0009") || Has(codes, "E0006")) << ::testing::PrintToString(bad);
     std::string text = bad;
     DecodedSource d = DecodeSourceText(text);
-    if (d.encoding == SourceEncoding::Windows1252) EXPECT_EQ(FirstInvalidUtf8(text), std::string::npos);
+    if (d.encoding == SourceEncoding::Windows1252) {
+      EXPECT_EQ(FirstInvalidUtf8(text), std::string::npos);
+    }
   }
   EXPECT_TRUE(Codes("Lot --> X.\n// caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x8f\xa0\n").empty()) << "valid UTF-8 passes";
 }
