@@ -4,12 +4,8 @@ namespace sg {
 
 const std::set<std::string>& IgnoredCgaOperations() {
   static const std::set<std::string> names = {
-      "tileUV",          "normalizeUV",   "copyUV",
-      "cleanupGeometry", "reduceGeometry",    "envelope", "trim",     "rectify",
-      "modify",         "roofRidge",       "union",
-      "subtract",        "intersect",
-      "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry",
-      "setMaterial",
+      "copyUV", "cleanupGeometry", "reduceGeometry", "envelope", "trim", "rectify", "modify", "roofRidge", "union",
+      "subtract", "intersect", "alignScopeToGeometryBBox", "footprint", "insertAlongUV", "resetGeometry", "setMaterial",
       // Older CityEngine names, no longer in the reference.
       "offsetUV"};
   return names;

@@ -348,6 +348,8 @@ std::vector<Checker::KeywordPlace> Checker::KeywordPlacesOf(ir::OpKind op) {
       return {{0, 0, 2, "`surface`, `volume` or `scope`"},
               {2, 3, 4, "`uniform` or `gaussian`"},
               {3, 5, 11, "`center`, `front`, `back`, `left`, `right`, `top` or `bottom`"}};
+    case ir::OpKind::NormalizeUV:
+      return {{1, 0, 3, "`uv`, `uvUniform`, `u` or `v`"}, {2, 4, 5, "`separatePerFace` or `collectiveAllFaces`"}};
     case ir::OpKind::Insert:
       return {{1, 0, 1, "`yUp` or `zUp`"},
               {2, 2, 4, "`alignSizeAndPosition`, `keepSizeAndPosition` or `keepSizeAlignPosition`"},
@@ -420,6 +422,9 @@ std::vector<std::string> Checker::KeywordsOf(ir::OpKind op) const {
       return {
           "yUp",      "zUp", "alignSizeAndPosition", "keepSizeAndPosition", "keepSizeAlignPosition", "numericalCleanup",
           "noCleanup"};
+    case ir::OpKind::NormalizeUV:
+      // The runtime reads the indices: 0-3 the modes, 4 per face, 5 all faces.
+      return {"uv", "uvUniform", "u", "v", "separatePerFace", "collectiveAllFaces"};
     case ir::OpKind::Extrude:
       // Index order matters to the runtime: even = along the face, odd = world up; >= 4 flat top.
       return {"face.normal",         "world.y",         "vertex.normal",         "world.up",

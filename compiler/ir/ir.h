@@ -74,10 +74,12 @@ struct OpInfo {
 };
 const OpInfo& InfoOf(OpKind op);
 // The texturing operations whose first argument is a uv set
-// (setupProjection, projectUV, scaleUV, translateUV, rotateUV, deleteUV).
+// (setupProjection, projectUV, scaleUV, translateUV, rotateUV, deleteUV,
+// tileUV, normalizeUV).
 inline bool TakesUvSet(OpKind op) {
   return op == OpKind::SetupProjection || op == OpKind::ProjectUV || op == OpKind::ScaleUV ||
-         op == OpKind::TranslateUV || op == OpKind::RotateUV || op == OpKind::DeleteUV;
+         op == OpKind::TranslateUV || op == OpKind::RotateUV || op == OpKind::DeleteUV || op == OpKind::TileUV ||
+         op == OpKind::NormalizeUV;
 }
 // The letter of argument i in an operation's or built-in's argument kinds,
 // whose last letter repeats; 0 when the string is empty.

@@ -29,6 +29,21 @@ int ProjectionAxis(int axes, int which);
 void ProjectUV(Geometry& g, const Scope& scope, const UvProjection& p);
 
 void ScaleUV(Geometry& g, double u, double v);
+
+// The world length of one unit of u and of v on g (its vertices are in a
+// scope's orthonormal frame), from each face's affine map of texture
+// coordinates, area-weighted over the faces' triangles; and the range of u
+// and v. False when no face has coordinates that span an area.
+struct UvExtent {
+  double metres_per[2] = {0, 0};          // u, v
+  double lo[2] = {0, 0}, hi[2] = {0, 0};  // the coordinates' range
+};
+bool MeasureUV(const Geometry& g, UvExtent& out);
+
+// normalizeUV's modes: u and v each onto [0, 1], both by one scale (the
+// aspect kept), or u or v alone; over each face or over all of them.
+enum class UvNormalize { Uv = 0, UvUniform = 1, U = 2, V = 3 };
+void NormalizeUV(Geometry& g, UvNormalize mode, bool per_face);
 void TranslateUV(Geometry& g, double u, double v);
 // Counter-clockwise by `degrees` about (0, 0).
 void RotateUV(Geometry& g, double degrees);

@@ -51,7 +51,7 @@ std::array<OpFn, kOpKinds> MakeTable() {
   set({OpKind::ResetMaterial}, ops::ResetMaterial);
   set({OpKind::Texture}, ops::Texture);
   set({OpKind::SetupProjection, OpKind::ProjectUV, OpKind::ScaleUV, OpKind::TranslateUV, OpKind::RotateUV,
-       OpKind::DeleteUV},
+       OpKind::DeleteUV, OpKind::TileUV, OpKind::NormalizeUV},
       ops::UvOperation);
   set({OpKind::Set}, ops::Set);
   set({OpKind::Print}, ops::Print);

@@ -71,6 +71,38 @@ bool Texture(OpCall& op) {
   return true;
 }
 
+namespace {
+
+// tileUV(0, w, h): one texture tile per w x h world units on the geometry.
+// Geometry without coordinates that span an area keeps what it has.
+bool TileUV(OpCall& op) {
+  const ir::Instr& in = op.in;
+  double size[2] = {op.Arg(1), op.Arg(2)};
+  if (!op.Check()) return false;
+  geo::UvExtent extent;
+  if (!geo::MeasureUV(op.cur.geom, extent)) return true;
+  double factor[2] = {1, 1};
+  for (int k = 0; k < 2; ++k) {
+    const ir::Arg& a = in.args[static_cast<size_t>(1 + k)];
+    const double span = extent.metres_per[k] * (extent.hi[k] - extent.lo[k]);
+    if (!std::isfinite(size[k])) {
+      op.w.shared().Fail(DiagKind::RuntimeTypeError, in.span,
+                         fmt::format("`tileUV`: a tile of {} is not a size", size[k]));
+      return false;
+    }
+    if (a.relative) size[k] *= span;
+    if (a.floating && std::fabs(size[k]) > 1e-12 && span > 1e-12) {
+      size[k] = std::copysign(span / std::max(1.0, std::round(span / std::fabs(size[k]))), size[k]);
+    }
+    // 0: this axis as it is.
+    if (std::fabs(size[k]) > 1e-12) factor[k] = extent.metres_per[k] / size[k];
+  }
+  geo::ScaleUV(op.cur.geom, factor[0], factor[1]);
+  return true;
+}
+
+}  // namespace
+
 // The uv operations, on uv set 0 (the checker warns of others).
 bool UvOperation(OpCall& op) {
   const ir::Instr& in = op.in;
@@ -117,6 +149,11 @@ bool UvOperation(OpCall& op) {
       return op.Check();
     case ir::OpKind::DeleteUV:
       cur.geom.uvs.clear();
+      return true;
+    case ir::OpKind::TileUV:
+      return TileUV(op);
+    case ir::OpKind::NormalizeUV:
+      geo::NormalizeUV(cur.geom, static_cast<geo::UvNormalize>(in.args[1].keyword), in.args[2].keyword == 4);
       return true;
     default:
       return true;

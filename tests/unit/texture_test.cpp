@@ -2,10 +2,14 @@
 // the rest through stb), texture coordinates carried by geometry operations,
 // CGA's texturing operations, asset materials in derive and export, colour
 // agreement in compare, and colour-aware labels and looks in the extractor.
+#include "runtime/mesh/texture.h"
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "bench/pane_facade.h"
@@ -14,7 +18,6 @@
 #include "runtime/export/export.h"
 #include "runtime/geometry/geometry.h"
 #include "runtime/interp/assets.h"
-#include "runtime/mesh/texture.h"
 #include "test_support.h"
 
 namespace sg {
@@ -219,6 +222,72 @@ TEST(Texturing, ProjectUVGivesEachWallTheProjectionOfItsScope) {
     }
   }
   EXPECT_GE(checked, 12u);  // three tiles, two triangles each
+}
+
+// The front wall of a 10 x 10 lot, `height` high, its coordinates set by
+// `ops` after texture(): each vertex's (u, v) against want(x, y) (the wall
+// lies at z = 0, its scope's x runs along -x from x = 10, y up).
+void ExpectWallUVs(const std::string& ops, double height,
+                   const std::function<std::array<double, 2>(double, double)>& want) {
+  fs::path dir = test::FreshTestDir("texturing");
+  WriteTexture(dir);
+  const std::string grammar = (dir / "g.sg").string();
+  std::string error;
+  ASSERT_TRUE(WriteFileAtomic(grammar,
+                              fmt::format("Lot --> extrude({}) comp(f) {{ front : Wall | top : Roof. }}\n"
+                                          "Wall --> texture(\"tex.png\") {} Plaster.\n",
+                                          height, ops),
+                              error));
+  test::Ran r = test::RunSplitgram("derive " + grammar + " -o " + (dir / "out.obj").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err.find("W0307"), std::string::npos) << r.err;  // nothing ignored
+  IndexedMesh m;
+  ASSERT_TRUE(LoadIndexedMesh((dir / "out.obj").string(), m, error)) << error;
+  ASSERT_FALSE(m.corner_uv.empty());
+  size_t checked = 0;
+  for (size_t f = 0; f < m.face_first.size(); ++f) {
+    if (m.materials[m.face_material[f]].texture.empty()) continue;
+    for (uint32_t i = 0; i < m.FaceSize(f); ++i) {
+      const geo::Vec3& p = m.positions[m.face_indices[m.face_first[f] + i]];
+      const std::array<double, 2> uv = want(p.x, p.y);
+      EXPECT_NEAR(m.corner_uv[2 * (m.face_first[f] + i)], uv[0], 1e-4) << ops << " at " << p.x << ", " << p.y;
+      EXPECT_NEAR(m.corner_uv[2 * (m.face_first[f] + i) + 1], uv[1], 1e-4) << ops << " at " << p.x << ", " << p.y;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 4u) << ops;
+}
+
+// tileUV measures the world size of a unit of u and v from the coordinates
+// the wall has (here one unit spans the 10 m wall) and scales them so that a
+// tile spans the size asked; ~ rounds to whole tiles, ' is relative to the
+// extent, 0 leaves an axis. normalizeUV maps them onto [0, 1].
+TEST(Texturing, TileUVTilesByWorldSizeAndNormalizeUVMapsOntoTheUnitSquare) {
+  const std::string unit = "setupProjection(0, scope.xy, '1, '1) projectUV(0) ";
+  ExpectWallUVs(unit + "tileUV(0, 2, 5)", 10, [](double x, double y) {
+    return std::array<double, 2>{(10 - x) / 2, y / 5};
+  });
+  // ~3 across 10 m: three tiles of 10/3; '0.5: two tiles up the wall.
+  ExpectWallUVs(unit + "tileUV(0, ~3, '0.5)", 10, [](double x, double y) {
+    return std::array<double, 2>{(10 - x) * 0.3, y / 5};
+  });
+  // A negative width mirrors u; 0 keeps v.
+  ExpectWallUVs(unit + "tileUV(0, -5, 0)", 10, [](double x, double y) {
+    return std::array<double, 2>{-(10 - x) / 5, y / 10};
+  });
+  // Coordinates (10 - x + 1) / 2 in [0.5, 5.5] and y / 2 in [0, 2.5] on a
+  // wall 5 high.
+  const std::string tiled = "setupProjection(0, scope.xy, 2, 2, 1, 0) projectUV(0) ";
+  ExpectWallUVs(tiled + "normalizeUV(0, uv, collectiveAllFaces)", 5, [](double x, double y) {
+    return std::array<double, 2>{(10 - x) / 10, y / 5};
+  });
+  // One scale for both (the larger range, 5): the aspect is kept.
+  ExpectWallUVs(tiled + "normalizeUV(0, uvUniform, separatePerFace)", 5, [](double x, double y) {
+    return std::array<double, 2>{(10 - x) / 10, y / 10};
+  });
+  ExpectWallUVs(tiled + "normalizeUV(0, v, collectiveAllFaces)", 5, [](double x, double y) {
+    return std::array<double, 2>{(10 - x + 1) / 2, y / 5};
+  });
 }
 
 TEST(Texturing, AMissingTextureWarnsAndKeepsTheColour) {
