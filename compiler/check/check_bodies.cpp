@@ -598,15 +598,40 @@ bool Checker::LowerBlock(ir::OpKind op, const ast::Element& el, ir::Instr& in, i
   return true;
 }
 
-// set(material.color, c) and set(material.name, s) are color(c) and
-// material(s); set(scope.sy, h) is s('1, h, '1). False for any other name.
+// set(material.color, c) (or material.color.rgb), set(material.name, s) and
+// set(material.colormap, s) are color(c), material(s) and texture(s);
+// set(material.color.r, v) is color(v, material.color.g, material.color.b)
+// (likewise g and b); set(scope.sy, h) is s('1, h, '1). False for any other
+// name.
 bool Checker::LowerSetShapeAttr(const std::string& name, const ast::Element& el, ir::Instr& in, ir::Body& body,
                                 KnownSize& known, ExprCtx& ctx) {
-  if (name == "material.color" || name == "material.name") {
-    ir::OpKind as = name == "material.color" ? ir::OpKind::Color : ir::OpKind::Material;
-    if (LowerArg(as, name == "material.color" ? 'c' : 's', 0, el.args[1], in, ctx)) {
+  const bool colour = name == "material.color" || name == "material.color.rgb";
+  if (colour || name == "material.name" || name == "material.colormap") {
+    const ir::OpKind as = colour                    ? ir::OpKind::Color
+                          : name == "material.name" ? ir::OpKind::Material
+                                                    : ir::OpKind::Texture;
+    if (LowerArg(as, colour ? 'c' : 's', 0, el.args[1], in, ctx)) {
       in.op = as;
       UpdateKnownSize(in, known);
+      body.instrs.push_back(std::move(in));
+    }
+    return true;
+  }
+  if (name == "material.color.r" || name == "material.color.g" || name == "material.color.b") {
+    const int channel = name.back() == 'r' ? 0 : name.back() == 'g' ? 1 : 2;
+    bool ok = true;
+    for (int k = 0; k < 3 && ok; ++k) {
+      if (k == channel) {
+        ok = LowerArg(ir::OpKind::Color, 'n', 1, el.args[1], in, ctx);
+      } else {
+        ir::Arg keep;
+        keep.value = ShapeAttr(static_cast<ir::ShapeAttrKind>(static_cast<int>(ir::ShapeAttrKind::MaterialColorR) + k),
+                               el.args[1].span);
+        in.args.push_back(std::move(keep));
+      }
+    }
+    if (ok) {
+      in.op = ir::OpKind::Color;
       body.instrs.push_back(std::move(in));
     }
     return true;

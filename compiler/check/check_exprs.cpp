@@ -298,7 +298,8 @@ ir::ExprPtr Checker::ShapeAttr(ir::ShapeAttrKind kind, Span span) {
   auto x = std::make_unique<ir::Expr>();
   x->op = ir::ExprOp::ShapeAttr;
   bool text = kind == ir::ShapeAttrKind::CompSel || kind == ir::ShapeAttrKind::InitialStartRule ||
-              kind == ir::ShapeAttrKind::InitialName;
+              kind == ir::ShapeAttrKind::InitialName || kind == ir::ShapeAttrKind::MaterialName ||
+              kind == ir::ShapeAttrKind::MaterialColorRgb;
   x->type = text ? Type::String : Type::Float;
   x->index = static_cast<uint32_t>(kind);
   x->span = span;

@@ -141,6 +141,19 @@ Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotC
       return Value::String(p_.rules.empty() ? std::string() : p_.rules[p_.start_rule].name);
     case A::InitialName:
       return Value::String(fmt::format("lot{}", s.lot));
+    case A::MaterialName:
+      return Value::String(s.material ? *s.material : std::string());
+    case A::MaterialColorR:
+    case A::MaterialColorG:
+    case A::MaterialColorB:
+      // The colour is kept in floats: the double nearest the float's
+      // shortest decimal (0.4, not 0.4000000059604645).
+      return Value::Float(std::stod(
+          fmt::format("{}", s.color[static_cast<size_t>(static_cast<int>(a) - static_cast<int>(A::MaterialColorR))])));
+    case A::MaterialColorRgb: {
+      auto byte = [&](size_t k) { return static_cast<int>(std::lround(std::clamp(s.color[k], 0.0f, 1.0f) * 255)); };
+      return Value::String(fmt::format("#{:02x}{:02x}{:02x}", byte(0), byte(1), byte(2)));
+    }
     case A::InitialOriginPx:
     case A::InitialOriginPy:
     case A::InitialOriginPz: {

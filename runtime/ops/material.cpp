@@ -25,8 +25,10 @@ bool Color(OpCall& op) {
     }
     op.cur.color = {rgb[0], rgb[1], rgb[2]};
   } else {
-    for (int k = 0; k < 3; ++k) op.cur.color[k] = static_cast<float>(std::clamp(op.Arg(k), 0.0, 1.0));
+    // All three first: an argument may read the colour (material.color.r).
+    const double rgb[3] = {op.Arg(0), op.Arg(1), op.Arg(2)};
     if (!op.Check()) return false;
+    for (int k = 0; k < 3; ++k) op.cur.color[k] = static_cast<float>(std::clamp(rgb[k], 0.0, 1.0));
   }
   op.cur.color_set = true;
   return true;

@@ -107,6 +107,28 @@ TEST(Check, ALibraryFileWithoutRulesWarnsUnderCheckAndDeriveRefusesIt) {
   }
 }
 
+// CGA's material attributes: read in expressions, and set() as the
+// operations they stand for (color, material, texture), one channel keeping
+// the other two.
+TEST(MaterialAttrs, ReadAndSetTheShapesColourAndName) {
+  fs::path dir = test::FreshTestDir("material");
+  const std::string grammar = (dir / "m.cga").string();
+  std::ofstream(grammar)
+      << "Lot --> color(\"#336699\") material(\"brick\") set(material.color.r, 1) Show\n"
+         "Show --> print(material.color.rgb + \" \" + material.name + \" \" + material.color.g)\n"
+         "  set(material.color.rgb, \"#00ff00\") color(material.color.g, material.color.r, 0.5) Done\n"
+         "Done --> print(material.color.rgb) set(material.name, \"slate\") print(material.name) X.\n";
+  test::Ran r = test::RunSplitgram("derive " + grammar + " -o " + (dir / "m.glb").string(), dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string said = r.out + r.err;
+  // #336699 with red 1; green 0x66 / 255 = 0.4.
+  EXPECT_NE(said.find("print: #ff6699 brick 0.4\n"), std::string::npos) << said;
+  // Green and red swapped, all three read before any is set.
+  EXPECT_NE(said.find("print: #ff0080\n"), std::string::npos) << said;
+  EXPECT_NE(said.find("print: slate\n"), std::string::npos) << said;
+  EXPECT_EQ(said.find("W0307"), std::string::npos) << said;
+}
+
 ir::Value Call(const char* name, std::vector<ir::Value> args) {
   auto b = ir::FindBuiltin(name);
   EXPECT_TRUE(b.has_value()) << name;
