@@ -48,10 +48,11 @@ double RoundStep(double lo, double hi) {
   const double a = 1 / hi, b = 1 / lo, mid = 0.5 * (a + b), q = 0.25 * (b - a);
   const double from = 1 / (mid + q), to = 1 / (mid - q);
   for (double unit : {1.0, 0.5, 0.1, 0.05, 0.01}) {
+    // The multiples of unit on either side of the middle: the nearer (in
+    // counts) of those inside [from, to].
     double best = 0;
-    for (double v = std::ceil(from / unit) * unit; v <= to; v += unit) {
-      const double r = std::round(v / unit) * unit;
-      if (r >= from && r <= to && (best == 0 || std::fabs(1 / r - mid) < std::fabs(1 / best - mid))) best = r;
+    for (double r : {std::floor(1 / mid / unit) * unit, std::ceil(1 / mid / unit) * unit}) {
+      if (r > 0 && r >= from && r <= to && (best == 0 || std::fabs(1 / r - mid) < std::fabs(1 / best - mid))) best = r;
     }
     if (best > 0) return best;
   }

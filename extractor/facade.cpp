@@ -301,7 +301,8 @@ std::vector<FacadeRun> FindRuns(const FacadeCell& split, double eps, size_t min_
       // (storeys up to the eaves, not a strip of wall left above them).
       bool ok = gap <= eps;
       run.offset = 0;
-      const bool first_wall = run.first == 1, last_wall = last + 2 == parts.size();
+      const bool first_wall = run.first == 1 && parts[0].wall(),
+                 last_wall = last + 2 == parts.size() && parts[last + 1].wall();
       const double candidates[] = {gap / 2, std::min(before, gap), gap - std::min(after, gap)};
       for (int reach = 1; reach >= 0 && !ok; --reach) {
         for (double o : candidates) {

@@ -76,7 +76,8 @@ bool MeasureUV(const Geometry& g, UvExtent& out) {
   }
   if (weight <= 0) return false;
   for (int k = 0; k < 2; ++k) out.metres_per[k] = sum[k] / weight;
-  return true;
+  return std::isfinite(out.metres_per[0]) && std::isfinite(out.metres_per[1]) && std::isfinite(out.hi[0] - out.lo[0]) &&
+         std::isfinite(out.hi[1] - out.lo[1]);
 }
 
 void NormalizeUV(Geometry& g, UvNormalize mode, bool per_face) {
@@ -95,8 +96,9 @@ void NormalizeUV(Geometry& g, UvNormalize mode, bool per_face) {
     for (size_t i = first; i < first + count; ++i) {
       for (int k = 0; k < 2; ++k) {
         // A range of zero is put at 0.
-        if (touch[k])
+        if (touch[k]) {
           g.uvs[2 * i + k] = static_cast<float>(scale[k] > 1e-12 ? (g.uvs[2 * i + k] - lo[k]) / scale[k] : 0);
+        }
       }
     }
   };

@@ -81,17 +81,18 @@ bool TileUV(OpCall& op) {
   const ir::Instr& in = op.in;
   double size[2] = {op.Arg(1), op.Arg(2)};
   if (!op.Check()) return false;
+  for (double s : size) {
+    if (!std::isfinite(s)) {
+      op.w.shared().Fail(DiagKind::RuntimeTypeError, in.span, fmt::format("`tileUV`: a tile of {} is not a size", s));
+      return false;
+    }
+  }
   geo::UvExtent extent;
   if (!geo::MeasureUV(op.cur.geom, extent)) return true;
   double factor[2] = {1, 1};
   for (int k = 0; k < 2; ++k) {
     const ir::Arg& a = in.args[static_cast<size_t>(1 + k)];
     const double span = extent.metres_per[k] * (extent.hi[k] - extent.lo[k]);
-    if (!std::isfinite(size[k])) {
-      op.w.shared().Fail(DiagKind::RuntimeTypeError, in.span,
-                         fmt::format("`tileUV`: a tile of {} is not a size", size[k]));
-      return false;
-    }
     if (a.relative) size[k] *= span;
     if (a.floating && std::fabs(size[k]) > 1e-12 && span > 1e-12) {
       size[k] = std::copysign(span / std::max(1.0, std::round(span / std::fabs(size[k]))), size[k]);
