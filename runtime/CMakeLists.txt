@@ -49,6 +49,7 @@ add_library(sg_runtime STATIC
   ops/material.cpp
   ops/state.cpp
   interp/shape_builtins.cpp
+  interp/tables.cpp
   interp/start.cpp
   interp/lots_geojson.cpp
   interp/assets.cpp

@@ -62,7 +62,7 @@ asan_skip+='|^RoundtripLibrary\.TheReportsOrderDoesNotDependOnJobs$'
 asan_skip+="|$twins"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "$asan_skip"
-bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-60}"
+bash tests/fuzz/run.sh build-asan "${FUZZ_SECONDS:-50}"
 cmake --preset tsan
 cmake --build --preset tsan --target sg_unit_tests splitgram
 # The single-threaded long runs (guided search, the city block CLI) and the

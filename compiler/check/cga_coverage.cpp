@@ -119,7 +119,10 @@ std::string CgaCoverageMarkdown() {
                       NameOf(k));
     for (const CgaEntry& e : entries) {
       if (e.kind != k) continue;
-      md += fmt::format("| `{}` | {} | {} | {} |\n", e.name, e.group, NameOf(e.state), e.difference);
+      // A `|` in a note would end its cell.
+      std::string note;
+      for (char ch : std::string(e.difference)) note += ch == '|' ? std::string("\\|") : std::string(1, ch);
+      md += fmt::format("| `{}` | {} | {} | {} |\n", e.name, e.group, NameOf(e.state), note);
     }
   }
   return md;

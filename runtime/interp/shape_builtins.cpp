@@ -13,6 +13,7 @@
 #include "runtime/geometry/primitives.h"
 #include "runtime/geometry/scope_ops.h"
 #include "runtime/interp/derive.h"
+#include "runtime/interp/tables.h"
 #include "runtime/mesh/texture.h"
 
 namespace sg {
@@ -337,6 +338,19 @@ bool ApplyShapeBuiltin(ir::BuiltinKind b, const Value* a, size_t n, const ShapeB
     case B::FileExists:
       out = Value::Bool(ResolveAsset(*c.program, c.file, Text(a[0])).ok());
       return true;
+    case B::ReadStringTable:
+    case B::ReadFloatTable: {
+      const bool numbers = b == B::ReadFloatTable;
+      Project::Resolved where = ResolveAsset(*c.program, c.file, Text(a[0]));
+      std::string why;
+      std::shared_ptr<const ir::Array> table = where.ok() ? ReadTable(where.path, numbers, why) : nullptr;
+      if (!table) {
+        error = fmt::format("{}: cannot read `{}`: {}", ir::InfoOf(b).name, Text(a[0]), where.ok() ? why : where.error);
+        return false;
+      }
+      out = Value{numbers ? ir::Type::FloatArray : ir::Type::StringArray, 0, nullptr, std::move(table)};
+      return true;
+    }
     case B::FileSearch:
     case B::FileRandom: {
       std::string list = c.program->project_root.empty() ? std::string() : Search(c, Text(a[0]));

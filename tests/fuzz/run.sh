@@ -42,7 +42,7 @@ fuzz_one() {
 # Two targets at a time (CI has two cores); each pair's output is printed
 # whole, one target after the other, so that the lines do not interleave.
 status=0
-targets=(fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract fuzz_manifest fuzz_image fuzz_cityjson fuzz_points)
+targets=(fuzz_grammar fuzz_derive fuzz_mesh fuzz_extract fuzz_manifest fuzz_image fuzz_cityjson fuzz_points fuzz_table)
 for ((i = 0; i < ${#targets[@]}; i += 2)); do
   out_a="$(mktemp)"
   out_b="$(mktemp)"

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -12,6 +13,7 @@
 #include "compiler/check/cga_coverage.h"
 #include "compiler/check/check.h"
 #include "compiler/ir/eval.h"
+#include "runtime/interp/tables.h"
 #include "tests/unit/test_support.h"
 
 namespace sg {
@@ -127,6 +129,57 @@ TEST(MaterialAttrs, ReadAndSetTheShapesColourAndName) {
   EXPECT_NE(said.find("print: #ff0080\n"), std::string::npos) << said;
   EXPECT_NE(said.find("print: slate\n"), std::string::npos) << said;
   EXPECT_EQ(said.find("W0307"), std::string::npos) << said;
+}
+
+// CGA's readStringTable and readFloatTable: CSV as CityEngine reads it.
+std::vector<std::vector<std::string>> Table(const std::string& bytes) {
+  ir::Array a;
+  std::string error;
+  EXPECT_TRUE(ParseTable(bytes, false, a, error)) << error;
+  std::vector<std::vector<std::string>> rows(a.rows);
+  for (uint32_t r = 0; r < a.rows; ++r) {
+    for (uint32_t c = 0; c < a.columns; ++c) rows[r].push_back(a.items[r * a.columns + c].text());
+  }
+  return rows;
+}
+
+TEST(Tables, TheDelimiterIsDetectedAndQuotedCellsStayWhole) {
+  using Rows = std::vector<std::vector<std::string>>;
+  EXPECT_EQ(Table("a,b,c\r\n1, 2 ,\"x, \"\"y\"\"\"\r\n"), (Rows{{"a", "b", "c"}, {"1", "2", "x, \"y\""}}));
+  EXPECT_EQ(Table("a;b\n1,5;2\n"), (Rows{{"a", "b"}, {"1,5", "2"}}));
+  EXPECT_EQ(Table("a\tb\n1\t2\n"), (Rows{{"a", "b"}, {"1", "2"}}));
+  EXPECT_EQ(Table("Floor  Height\n 0   10\n\n"), (Rows{{"Floor", "Height"}, {"0", "10"}}));
+  // A byte-order mark dropped; short rows padded; a control character is '?'.
+  EXPECT_EQ(Table("\xef\xbb\xbf"
+                  "a,b,c\n1\n\x01x,y\n"),
+            (Rows{{"a", "b", "c"}, {"1", "", ""}, {"?x", "y", ""}}));
+  // UTF-16 little-endian with its mark: "é,1".
+  EXPECT_EQ(Table(std::string("\xff\xfe\xe9\x00,\x00"
+                              "1\x00",
+                              8)),
+            (Rows{{"\xc3\xa9", "1"}}));
+  EXPECT_TRUE(Table("").empty());
+  ir::Array a;
+  std::string error;
+  EXPECT_FALSE(ParseTable(std::string("a,\0b", 4), false, a, error));
+  EXPECT_NE(error.find("not text"), std::string::npos) << error;
+  // Numbers: nan where a cell is not one.
+  ASSERT_TRUE(ParseTable("h,x\n3.5,-2e1\n", true, a, error)) << error;
+  ASSERT_EQ(a.items.size(), 4u);
+  EXPECT_TRUE(std::isnan(a.items[0].num));
+  EXPECT_EQ(a.items[2].num, 3.5);
+  EXPECT_EQ(a.items[3].num, -20);
+}
+
+TEST(Tables, AMissingTableIsAnErrorAtItsCall) {
+  fs::path dir = test::FreshTestDir("tables");
+  const std::string grammar = (dir / "t.cga").string();
+  std::ofstream(grammar) << "Lot --> extrude(readFloatTable(\"none.csv\")[0, 0]) X.\n";
+  test::Ran r = test::RunSplitgram("derive " + grammar + " -o " + (dir / "t.glb").string(), dir);
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.err.find("t.cga:1:17"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("none.csv"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "t.glb"));
 }
 
 ir::Value Call(const char* name, std::vector<ir::Value> args) {
