@@ -473,8 +473,8 @@ uint32_t Worker::GroupOf(uint32_t symbol, const ShapeState& shape, uint16_t face
   *textured = has_uvs && (asset != nullptr ? asset->textured() : texture != nullptr);
   const std::string* mat = shape.material.get();
   if (symbol == last_symbol_ && asset == last_own_ &&
-      (asset != nullptr || (shape.color == last_color_ && texture == last_texture_ &&
-                            (mat == last_material_ || (mat && last_material_ && *mat == *last_material_))))) {
+      (asset != nullptr || (shape.color == last_color_ && texture == last_texture_.get() &&
+                            (mat == last_material_.get() || (mat && last_material_ && *mat == *last_material_))))) {
     return last_group_;
   }
   MeshMaterial m;
@@ -492,9 +492,10 @@ uint32_t Worker::GroupOf(uint32_t symbol, const ShapeState& shape, uint16_t face
   const uint32_t gi = slot->second;
   last_symbol_ = symbol;
   last_color_ = shape.color;
-  last_material_ = mat;
-  last_texture_ = texture;
+  last_material_ = shape.material;
+  last_texture_ = texture != nullptr ? shape.texture : nullptr;
   last_own_ = asset;
+  last_own_materials_ = asset != nullptr ? shape.geom_materials : nullptr;
   last_group_ = gi;
   return gi;
 }

@@ -336,12 +336,15 @@ class Worker {
   Arena& arena_;
   uint64_t local_shapes_ = 0;
   uint64_t processed_ = 0;
-  // Last group used, since consecutive terminals usually share one.
+  // Last group used, since consecutive terminals usually share one. The
+  // strings and the asset's materials it was made from are held, so that
+  // their addresses stay theirs (a freed one reused would match wrongly).
   uint32_t last_symbol_ = UINT32_MAX;
   std::array<float, 3> last_color_{};
-  const std::string* last_material_ = nullptr;
+  std::shared_ptr<const std::string> last_material_;
   const MeshMaterial* last_own_ = nullptr;
-  const std::string* last_texture_ = nullptr;
+  std::shared_ptr<const std::vector<MeshMaterial>> last_own_materials_;
+  std::shared_ptr<const std::string> last_texture_;
   uint32_t last_group_ = 0;
   // Where out_.materials holds each material (by MaterialHash) and
   // out_.groups each (symbol, material) pair.
