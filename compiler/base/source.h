@@ -64,6 +64,8 @@ class SourceManager {
 size_t Utf8SequenceLength(std::string_view s, size_t i);
 // Offset of the first byte that is not well-formed UTF-8, or npos.
 size_t FirstInvalidUtf8(std::string_view s);
+// Appends code point `cp` (at most U+10FFFF) to `out` as UTF-8.
+void AppendUtf8(std::string& out, char32_t cp);
 
 // What DecodeSourceText found.
 enum class SourceEncoding {

@@ -108,7 +108,8 @@ Compilation CompileLoaded(Compilation c, DiagnosticEngine& diags, const CheckOpt
 
 }  // namespace
 
-bool ReadFile(const std::string& path, std::string& out, std::string& error, uint64_t max_bytes) {
+bool ReadFile(const std::string& path, std::string& out, std::string& error, uint64_t max_bytes,
+              const char* limit_hint) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
     error = "it is a directory";
@@ -131,8 +132,7 @@ bool ReadFile(const std::string& path, std::string& out, std::string& error, uin
     return false;
   }
   if (static_cast<uint64_t>(size) > max_bytes) {
-    error = fmt::format("it is {} bytes, more than the limit of {} bytes (raise it with `--max-file-bytes`)", size,
-                        max_bytes);
+    error = fmt::format("it is {} bytes, more than the limit of {} bytes{}", size, max_bytes, limit_hint);
     return false;
   }
   in.seekg(0);

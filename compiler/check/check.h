@@ -59,7 +59,10 @@ Compilation CompileText(const std::string& path, std::string text, DiagnosticEng
 // W0009 when DecodeSourceText had to read a file as Windows-1252.
 void ReportEncoding(uint32_t file_id, const DecodedSource& decoded, DiagnosticEngine& diags);
 
-// Reads a whole file; false with a reason on failure or when it exceeds max_bytes.
-bool ReadFile(const std::string& path, std::string& out, std::string& error, uint64_t max_bytes);
+// Reads a whole file; false with a reason on failure (a directory, a FIFO or
+// device, no such file) or when it exceeds max_bytes, the reason then ending
+// with `limit_hint` (how to raise the limit, or "" where no option does).
+bool ReadFile(const std::string& path, std::string& out, std::string& error, uint64_t max_bytes,
+              const char* limit_hint = " (raise it with `--max-file-bytes`)");
 
 }  // namespace sg

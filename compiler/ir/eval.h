@@ -41,6 +41,8 @@ bool NeedsShape(BuiltinKind b);
 bool IsPure(BuiltinKind b);
 // Parses "#rgb" or "#rrggbb" into 0..1 components; false if it is not a colour.
 bool ParseColor(const std::string& text, float rgb[3]);
+// 0..1 components (clamped) as "#rrggbb", as CGA's colorRGBToHex gives them.
+std::string ColorToHex(double r, double g, double b);
 
 // Hue in degrees (any, taken modulo 360), saturation and value in [0, 1]
 // (clamped) to red, green and blue in [0, 1], as CGA's colorHSVToHex does.

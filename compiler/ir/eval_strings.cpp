@@ -50,11 +50,6 @@ size_t Clamp(double x, size_t hi) {
   return x >= static_cast<double>(hi) ? hi : static_cast<size_t>(x);
 }
 
-std::string Hex(double r, double g, double b) {
-  auto c = [](double v) { return static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
-  return fmt::format("#{:02x}{:02x}{:02x}", c(r), c(g), c(b));
-}
-
 // Hue (degrees), saturation and value of a colour given as 0..1 components.
 void ToHsv(const float rgb[3], double hsv[3]) {
   double r = rgb[0], g = rgb[1], b = rgb[2];
@@ -73,7 +68,7 @@ void ToHsv(const float rgb[3], double hsv[3]) {
 std::string FromHsv(double h, double s, double v) {
   double rgb[3];
   HsvToRgb(h, s, v, rgb);
-  return Hex(rgb[0], rgb[1], rgb[2]);
+  return ColorToHex(rgb[0], rgb[1], rgb[2]);
 }
 
 }  // namespace
@@ -174,7 +169,7 @@ EvalResult ApplyStringBuiltin(BuiltinKind b, const Value* a, size_t n) {
       return Ok(Value::String(JoinList(items)));
     }
     case BuiltinKind::ColorRGBToHex:
-      return Ok(Value::String(Hex(x(0), x(1), x(2))));
+      return Ok(Value::String(ColorToHex(x(0), x(1), x(2))));
     case BuiltinKind::ColorHSVToHex:
       return Ok(Value::String(FromHsv(x(0), x(1), x(2))));
     case BuiltinKind::ColorHexToH:
@@ -237,6 +232,11 @@ void HsvToRgb(double h, double s, double v, double rgb[3]) {
   rgb[0] = r + m;
   rgb[1] = g + m;
   rgb[2] = b + m;
+}
+
+std::string ColorToHex(double r, double g, double b) {
+  auto c = [](double v) { return static_cast<int>(std::lround(std::clamp(v, 0.0, 1.0) * 255.0)); };
+  return fmt::format("#{:02x}{:02x}{:02x}", c(r), c(g), c(b));
 }
 
 }  // namespace sg::ir

@@ -6,35 +6,19 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <mutex>
 #include <vector>
+
+#include "compiler/base/source.h"
+#include "compiler/check/check.h"
 
 namespace sg {
 
 namespace {
 
 constexpr size_t kMaxTableBytes = size_t{64} << 20;
-
-void AppendUtf8(std::string& out, uint32_t c) {
-  if (c < 0x80) {
-    out += static_cast<char>(c);
-  } else if (c < 0x800) {
-    out += static_cast<char>(0xc0 | (c >> 6));
-    out += static_cast<char>(0x80 | (c & 0x3f));
-  } else if (c < 0x10000) {
-    out += static_cast<char>(0xe0 | (c >> 12));
-    out += static_cast<char>(0x80 | ((c >> 6) & 0x3f));
-    out += static_cast<char>(0x80 | (c & 0x3f));
-  } else {
-    out += static_cast<char>(0xf0 | (c >> 18));
-    out += static_cast<char>(0x80 | ((c >> 12) & 0x3f));
-    out += static_cast<char>(0x80 | ((c >> 6) & 0x3f));
-    out += static_cast<char>(0x80 | (c & 0x3f));
-  }
-}
 
 // UTF-16 (after its byte-order mark) as UTF-8; a lone surrogate is '?'.
 std::string FromUtf16(const std::string& b, bool little) {
@@ -183,20 +167,8 @@ std::shared_ptr<const ir::Array> ReadTable(const std::string& path, bool numbers
     auto it = cache.find(key);
     if (it != cache.end()) return it->second;
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    error = "cannot open it";
-    return nullptr;
-  }
-  in.seekg(0, std::ios::end);
-  const auto size = static_cast<long long>(in.tellg());
-  if (size < 0 || static_cast<unsigned long long>(size) > kMaxTableBytes) {
-    error = fmt::format("it is larger than {} MiB", kMaxTableBytes >> 20);
-    return nullptr;
-  }
-  in.seekg(0);
-  std::string bytes(static_cast<size_t>(size), '\0');
-  in.read(bytes.data(), size);
+  std::string bytes;
+  if (!ReadFile(path, bytes, error, kMaxTableBytes, "")) return nullptr;
   auto table = std::make_shared<ir::Array>();
   if (!ParseTable(bytes, numbers, *table, error)) return nullptr;
   std::lock_guard<std::mutex> lock(mutex);

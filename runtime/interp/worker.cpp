@@ -150,10 +150,8 @@ Value Worker::EvalShapeAttr(ir::ShapeAttrKind a, const ShapeState& s, const LotC
       // shortest decimal (0.4, not 0.4000000059604645).
       return Value::Float(std::stod(
           fmt::format("{}", s.color[static_cast<size_t>(static_cast<int>(a) - static_cast<int>(A::MaterialColorR))])));
-    case A::MaterialColorRgb: {
-      auto byte = [&](size_t k) { return static_cast<int>(std::lround(std::clamp(s.color[k], 0.0f, 1.0f) * 255)); };
-      return Value::String(fmt::format("#{:02x}{:02x}{:02x}", byte(0), byte(1), byte(2)));
-    }
+    case A::MaterialColorRgb:
+      return Value::String(ir::ColorToHex(s.color[0], s.color[1], s.color[2]));
     case A::InitialOriginPx:
     case A::InitialOriginPy:
     case A::InitialOriginPz: {

@@ -75,6 +75,16 @@ bool Texture(OpCall& op) {
 
 namespace {
 
+// A texture tile's size across a `span`, as setupProjection and tileUV take
+// it: ' relative to the span, ~ the nearest whole number of tiles across it.
+double TileSize(const ir::Arg& a, double size, double span) {
+  if (a.relative) size *= span;
+  if (a.floating && std::fabs(size) > 1e-12 && span > 1e-12) {
+    size = std::copysign(span / std::max(1.0, std::round(span / std::fabs(size))), size);
+  }
+  return size;
+}
+
 // tileUV(0, w, h): one texture tile per w x h world units on the geometry.
 // Geometry without coordinates that span an area keeps what it has.
 bool TileUV(OpCall& op) {
@@ -93,10 +103,7 @@ bool TileUV(OpCall& op) {
   for (int k = 0; k < 2; ++k) {
     const ir::Arg& a = in.args[static_cast<size_t>(1 + k)];
     const double span = extent.metres_per[k] * (extent.hi[k] - extent.lo[k]);
-    if (a.relative) size[k] *= span;
-    if (a.floating && std::fabs(size[k]) > 1e-12 && span > 1e-12) {
-      size[k] = std::copysign(span / std::max(1.0, std::round(span / std::fabs(size[k]))), size[k]);
-    }
+    size[k] = TileSize(a, size[k], span);
     // 0: this axis as it is.
     if (std::fabs(size[k]) > 1e-12) factor[k] = extent.metres_per[k] / size[k];
   }
@@ -121,12 +128,7 @@ bool UvOperation(OpCall& op) {
       if (!op.Check()) return false;
       for (int k = 0; k < 2; ++k) {
         const ir::Arg& a = in.args[static_cast<size_t>(2 + k)];
-        const double span = cur.scope.size[geo::ProjectionAxis(axes, k)];
-        if (a.relative) size[k] *= span;
-        // ~w: the nearest whole number of tiles across the scope.
-        if (a.floating && std::fabs(size[k]) > 1e-12 && span > 1e-12) {
-          size[k] = std::copysign(span / std::max(1.0, std::round(span / std::fabs(size[k]))), size[k]);
-        }
+        size[k] = TileSize(a, size[k], cur.scope.size[geo::ProjectionAxis(axes, k)]);
       }
       geo::UvProjection proj;
       if (!geo::SetupProjection(cur.scope, axes, size[0], size[1], off_u, off_v, proj)) {
