@@ -18,10 +18,6 @@ add_executable(guide_experiments guide_experiments.cpp)
 target_link_libraries(guide_experiments PRIVATE sg_extractor sg_runtime)
 target_compile_definitions(guide_experiments PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(resize_bench resize_bench.cpp)
-target_link_libraries(resize_bench PRIVATE sg_extractor sg_runtime)
-target_compile_definitions(resize_bench PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
 add_executable(grammar_recovery grammar_recovery.cpp)
 target_link_libraries(grammar_recovery PRIVATE sg_driver sg_extractor sg_runtime)
 target_compile_definitions(grammar_recovery PRIVATE SG_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

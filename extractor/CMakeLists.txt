@@ -8,6 +8,8 @@ add_library(sg_extractor STATIC
   emit.cpp
   emit_massing.cpp
   emit_rules.cpp
+  attach.cpp
+  emit_follow.cpp
   looks.cpp
   facade.cpp
   massing.cpp

@@ -3,6 +3,8 @@
 // Internal to the extractor.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -11,9 +13,8 @@
 #include <set>
 #include <unordered_map>
 
-#include <fmt/format.h>
-
 #include "compiler/ast/ast_print.h"
+#include "extractor/attach.h"
 #include "extractor/emit.h"
 #include "extractor/looks.h"
 #include "extractor/massing.h"
@@ -22,12 +23,16 @@ namespace sg::extract::detail {
 
 namespace fs = std::filesystem;
 using geo::Vec3;
+// CamelCase as snake_case: a word starts at a capital after a lower-case
+// letter, or at the last capital of a run before a lower-case letter
+// (`OFFRoot` is `off_root`); none after a digit (`Floor2Bay` is `floor2bay`).
 inline std::string Snake(const std::string& camel) {
   std::string out;
+  auto is = [&](size_t i, int (*f)(int)) { return i < camel.size() && f(static_cast<unsigned char>(camel[i])) != 0; };
   for (size_t i = 0; i < camel.size(); ++i) {
     char c = camel[i];
     if (std::isupper(static_cast<unsigned char>(c))) {
-      if (i > 0 && !std::isdigit(static_cast<unsigned char>(camel[i - 1]))) out += '_';
+      if (i > 0 && (is(i - 1, std::islower) || (is(i - 1, std::isupper) && is(i + 1, std::islower)))) out += '_';
       out += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
     } else {
       out += c;
@@ -151,7 +156,8 @@ class Builder {
   std::vector<ast::Element> TileOf(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   std::vector<ast::Element> PeriodTile(const MassingFace& face, const FacadeCell& split, const FacadeRun& run);
   std::vector<ast::Element> SharedCell(const MassingFace& face, const FacadeCell& cell, int role, const std::string& base);
-  void PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope, const geo::Bounds& box);
+  std::vector<std::vector<ast::Element>> PlaceIn(const std::vector<int>& nodes, const Frame& parent, const Vec3& scope,
+                                                 const std::vector<geo::Bounds>& boxes, double large);
   geo::Bounds NodeBox(int node, const Frame& f) const;
   std::vector<ast::Decl> MassingRoot(const Massing& ms, std::vector<ast::Element> mass);
   std::set<std::string> rule_names_;
@@ -322,36 +328,34 @@ class Builder {
     return Num(fallback);
   }
 
-  // Where a child's frame origin `o` sits along axis k of a parent scope of
-  // length L, written against the side of the scope the child's box
-  // [lo, hi] is nearest: the start (`o`), the end (`scope.sx - (L - o)`), or,
-  // for a child in the middle, the middle (`scope.sx / 2 + ...`). At the
-  // parent's size each form gives `o`; resized, the child stays with its side
-  // (what touched the right wall still does). Only where `attach` (the
-  // parent is derived at one size: otherwise its members' children sit where
-  // the representative's do, which a side would move).
-  ast::ExprPtr AttachedOffset(int k, double o, double lo, double hi, double L, bool attach, bool stretch) {
-    if (!attach || L <= Tiny()) return Num(o);
-    const double start = lo, end = L - hi, mid = 0.5 * (lo + hi) - 0.5 * L;
-    auto scope = [&] { return Name(std::string("scope.s") + kAxisName[k]); };
-    // A part that stretches keeps its share of the span: scope.sx * o / L.
-    if (stretch && !Spans(lo, hi, L)) {
-      return Round(o) == 0 ? Num(0) : Bin(ast::Op::Div, Bin(ast::Op::Mul, scope(), Num(o)), Num(L));
-    }
-    if (std::fabs(mid) <= 1e-3 * L && start > Tiny() && end > Tiny()) {
-      auto half = Bin(ast::Op::Div, scope(), Num(2));
-      double off = Round(o - 0.5 * L);
-      return off == 0 ? std::move(half) : Bin(off > 0 ? ast::Op::Add : ast::Op::Sub, std::move(half), Num(std::fabs(off)));
-    }
-    // A child that spans the scope keeps the side its frame's origin is on
-    // (its size follows the scope: Spans).
-    const bool at_end = Spans(lo, hi, L) ? std::fabs(o - hi) < std::fabs(o - lo) : end < start;
-    if (at_end) {
-      double back = Round(L - o);
-      return back == 0 ? scope() : Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, scope(), Num(std::fabs(back)));
-    }
-    return Num(o);
-  }
+  // e + d, e - |d| or e, with d rounded.
+  ast::ExprPtr Plus(ast::ExprPtr e, double d) const;
+
+  // o + (scope.sk - L) * c: where a child's frame origin `o` along axis k
+  // of a parent scope of length L goes when the scope is resized, `c` being
+  // its parent's map's share there (attach.h). Written as a person would:
+  // `o` (it stays with the start), `scope.sx - d` (the end), `scope.sx / 2
+  // + d` (the middle), `scope.sx * o / L` (a share of a scaled axis), else
+  // `scope.sx * c + d`. At the parent's size each gives `o`.
+  ast::ExprPtr Offset(int k, double o, double c, double L, bool linear) const;
+
+  // A size `size` that grows by (scope.sk - L) * dc along axis k: `scope.sx`
+  // for one that spans it, `scope.sx + d` for one that overhangs it,
+  // `scope.sx * size / L` on a scaled axis, else `scope.sx * dc + d`;
+  // nullptr where it keeps its size.
+  ast::ExprPtr SizeAlong(int k, double size, double dc, double L, bool linear) const;
+
+  // The share a rigid child [lo, hi] moves by: its middle's (where the map
+  // is flat, its sides'), or on a crowded axis the side it is nearest (0, 1,
+  // or 1/2 for one in the middle).
+  static double RigidShare(const AxisMap& m, double lo, double hi, double L);
+
+  // A child's t() along every axis but those in `skip`, and its sizes along
+  // its own axes where it stretches, from its parent's maps: `b` is its box
+  // and `o` its frame's origin in the parent's frame, `size` its frame's size.
+  void Follow(const std::array<AxisMap, 3>& maps, const Vec3& L, const Box6& b, const Vec3& o, double yaw,
+              const Vec3& size, const Axes& stretch, const bool skip[3], std::vector<ast::ExprPtr>& t,
+              std::array<ast::ExprPtr, 3>& sizes) const;
 
   // A yaw within a thousandth of a degree of a quarter turn is that quarter
   // turn (float noise of the frames: r(0, -89.99999, 0) is r(0, -90, 0)).
@@ -361,26 +365,18 @@ class Builder {
   }
 
   // The child's own axis along parent axis k, for a child turned by a
-  // multiple of a quarter turn (-1 for any other turn: it keeps its sizes).
-  static int OwnAxis(double yaw, int k) {
-    double q = std::fmod(std::fabs(SnapYaw(yaw)), 180.0);
-    return k == 1 ? 1 : q == 0 ? k : q == 90 ? 2 - k : -1;
+  // multiple of a quarter turn, within `within` degrees (-1 for any other
+  // turn: it keeps its sizes). A wall a tenth of a degree off the parent's
+  // axis still stretches along it.
+  static int OwnAxis(double yaw, int k, double within = 1e-3) {
+    if (k == 1) return 1;
+    const double q = 90.0 * std::round(yaw / 90.0);
+    if (std::fabs(yaw - q) > within) return -1;
+    return std::fmod(std::fabs(q), 180.0) == 0 ? k : 2 - k;
   }
+  static constexpr double kStretchTurn = 1.0;  // degrees off a quarter turn a stretching child may be
 
-  // Does the child's box span the parent along axis k (touch both ends)?
-  bool Spans(double lo, double hi, double L) const {
-    return L > Tiny() && std::fabs(lo) <= Tiny() && std::fabs(L - hi) <= Tiny();
-  }
-
-  // Which children stretch with their parent along each axis, keeping their
-  // share of the span: a large one (a quarter of the span or more), and one
-  // whose end meets another child's end (wall pieces, roof panels that tile
-  // the parent between them: both stretch, so they keep touching). The
-  // others keep their size and stay with their side. Only children inside
-  // the parent's scope along the axis. The boxes of the singles and of the
-  // patterns of one rule, in the parent's frame.
-  using Box6 = std::array<double, 6>;  // min x, y, z, max x, y, z in the parent's frame
-
+  // The box of a single or of all of a pattern's members, in the parent's frame.
   static Box6 BoxOf(const Placement& p) {
     const Vec3 c = p.Centre();
     Box6 b;
@@ -396,28 +392,6 @@ class Builder {
     Box6 b = BoxOf(p.first);
     for (int i = 0; i < p.dims; ++i) b[3 + p.axis[i]] += (p.count[i] - 1) * p.step[i];
     return b;
-  }
-
-  std::vector<std::array<bool, 3>> StretchAxes(const std::vector<Box6>& box, const Vec3& L) const {
-    const double eps = std::max(Tiny(), 1e-3 * geo::Length(L));
-    std::vector<std::array<bool, 3>> out(box.size(), {false, false, false});
-    for (size_t i = 0; i < box.size(); ++i) {
-      for (int k = 0; k < 3; ++k) {
-        const double lo = box[i][k], hi = box[i][3 + k];
-        if (L[k] <= Tiny() || lo < -Tiny() || hi > L[k] + Tiny()) continue;
-        bool meets = hi - lo >= 0.25 * L[k];
-        for (size_t j = 0; j < box.size() && !meets; ++j) {
-          if (j == i) continue;
-          bool beside = true;
-          for (int m = 0; m < 3 && beside; ++m) {
-            if (m != k) beside = box[j][m] <= box[i][3 + m] + eps && box[i][m] <= box[j][3 + m] + eps;
-          }
-          meets = beside && (std::fabs(box[j][3 + k] - lo) <= eps || std::fabs(box[j][k] - hi) <= eps);
-        }
-        out[i][static_cast<size_t>(k)] = meets;
-      }
-    }
-    return out;
   }
 
   // Is every member of `label` one size (the root has one member), so that
@@ -443,7 +417,7 @@ class Builder {
   // mean, the size is written as the label's size attr plus the difference, so
   // the box is the instance's own and editing the attr still moves every one.
   void Place(std::vector<ast::Element>& out, int label, const Vec3& origin, double yaw, const Vec3& size,
-             std::vector<ast::ExprPtr> t, const int span_of[3] = nullptr, const double span_length[3] = nullptr) {
+             std::vector<ast::ExprPtr> t, std::array<ast::ExprPtr, 3> sizes = {}) {
     if (t.empty()) {
       for (int k = 0; k < 3; ++k) t.push_back(Num(origin[k]));
     }
@@ -461,14 +435,9 @@ class Builder {
     const LabelRule& rule = d_.rules[static_cast<size_t>(label)];
     std::vector<ast::ExprPtr> s;
     for (int k = 0; k < 3; ++k) {
-      // A size that spans the parent's scope along its axis `span_of[k]` is
-      // that scope's size: the child stretches with its parent.
-      if (span_of && span_of[k] >= 0) {
-        const int along = span_of[k] % 3;
-        auto scope = Name(std::string("scope.s") + kAxisName[along]);
-        // span_of[k] >= 3: a share of the span, size / L of it.
-        s.push_back(span_of[k] < 3 ? std::move(scope)
-                                   : Bin(ast::Op::Div, Bin(ast::Op::Mul, std::move(scope), Num(size[k])), Num(span_length[k])));
+      // A size that stretches with the parent (Follow).
+      if (sizes[static_cast<size_t>(k)]) {
+        s.push_back(std::move(sizes[static_cast<size_t>(k)]));
         continue;
       }
       double diff = Round(size[k] - rule.mean_size[k]);
@@ -483,20 +452,43 @@ class Builder {
     out.push_back(Successor(rule.name));
   }
 
+  // How a rule's children follow it (attach.h): its maps, and one child's
+  // axes of stretch; nothing when `attach` is false (a parent of several
+  // sizes places its children where the representative's are).
+  struct Follower {
+    bool attach = false;
+    const std::array<AxisMap, 3>* maps = nullptr;
+    Axes stretch{false, false, false};
+  };
+
   // The body placing the first instance of a pattern in its innermost tile,
   // whose start (per axis) is `tile_start`. Along a tiled axis where the
   // instance sits in the middle of its tile, its offset is written as
   // `scope.sx / 2 - ...` so that stretched tiles keep it centred.
-  // Along the other axes (not the pattern's), the instance is attached to the
-  // side of the parent's scope `L` it is nearest, when `attach`.
-  std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3], const double step[3],
-                                     const Vec3& L, bool attach, const std::array<bool, 3>& stretch) {
+  // Along the other axes (not the pattern's), the instance follows the
+  // parent's maps, when `attach` (Follow).
+  std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3],
+                                     const double step[3], const Vec3& L, const Follower& follow) {
     const Placement& f = p.first;
     Vec3 c = f.Centre();
     std::vector<ast::ExprPtr> t;
-    int span_of[3] = {-1, -1, -1};
-    double span_length[3] = {0, 0, 0};
+    bool along[3] = {false, false, false};
+    for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
+    std::array<ast::ExprPtr, 3> sizes;
+    std::vector<ast::ExprPtr> other;
+    if (follow.attach) {
+      Follow(*follow.maps, L, BoxOf(f), f.origin, f.yaw, f.size, follow.stretch, along, other, sizes);
+    } else {
+      for (int k = 0; k < 3; ++k) {
+        if (!along[k]) other.push_back(Num(f.origin[k]));
+      }
+    }
+    size_t next = 0;
     for (int k = 0; k < 3; ++k) {
+      if (!along[k]) {
+        t.push_back(std::move(other[next++]));
+        continue;
+      }
       double o = f.origin[k] - tile_start[k];
       double tol = params_[ParamId::Ins] * step[k];
       // Near the middle: the offset from it is kept, so the tile of the
@@ -506,25 +498,15 @@ class Builder {
       if (tiled[k] && std::fabs(off_middle) <= tol) {
         double back = c[k] - f.origin[k] - off_middle;
         auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
-        t.push_back(std::fabs(Round(back)) > 0 ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
-                                               : std::move(half));
-      } else if (k != p.axis[0] && (p.dims == 1 || k != p.axis[1])) {
-        const double h = f.HalfExtent(k), lo = c[k] - h - tile_start[k], hi = c[k] + h - tile_start[k];
-        const bool stretches = attach && stretch[static_cast<size_t>(k)];
-        t.push_back(AttachedOffset(k, o, lo, hi, L[k], attach, stretches));
-        if (attach && (Spans(lo, hi, L[k]) || stretches)) {
-          int own = OwnAxis(f.yaw, k);
-          if (own >= 0) {
-            span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
-            span_length[own] = L[k];
-          }
-        }
+        t.push_back(std::fabs(Round(back)) > 0
+                        ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
+                        : std::move(half));
       } else {
         t.push_back(Num(o));
       }
     }
     std::vector<ast::Element> body;
-    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t), span_of, span_length);
+    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t), std::move(sizes));
     return body;
   }
 
@@ -559,19 +541,38 @@ class Builder {
     return true;
   }
 
+  // Does EmitPattern write `p` as tile splits (floating repeats) in a scope
+  // of size L, and where do its tiles start along its axes?
+  bool Tiles(const Pattern& p, const Vec3& L, Vec3& start) const {
+    if (p.dims == 1 && std::fabs(Round(p.yaw_step)) > 0) return false;
+    const Vec3 c = p.first.Centre();
+    for (int i = 0; i < p.dims; ++i) {
+      const int a = p.axis[i];
+      start[a] = std::clamp(c[a] - p.step[i] / 2, 0.0, std::max(0.0, L[a] - p.count[i] * p.step[i]));
+      if (!TilesFit(L[a], p.count[i], p.step[i], params_[ParamId::Ins], Tiny())) return false;
+    }
+    return true;
+  }
+
   // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
   // or rows whose tiles would not fit the scope.
   ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr, const Vec3& L,
-                         bool attach, const std::array<bool, 3>& stretch) {
+                         const Follower& follow) {
     int k = p.axis[0];
     Vec3 c = p.first.Centre();
     double start = c[k] - p.step[0] / 2;
     Vec3 tile_start;
     tile_start[k] = start;
     std::vector<ast::Element> push;
-    if (std::fabs(Round(start)) > 0) {
+    // The row is rigid along k: it moves as its middle does.
+    const Box6 box = BoxOf(p);
+    ast::ExprPtr at =
+        follow.attach ? Offset(k, start, RigidShare((*follow.maps)[static_cast<size_t>(k)], box[k], box[3 + k], L[k]),
+                               L[k], false)
+                      : Num(start);
+    if (!(at->kind == ast::ExprKind::Number && at->number == 0)) {
       std::vector<ast::ExprPtr> t;
-      for (int a = 0; a < 3; ++a) t.push_back(Num(a == k ? start : 0));
+      for (int a = 0; a < 3; ++a) t.push_back(a == k ? std::move(at) : Num(0));
       push.push_back(Op("t", std::move(t)));
     }
     std::vector<ast::ExprPtr> args;
@@ -587,16 +588,16 @@ class Builder {
     rep.has_block = true;
     bool tiled[3] = {false, false, false};
     double step[3] = {0, 0, 0};
-    rep.parts.push_back(Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, attach, stretch)));
+    rep.parts.push_back(
+        Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, follow)));
     push.push_back(std::move(rep));
     return Push(std::move(push));
   }
 
-  void EmitPattern(const LabelRule& parent, const Pattern& p, const std::array<bool, 3>& stretch, std::vector<ast::Element>& out) {
+  void EmitPattern(const LabelRule& parent, const Pattern& p, const Follower& follow, std::vector<ast::Element>& out) {
     const LabelRule& child = d_.rules[static_cast<size_t>(p.label)];
     std::string base = Snake(child.name);
     const Vec3& L = ScopeOf(parent);
-    const bool attach = OneSize(parent.label);
     const char* what[3] = {"spacing along x", "spacing up (floor height)", "spacing along z"};
     std::string step_attr[2];
     for (int i = 0; i < p.dims; ++i) {
@@ -604,55 +605,48 @@ class Builder {
                              fmt::format("{} {} of the {} {} in {}", child.name, what[p.axis[i]], p.count[i],
                                          p.dims == 2 ? (i == 0 ? "columns" : "rows") : "instances", parent.name));
     }
-    if (p.dims == 1 && std::fabs(Round(p.yaw_step)) == 0) {
-      int k = p.axis[0];
-      Vec3 c = p.first.Centre();
-      double start = std::clamp(c[k] - p.step[0] / 2, 0.0, std::max(0.0, L[k] - p.count[0] * p.step[0]));
-      Vec3 tile_start;
-      tile_start[k] = start;
-      bool tiled[3] = {false, false, false};
-      double step[3] = {0, 0, 0};
-      tiled[k] = true;
-      step[k] = p.step[0];
+    Vec3 tile_start;
+    const bool tiles = Tiles(p, L, tile_start);
+    bool tiled[3] = {false, false, false};
+    double step[3] = {0, 0, 0};
+    for (int i = 0; i < p.dims; ++i) {
+      tiled[p.axis[i]] = true;
+      step[p.axis[i]] = p.step[i];
+    }
+    if (tiles && p.dims == 1) {
+      const int k = p.axis[0];
       ast::Element split;
-      if (TileSplit(k, L[k], start, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach, stretch),
-                    split)) {
+      if (TileSplit(k, L[k], tile_start[k], p.count[0], p.step[0], step_attr[0],
+                    TileBody(p, tile_start, tiled, step, L, follow), split)) {
         out.push_back(Push(Vec(std::move(split))));
         return;
       }
-    } else if (p.dims == 2) {
-      int a = p.axis[0], b = p.axis[1];
-      Vec3 c = p.first.Centre();
-      double sa = std::clamp(c[a] - p.step[0] / 2, 0.0, std::max(0.0, L[a] - p.count[0] * p.step[0]));
-      double sb = std::clamp(c[b] - p.step[1] / 2, 0.0, std::max(0.0, L[b] - p.count[1] * p.step[1]));
-      Vec3 tile_start;
-      tile_start[a] = sa;
-      tile_start[b] = sb;
-      bool tiled[3] = {false, false, false};
-      double step[3] = {0, 0, 0};
-      tiled[a] = tiled[b] = true;
-      step[a] = p.step[0];
-      step[b] = p.step[1];
+    } else if (tiles) {
+      const int a = p.axis[0], b = p.axis[1];
       ast::Element inner, outer;
       // The inner split runs in a row tile, whose origin along a is the parent's.
-      if (TileSplit(a, L[a], sa, p.count[0], p.step[0], step_attr[0], TileBody(p, tile_start, tiled, step, L, attach, stretch),
-                    inner) &&
-          TileSplit(b, L[b], sb, p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
+      if (TileSplit(a, L[a], tile_start[a], p.count[0], p.step[0], step_attr[0],
+                    TileBody(p, tile_start, tiled, step, L, follow), inner) &&
+          TileSplit(b, L[b], tile_start[b], p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
         out.push_back(Push(Vec(std::move(outer))));
         return;
       }
+    }
+    if (p.dims == 2) {
       // Tiles do not fit: one repeat per row.
+      const int b = p.axis[1];
       for (int row = 0; row < p.count[1]; ++row) {
         Pattern r = p;
         r.dims = 1;
         r.first.origin[b] += row * p.step[1];
-        out.push_back(RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, attach, stretch));
+        out.push_back(
+            RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, follow));
       }
       return;
     }
     std::string count_attr =
         AddAttr(base + "_count", p.count[0], fmt::format("number of {} in {}", child.name, parent.name), true);
-    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, attach, stretch));
+    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, follow));
   }
 
   static std::vector<ast::Element> Vec(ast::Element e) {
@@ -702,35 +696,52 @@ class Builder {
         body.push_back(Push(std::move(own)));
       }
     }
+    // The children's boxes, which axes each can stretch on (its own axis
+    // lies along it) and the patterns' tiled spans: the maps of r's scope.
     const bool attach = OneSize(r.label);
     const Vec3& L = ScopeOf(r);
     std::vector<Box6> boxes;
-    for (const Placement& s : r.singles) boxes.push_back(BoxOf(s));
-    for (const Pattern& p : r.patterns) boxes.push_back(BoxOf(p));
-    const std::vector<std::array<bool, 3>> stretch = StretchAxes(boxes, L);
-    for (size_t pi = 0; pi < r.patterns.size(); ++pi) EmitPattern(r, r.patterns[pi], stretch[r.singles.size() + pi], body);
+    std::vector<Axes> can, tiled;
+    auto add = [&](const Box6& b, double yaw, const bool along[3]) {
+      boxes.push_back(b);
+      can.push_back({}), tiled.push_back({});
+      for (int k = 0; k < 3; ++k) can.back()[static_cast<size_t>(k)] = !along[k] && OwnAxis(yaw, k, kStretchTurn) >= 0;
+    };
+    const bool none[3] = {false, false, false};
+    for (const Placement& s : r.singles) add(BoxOf(s), s.yaw, none);
+    for (const Pattern& p : r.patterns) {
+      bool along[3] = {false, false, false};
+      for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
+      add(BoxOf(p), p.first.yaw, along);
+      Vec3 start;
+      if (!Tiles(p, L, start)) continue;
+      for (int i = 0; i < p.dims; ++i) {
+        const int a = p.axis[i];
+        tiled.back()[static_cast<size_t>(a)] = true;
+        boxes.back()[static_cast<size_t>(a)] = start[a];
+        boxes.back()[static_cast<size_t>(3 + a)] = start[a] + p.count[i] * p.step[i];
+      }
+    }
+    std::vector<Axes> stretch;
+    const std::array<AxisMap, 3> maps = AxisMaps(boxes, can, tiled, L, Tiny(), 0.25, stretch);
+    auto follower = [&](size_t i) {
+      Follower f;
+      f.attach = attach;
+      f.maps = &maps;
+      if (attach) f.stretch = stretch[i];
+      return f;
+    };
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi)
+      EmitPattern(r, r.patterns[pi], follower(r.singles.size() + pi), body);
     for (size_t si = 0; si < r.singles.size(); ++si) {
       const Placement& s = r.singles[si];
       std::vector<ast::Element> push;
       std::vector<ast::ExprPtr> t;
-      int span_of[3] = {-1, -1, -1};
-      double span_length[3] = {0, 0, 0};
-      const Vec3 c = s.Centre();
-      for (int k = 0; k < 3; ++k) {
-        const double h = s.HalfExtent(k), lo = c[k] - h, hi = c[k] + h;
-        const bool stretches = stretch[si][static_cast<size_t>(k)];
-        t.push_back(AttachedOffset(k, s.origin[k], lo, hi, L[k], attach, stretches));
-        // The child's own axis along parent axis k (turned by a multiple of
-        // a quarter turn; any other turn keeps its own sizes).
-        if (attach && (Spans(lo, hi, L[k]) || stretches)) {
-          int own = OwnAxis(s.yaw, k);
-          if (own >= 0) {
-            span_of[own] = Spans(lo, hi, L[k]) ? k : 3 + k;
-            span_length[own] = L[k];
-          }
-        }
+      std::array<ast::ExprPtr, 3> sizes;
+      if (attach) {
+        Follow(maps, L, boxes[si], s.origin, s.yaw, s.size, stretch[si], nullptr, t, sizes);
       }
-      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, s.size, std::move(t), span_of, span_length);
+      Place(push, d_.nodes[static_cast<size_t>(s.node)].label, s.origin, s.yaw, s.size, std::move(t), std::move(sizes));
       body.push_back(Push(std::move(push)));
     }
     if (body.empty()) body.push_back(Nil());

@@ -3,7 +3,7 @@
 // whose body is the face cut into splits (facade.h), rows of equal cells
 // written as floating repeats; the roof is the operation FindMassing matched;
 // the parts neither a face nor the roof took are placed in the mass's scope,
-// attached to its sides, as the placement form places them.
+// following its scope as the placement form's children do (attach.h).
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -81,25 +81,33 @@ geo::Bounds Builder::NodeBox(int node, const Frame& f) const {
   return PartBounds(m_, seg_.components[static_cast<size_t>(d_.nodes[static_cast<size_t>(node)].component)], f);
 }
 
-// A node placed in a scope of size `scope` whose frame is `parent`: attached
-// to the sides it is nearest along x and y, spanning the scope where it does.
-void Builder::PlaceIn(std::vector<ast::Element>& out, int node, const Frame& parent, const Vec3& scope,
-                      const geo::Bounds& box) {
-  const Node& n = d_.nodes[static_cast<size_t>(node)];
-  const Vec3 o = parent.ToLocal(n.frame.origin);
-  const double yaw = WrapDegrees(n.frame.yaw - parent.yaw);
-  std::vector<ast::ExprPtr> t;
-  int span_of[3] = {-1, -1, -1};
-  double span_length[3] = {0, 0, 0};
-  for (int k = 0; k < 3; ++k) {
-    const double lo = box.min[k], hi = box.max[k];
-    t.push_back(AttachedOffset(k, o[k], lo, hi, scope[k], k != 2 || scope[k] > Tiny(), false));
-    if (Spans(lo, hi, scope[k])) {
-      const int own = OwnAxis(yaw, k);
-      if (own >= 0) span_of[own] = k;
-    }
+// Nodes placed in a scope of size `scope` whose frame is `parent`, `boxes`
+// their bounds in it: each follows the scope's maps (attach.h), so what
+// touched still touches when the scope is resized; those `large` of a span or
+// more stretch along it (a cell's items only where they span it: a window
+// keeps its width in a wider bay). One element list per node.
+std::vector<std::vector<ast::Element>> Builder::PlaceIn(const std::vector<int>& nodes, const Frame& parent,
+                                                        const Vec3& scope, const std::vector<geo::Bounds>& boxes,
+                                                        double large) {
+  std::vector<Box6> box;
+  std::vector<double> yaw;
+  std::vector<Axes> can, tiled(nodes.size(), Axes{false, false, false}), stretch;
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    yaw.push_back(WrapDegrees(d_.nodes[static_cast<size_t>(nodes[i])].frame.yaw - parent.yaw));
+    box.push_back({boxes[i].min.x, boxes[i].min.y, boxes[i].min.z, boxes[i].max.x, boxes[i].max.y, boxes[i].max.z});
+    can.push_back({OwnAxis(yaw[i], 0, kStretchTurn) >= 0, true, OwnAxis(yaw[i], 2, kStretchTurn) >= 0});
   }
-  Place(out, n.label, o, yaw, n.frame.size, std::move(t), span_of, span_length);
+  const std::array<AxisMap, 3> maps = AxisMaps(box, can, tiled, scope, Tiny(), large, stretch);
+  std::vector<std::vector<ast::Element>> out(nodes.size());
+  for (size_t i = 0; i < nodes.size(); ++i) {
+    const Node& n = d_.nodes[static_cast<size_t>(nodes[i])];
+    const Vec3 o = parent.ToLocal(n.frame.origin);
+    std::vector<ast::ExprPtr> t;
+    std::array<ast::ExprPtr, 3> sizes;
+    Follow(maps, scope, box[i], o, yaw[i], n.frame.size, stretch[i], nullptr, t, sizes);
+    Place(out[i], n.label, o, yaw[i], n.frame.size, std::move(t), std::move(sizes));
+  }
+  return out;
 }
 
 // Is a wall cell covered by the face's walls (five points spread over it,
@@ -135,6 +143,8 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
   Frame f = face.frame;
   f.origin = face.frame.ToWorld({cell.lo[0], cell.lo[1], 0});
   const Vec3 scope{cell.Size(0), cell.Size(1), 0};
+  std::vector<int> nodes;
+  std::vector<geo::Bounds> boxes;
   for (int index : cell.items) {
     const FacadeItem& item = face.items[static_cast<size_t>(index)];
     geo::Bounds box = NodeBox(item.node, f);
@@ -143,11 +153,12 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
       if (std::fabs(box.min[k]) <= cut_eps_) box.min[k] = 0;
       if (std::fabs(box.max[k] - scope[k]) <= cut_eps_) box.max[k] = scope[k];
     }
-    std::vector<ast::Element> one;
-    PlaceIn(one, item.node, f, scope, box);
-    if (cell.items.size() == 1) return one;
-    body.push_back(Push(std::move(one)));
+    nodes.push_back(item.node);
+    boxes.push_back(box);
   }
+  std::vector<std::vector<ast::Element>> placed = PlaceIn(nodes, f, scope, boxes, 1);
+  if (placed.size() == 1) return std::move(placed[0]);
+  for (std::vector<ast::Element>& one : placed) body.push_back(Push(std::move(one)));
   return body;
 }
 
@@ -701,10 +712,11 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name("bottom"), std::move(body)));
   }
   // What no face or roof took, in the mass's scope.
-  for (int n : ms.residual) {
-    std::vector<ast::Element> one;
-    PlaceIn(one, n, ms.lot, ms.lot.size, NodeBox(n, ms.lot));
-    mass.push_back(Push(std::move(one)));
+  {
+    std::vector<geo::Bounds> boxes;
+    for (int n : ms.residual) boxes.push_back(NodeBox(n, ms.lot));
+    for (std::vector<ast::Element>& one : PlaceIn(ms.residual, ms.lot, ms.lot.size, boxes, 0.25))
+      mass.push_back(Push(std::move(one)));
   }
   mass.push_back(std::move(comp));
   std::vector<ast::Decl> root = MassingRoot(ms, std::move(mass));

@@ -80,12 +80,6 @@ add_test(NAME roundtrip/library_gate
                  ${CMAKE_CURRENT_BINARY_DIR}/library_gate)
 set_tests_properties(roundtrip/library_gate PROPERTIES LABELS realdata)
 
-# Every shared real model derived 1.5 times as wide keeps to the widened box.
-add_test(NAME roundtrip/resize_wider
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/resize_gate.sh $<TARGET_FILE:splitgram> ${PROJECT_SOURCE_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR}/resize_wider)
-set_tests_properties(roundtrip/resize_wider PROPERTIES LABELS realdata)
-
 # A CityJSON city's round trip: its library derived on its lots, compared as a
 # whole and building by building.
 add_test(NAME roundtrip/city/rotterdam

@@ -1,0 +1,266 @@
+// Issue #14's resize checks on every real model of ../shared/data/meshes
+// (ctest label `realdata`). Each model is extracted and its grammar derived
+// on its recorded start scope and on one 1.5 times as wide (what `derive
+// --scope` does). Printed per model, measured in this run:
+//   - the wide box against the original: 1.5 times as wide (2 %), no higher
+//     or deeper, so no triangle lies outside the widened box (checked per
+//     model);
+//   - rows: a rule's instances whose centres line up along x at one y and z,
+//     evenly spaced. Each row of the original is found again in the wide
+//     mesh; its spacing must be kept: within 1 %, or within what rounding its
+//     span to a whole count allows (half a spacing over each count, as a
+//     floating repeat gives; the strict 1 % count is printed too). A row
+//     along the widened axis gains instances, one across it keeps its count;
+//   - contacts: the pairs of terminal instances that touch (within 1e-3 of
+//     the diagonal) at the original size, and how many still touch when wide.
+//     Instances correspond by (rule, ordinal) among the rules whose instance
+//     count the widening does not change (a pattern that gains copies
+//     renumbers its own; its pairs are left out and counted).
+// The box is checked per model. The share of contacts kept over all models
+// is gated at the issue's 95 % (kContactFloor; single models fall below it,
+// and are printed), the rows kept at the figure reached (kRowFloor, three
+// short of every row: a regression fails, the target is not claimed). The
+// rows not kept are printed.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "compiler/check/check.h"
+#include "extractor/extract.h"
+#include "runtime/geometry/geometry.h"
+#include "runtime/interp/derive.h"
+
+namespace sg {
+namespace {
+
+namespace fs = std::filesystem;
+using geo::Vec3;
+
+constexpr double kContactFloor = 0.95;
+constexpr size_t kRowFloor = 16;  // of the 19 rows the models have
+
+struct Instance {
+  std::string rule;
+  std::vector<std::array<Vec3, 3>> triangles;
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  Vec3 Centre() const { return (lo + hi) * 0.5; }
+};
+
+// The terminal instances of a derived mesh (its instance ranges), each with
+// its rule's name, triangles and box.
+std::vector<Instance> Instances(const Mesh& m) {
+  std::vector<Instance> out;
+  const auto& starts = m.instance_starts;
+  std::vector<int64_t> of(starts.size() + 1, -1);
+  for (size_t t = 0; t < m.triangle_count(); ++t) {
+    uint32_t v0 = m.indices[3 * t];
+    size_t i = static_cast<size_t>(std::upper_bound(starts.begin(), starts.end(), v0) - starts.begin());
+    if (of[i] < 0) {
+      of[i] = static_cast<int64_t>(out.size());
+      out.emplace_back();
+      out.back().rule = m.symbols[m.groups[m.triangle_group[t]].symbol].name;
+    }
+    Instance& in = out[static_cast<size_t>(of[i])];
+    std::array<Vec3, 3> tri;
+    for (size_t k = 0; k < 3; ++k) {
+      uint32_t v = m.indices[3 * t + k];
+      tri[k] = {m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]};
+      for (int j = 0; j < 3; ++j) {
+        in.lo[j] = std::min(in.lo[j], tri[k][j]);
+        in.hi[j] = std::max(in.hi[j], tri[k][j]);
+      }
+    }
+    in.triangles.push_back(tri);
+  }
+  return out;
+}
+
+// Do two instances touch: boxes within eps, and a corner or edge midpoint of
+// one within eps of a triangle of the other?
+bool Touch(const Instance& a, const Instance& b, double eps) {
+  for (int j = 0; j < 3; ++j) {
+    if (a.lo[j] > b.hi[j] + eps || b.lo[j] > a.hi[j] + eps) return false;
+  }
+  auto near = [&](const Instance& x, const Instance& y) {
+    for (const auto& t : x.triangles) {
+      for (size_t k = 0; k < 3; ++k) {
+        for (const Vec3& p : {t[k], (t[k] + t[(k + 1) % 3]) * 0.5}) {
+          for (const auto& u : y.triangles) {
+            if (geo::Length(p - geo::ClosestOnTriangle(p, u[0], u[1], u[2])) <= eps) return true;
+          }
+        }
+      }
+    }
+    return false;
+  };
+  return near(a, b) || near(b, a);
+}
+
+struct Row {
+  std::string rule;
+  double y = 0, z = 0;    // the centres' height and depth
+  std::vector<double> x;  // sorted centres along x
+  double Spacing() const {
+    std::vector<double> gaps;
+    for (size_t i = 1; i < x.size(); ++i) gaps.push_back(x[i] - x[i - 1]);
+    std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
+    return gaps[gaps.size() / 2];
+  }
+};
+
+// A rule's instances whose centres share y and z (within eps), three or more
+// of them evenly spaced along x (each gap within 5 % of the median): rows.
+std::vector<Row> Rows(const std::vector<Instance>& in, double eps) {
+  std::map<std::string, std::vector<Row>> by_rule;
+  for (const Instance& i : in) {
+    const Vec3 c = i.Centre();
+    std::vector<Row>& rows = by_rule[i.rule];
+    auto it = std::find_if(rows.begin(), rows.end(),
+                           [&](const Row& r) { return std::fabs(r.y - c.y) <= eps && std::fabs(r.z - c.z) <= eps; });
+    if (it == rows.end()) {
+      rows.push_back({i.rule, c.y, c.z, {}});
+      it = rows.end() - 1;
+    }
+    it->x.push_back(c.x);
+  }
+  std::vector<Row> out;
+  for (auto& [rule, rows] : by_rule) {
+    for (Row& r : rows) {
+      if (r.x.size() < 3) continue;
+      std::sort(r.x.begin(), r.x.end());
+      const double s = r.Spacing();
+      bool even = s > eps;
+      for (size_t i = 1; i < r.x.size() && even; ++i) even = std::fabs(r.x[i] - r.x[i - 1] - s) <= 0.05 * s;
+      if (even) out.push_back(r);
+    }
+  }
+  return out;
+}
+
+fs::path DataDir() { return fs::path(SG_SOURCE_DIR) / ".." / "shared" / "data"; }
+
+TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
+  if (!fs::exists(DataDir() / "README.md")) {
+    const char* ci = std::getenv("CI");
+    if (ci != nullptr && std::string(ci) == "true") ADD_FAILURE() << "../shared/data not found, and CI=true";
+    std::cout << "skipped: ../shared/data not found\n";
+    return;
+  }
+  std::vector<std::string> models;
+  for (const auto& e : fs::recursive_directory_iterator(DataDir() / "meshes")) {
+    const std::string ext = e.path().extension().string();
+    if (ext == ".obj" || ext == ".glb" || ext == ".off") models.push_back(e.path().string());
+  }
+  std::sort(models.begin(), models.end());
+  const fs::path tmp = fs::path(testing::TempDir()) / "resize_wider";
+  std::cout << fmt::format("{:<34} {:>6} {:>6} {:>6}  {:>9} {:>9}  {:>8} {:>6} {:>6}  {}\n", "model", "width", "height",
+                           "depth", "rows kept", "1% strict", "touching", "kept", "share", "pairs left out");
+  size_t all_pairs = 0, all_kept = 0, all_rows = 0, rows_kept = 0, rows_strict = 0;
+  for (const std::string& path : models) {
+    const std::string name = fs::path(path).filename().string();
+    SCOPED_TRACE(name);
+    extract::Extraction e;
+    std::string error;
+    const fs::path out = tmp / fs::path(path).stem();
+    fs::remove_all(out);
+    const extract::ExtractOptions options;
+    ASSERT_TRUE(extract::Extract(path, out.string(), options, e, error)) << error;
+    DiagnosticEngine diags;
+    Compilation c = CompileFile((out / (extract::GrammarStem(path) + ".sg")).string(), diags);
+    ASSERT_TRUE(c.program);
+    const std::optional<Vec3> sc = RecordedScope(*c.program);
+    ASSERT_TRUE(sc.has_value());
+    DeriveResult a = Derive(*c.program, {ScopeStart(*c.program, *sc)}, {});
+    DeriveResult b = Derive(*c.program, {ScopeStart(*c.program, {1.5 * sc->x, sc->y, sc->z})}, {});
+    ASSERT_TRUE(a.ok() && b.ok());
+    const std::vector<Instance> ia = Instances(a.mesh), ib = Instances(b.mesh);
+    // Boxes.
+    Vec3 alo{1e300, 1e300, 1e300}, ahi{-1e300, -1e300, -1e300}, blo = alo, bhi = ahi;
+    for (const Instance& i : ia) {
+      for (int j = 0; j < 3; ++j) alo[j] = std::min(alo[j], i.lo[j]), ahi[j] = std::max(ahi[j], i.hi[j]);
+    }
+    for (const Instance& i : ib) {
+      for (int j = 0; j < 3; ++j) blo[j] = std::min(blo[j], i.lo[j]), bhi[j] = std::max(bhi[j], i.hi[j]);
+    }
+    const double w = (bhi.x - blo.x) / std::max(ahi.x - alo.x, 1e-12);
+    const double h = (bhi.y - blo.y) / std::max(ahi.y - alo.y, 1e-12);
+    const double d = (bhi.z - blo.z) / std::max(ahi.z - alo.z, 1e-12);
+    EXPECT_NEAR(w, 1.5, 0.03);
+    EXPECT_LE(h, 1.0001);
+    EXPECT_LE(d, 1.0001);
+    const double eps = 1e-3 * geo::Length(ahi - alo);
+    // Rows: found again at the same rule, height and depth.
+    const std::vector<Row> ra = Rows(ia, eps), rb = Rows(ib, 1.5 * eps);
+    size_t kept_rows = 0, strict = 0;
+    for (const Row& r : ra) {
+      auto it = std::find_if(rb.begin(), rb.end(), [&](const Row& q) {
+        return q.rule == r.rule && std::fabs(q.y - r.y) <= 1.5 * eps && std::fabs(q.z - r.z) <= 1.5 * eps;
+      });
+      const double s = r.Spacing();
+      bool ok = it != rb.end() && it->x.size() >= r.x.size();
+      if (ok) {
+        const double change = std::fabs(it->Spacing() - s) / s;
+        const double slack = 0.5 / static_cast<double>(r.x.size()) + 0.5 / static_cast<double>(it->x.size());
+        ok = change <= std::max(0.01, slack) + 1e-9;
+        strict += change <= 0.01;
+      }
+      if (!ok) {
+        std::cout << "  row not kept: " << r.rule << " at y " << r.y << " z " << r.z << ", " << r.x.size() << " every "
+                  << s
+                  << (it == rb.end() ? std::string(", not found wide")
+                                     : fmt::format(", wide {} every {}", it->x.size(), it->Spacing()))
+                  << "\n";
+      }
+      kept_rows += ok;
+    }
+    // Contacts, by (rule, ordinal) among rules with as many instances in both.
+    std::map<std::string, std::vector<size_t>> by_a, by_b;
+    for (size_t i = 0; i < ia.size(); ++i) by_a[ia[i].rule].push_back(i);
+    for (size_t i = 0; i < ib.size(); ++i) by_b[ib[i].rule].push_back(i);
+    std::vector<int64_t> match(ia.size(), -1);
+    for (const auto& [rule, list] : by_a) {
+      if (by_b[rule].size() != list.size()) continue;
+      for (size_t k = 0; k < list.size(); ++k) match[list[k]] = static_cast<int64_t>(by_b[rule][k]);
+    }
+    size_t pairs = 0, kept = 0, left_out = 0;
+    for (size_t i = 0; i < ia.size(); ++i) {
+      for (size_t j = i + 1; j < ia.size(); ++j) {
+        if (!Touch(ia[i], ia[j], eps)) continue;
+        if (match[i] < 0 || match[j] < 0) {
+          ++left_out;
+          continue;
+        }
+        ++pairs;
+        kept += Touch(ib[static_cast<size_t>(match[i])], ib[static_cast<size_t>(match[j])], 1.5 * eps);
+      }
+    }
+    all_pairs += pairs;
+    all_kept += kept;
+    all_rows += ra.size();
+    rows_kept += kept_rows;
+    rows_strict += strict;
+    std::cout << fmt::format("{:<34} {:>6.3f} {:>6.3f} {:>6.3f}  {:>4}/{:<4} {:>9}  {:>8} {:>6} {:>5.1f}%  {}\n", name,
+                             w, h, d, kept_rows, ra.size(), strict, pairs, kept, pairs ? 100.0 * kept / pairs : 100.0,
+                             left_out)
+              << std::flush;
+    fs::remove_all(out);
+  }
+  const double share = all_pairs ? static_cast<double>(all_kept) / static_cast<double>(all_pairs) : 1.0;
+  std::cout << fmt::format(
+      "{} models; rows kept {} of {} ({} within 1 %); contacts kept {} of {} ({:.1f} %, target 95 %)\n", models.size(),
+      rows_kept, all_rows, rows_strict, all_kept, all_pairs, 100 * share);
+  EXPECT_GE(share, kContactFloor);
+  EXPECT_GE(rows_kept, kRowFloor);
+}
+
+}  // namespace
+}  // namespace sg
