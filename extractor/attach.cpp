@@ -123,7 +123,7 @@ std::array<AxisMap, 3> AxisMaps(const std::vector<Box6>& box, const std::vector<
       const double inside = std::min(hi, L[k]) - std::max(lo, 0.0);
       if (tiled[i][a]) {
         zones.push_back({lo, hi});
-      } else if (can[i][a] && hi - lo >= large * L[k] - eps && inside >= large * L[k] - eps) {
+      } else if (can[i][a] && hi - lo >= large * L[k] - eps && inside >= 0.5 * (hi - lo)) {
         stretch[i][a] = true;
         stretching.push_back({lo, hi});
       } else {

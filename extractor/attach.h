@@ -66,8 +66,8 @@ using Axes = std::array<bool, 3>;
 // `box`. `can[i][k]`: child i can stretch along k (its own axis lies along k);
 // `tiled[i][k]`: child i is a pattern tiled along k (an elastic zone there).
 // Returns the maps and sets `stretch[i][k]`: a child that can stretch does
-// where it is large (`large` of the span or more, overlapping the scope by as
-// much: walls, slabs with their overhang) or where the axis is crowded
+// where it is large (`large` of the span or more, at least half of it inside
+// the scope: walls, slabs with their overhang) or where the axis is crowded
 // (unless `large` is 1: only what spans the scope stretches, and on a crowded
 // axis the rest keeps to the side it is nearest).
 std::array<AxisMap, 3> AxisMaps(const std::vector<Box6>& box, const std::vector<Axes>& can,

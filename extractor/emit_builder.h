@@ -349,6 +349,8 @@ class Builder {
   // is flat, its sides'), or on a crowded axis the side it is nearest (0, 1,
   // or 1/2 for one in the middle).
   static double RigidShare(const AxisMap& m, double lo, double hi, double L);
+  // A share in [0, 1] as a number of up to four decimals.
+  static ast::ExprPtr ShareNumber(double c);
 
   // A child's t() along every axis but those in `skip`, and its sizes along
   // its own axes where it stretches, from its parent's maps: `b` is its box
@@ -564,12 +566,25 @@ class Builder {
     Vec3 tile_start;
     tile_start[k] = start;
     std::vector<ast::Element> push;
-    // The row is rigid along k: it moves as its middle does.
-    const Box6 box = BoxOf(p);
-    ast::ExprPtr at =
-        follow.attach ? Offset(k, start, RigidShare((*follow.maps)[static_cast<size_t>(k)], box[k], box[3 + k], L[k]),
-                               L[k], false)
-                      : Num(start);
+    // Its members are rigid along k (RuleDecl maps each): the first moves
+    // with the map where it lies, and the step takes up the share of the
+    // resize between the first two (two wings at the ends of a block move
+    // apart with them).
+    const Box6 first = BoxOf(p.first);
+    double c0 = 0, ds = 0;
+    if (follow.attach) {
+      const AxisMap& m = (*follow.maps)[static_cast<size_t>(k)];
+      c0 = RigidShare(m, first[k], first[3 + k], L[k]);
+      if (p.count[0] > 1) ds = RigidShare(m, first[k] + p.step[0], first[3 + k] + p.step[0], L[k]) - c0;
+    }
+    ast::ExprPtr at = follow.attach ? Offset(k, start, c0, L[k], false) : Num(start);
+    auto step_expr = [&]() -> ast::ExprPtr {
+      const double d = std::round(ds * 1e4) / 1e4;
+      if (d == 0) return Name(step_attr);
+      auto grown = Bin(ast::Op::Sub, Name(std::string("scope.s") + kAxisName[k]), Num(L[k]));
+      if (d != 1) grown = Bin(ast::Op::Mul, std::move(grown), ShareNumber(d));
+      return Bin(ast::Op::Add, Name(step_attr), std::move(grown));
+    };
     if (!(at->kind == ast::ExprKind::Number && at->number == 0)) {
       std::vector<ast::ExprPtr> t;
       for (int a = 0; a < 3; ++a) t.push_back(a == k ? std::move(at) : Num(0));
@@ -578,7 +593,7 @@ class Builder {
     std::vector<ast::ExprPtr> args;
     args.push_back(Name(kAxisName[k]));
     args.push_back(Name(count_attr));
-    args.push_back(Name(step_attr));
+    args.push_back(step_expr());
     if (std::fabs(Round(p.yaw_step)) > 0) {
       args.push_back(Num(0));
       args.push_back(Num(p.yaw_step));
@@ -708,13 +723,28 @@ class Builder {
       for (int k = 0; k < 3; ++k) can.back()[static_cast<size_t>(k)] = !along[k] && OwnAxis(yaw, k, kStretchTurn) >= 0;
     };
     const bool none[3] = {false, false, false};
+    std::vector<size_t> pattern_box;  // per pattern, the index of its (first) box
     for (const Placement& s : r.singles) add(BoxOf(s), s.yaw, none);
     for (const Pattern& p : r.patterns) {
       bool along[3] = {false, false, false};
       for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
-      add(BoxOf(p), p.first.yaw, along);
       Vec3 start;
-      if (!Tiles(p, L, start)) continue;
+      if (!Tiles(p, L, start)) {
+        // A row of fixed count: each member is a rigid child of the map
+        // (RepeatRow), the first standing for the pattern.
+        pattern_box.push_back(boxes.size());
+        for (int j = 0; j < (p.dims == 2 ? p.count[1] : 1); ++j) {
+          for (int i = 0; i < p.count[0]; ++i) {
+            Box6 b = BoxOf(p.first);
+            b[p.axis[0]] += i * p.step[0], b[3 + p.axis[0]] += i * p.step[0];
+            if (p.dims == 2) b[p.axis[1]] += j * p.step[1], b[3 + p.axis[1]] += j * p.step[1];
+            add(b, p.first.yaw, along);
+          }
+        }
+        continue;
+      }
+      pattern_box.push_back(boxes.size());
+      add(BoxOf(p), p.first.yaw, along);
       for (int i = 0; i < p.dims; ++i) {
         const int a = p.axis[i];
         tiled.back()[static_cast<size_t>(a)] = true;
@@ -731,8 +761,7 @@ class Builder {
       if (attach) f.stretch = stretch[i];
       return f;
     };
-    for (size_t pi = 0; pi < r.patterns.size(); ++pi)
-      EmitPattern(r, r.patterns[pi], follower(r.singles.size() + pi), body);
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi) EmitPattern(r, r.patterns[pi], follower(pattern_box[pi]), body);
     for (size_t si = 0; si < r.singles.size(); ++si) {
       const Placement& s = r.singles[si];
       std::vector<ast::Element> push;

@@ -4,15 +4,15 @@
 
 namespace sg::extract::detail {
 
-namespace {
-
-// A share in [0, 1] with up to four decimals.
-ast::ExprPtr ShareNumber(double c) {
+ast::ExprPtr Builder::ShareNumber(double c) {
   auto e = ast::MakeNumber(c);
   e->text = fmt::format("{:.4f}", c);
   while (e->text.back() == '0') e->text.pop_back();
+  if (e->text.back() == '.') e->text.pop_back();
   return e;
 }
+
+namespace {
 
 ast::ExprPtr ScopeSize(int k) { return ast::MakeName(std::string("scope.s") + kAxisName[k]); }
 

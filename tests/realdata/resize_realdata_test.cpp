@@ -22,6 +22,7 @@
 // short of every row: a regression fails, the target is not claimed). The
 // rows not kept are printed.
 #include <fmt/format.h>
+#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -161,7 +162,8 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     if (ext == ".obj" || ext == ".glb" || ext == ".off") models.push_back(e.path().string());
   }
   std::sort(models.begin(), models.end());
-  const fs::path tmp = fs::path(testing::TempDir()) / "resize_wider";
+  // Per process: two runs at once (a local suite beside CI's) must not share it.
+  const fs::path tmp = fs::path(testing::TempDir()) / fmt::format("resize_wider_{}", ::getpid());
   std::cout << fmt::format("{:<34} {:>6} {:>6} {:>6}  {:>9} {:>9}  {:>8} {:>6} {:>6}  {}\n", "model", "width", "height",
                            "depth", "rows kept", "1% strict", "touching", "kept", "share", "pairs left out");
   size_t all_pairs = 0, all_kept = 0, all_rows = 0, rows_kept = 0, rows_strict = 0;
@@ -181,6 +183,9 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     ASSERT_TRUE(sc.has_value());
     DeriveResult a = Derive(*c.program, {ScopeStart(*c.program, *sc)}, {});
     DeriveResult b = Derive(*c.program, {ScopeStart(*c.program, {1.5 * sc->x, sc->y, sc->z})}, {});
+    for (const DeriveResult* r : {&a, &b}) {
+      for (const Diagnostic& diag : r->diagnostics) std::cout << "  derive: " << diag.message << "\n";
+    }
     ASSERT_TRUE(a.ok() && b.ok());
     const std::vector<Instance> ia = Instances(a.mesh), ib = Instances(b.mesh);
     // Boxes.
@@ -254,6 +259,7 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
               << std::flush;
     fs::remove_all(out);
   }
+  fs::remove_all(tmp);
   const double share = all_pairs ? static_cast<double>(all_kept) / static_cast<double>(all_pairs) : 1.0;
   std::cout << fmt::format(
       "{} models; rows kept {} of {} ({} within 1 %); contacts kept {} of {} ({:.1f} %, target 95 %)\n", models.size(),
