@@ -399,11 +399,23 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
   }
   std::sort(runs.begin(), runs.end(), [](const FacadeRun& a, const FacadeRun& b) { return a.first < b.first; });
   ast::Element e = Block("split", {kAxisName[k]});
-  bool any_wall = false;
+  // The parts that float where nothing repeats: the walls, but an opening
+  // (a wall cell the face does not cover) only where no part with something
+  // in it is wider: a tower's panel beside the gap of its chamfered corner
+  // stretches, the gap keeps its width (and the corner part beyond it stays
+  // against the panel); a curtain wall's openings between its fins float.
   size_t largest = 0;
+  double widest_item = 0;
   for (size_t i = 0; i < cell.parts.size(); ++i) {
-    any_wall |= cell.parts[i].wall();
+    if (!cell.parts[i].wall()) widest_item = std::max(widest_item, cell.parts[i].Size(k));
     if (cell.parts[i].Size(k) > cell.parts[largest].Size(k)) largest = i;
+  }
+  std::vector<char> float_wall(cell.parts.size(), 0);
+  bool any_wall = false;
+  for (size_t i = 0; i < cell.parts.size(); ++i) {
+    const FacadeCell& p = cell.parts[i];
+    float_wall[i] = p.wall() && (Walled(face, p) || p.Size(k) >= widest_item - cut_eps_);
+    any_wall |= float_wall[i] != 0;
   }
   // The repeats first, then the fixed parts between them: a repeat's attrs
   // take the plain names (`bay_width` for a storey's bays, not for the
@@ -452,7 +464,7 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
     if (Round(hi - lo) <= 0) continue;
     // Fixed parts beside a repeat; with none, the walls float (else the
     // largest part), so the split fills any size.
-    const bool floats = runs.empty() && (any_wall ? p.wall() : i == largest);
+    const bool floats = runs.empty() && (any_wall ? float_wall[i] != 0 : i == largest);
     ast::ExprPtr size = Num(hi - lo);
     if (role == kFacade && k == 1 && !runs.empty() && i < runs[0].first && i == 0 && !p.wall()) {
       size = Name(AddAttr("ground_floor_height", hi - lo, "height of the ground floor"));

@@ -245,7 +245,9 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
           continue;
         }
         ++pairs;
-        kept += Touch(ib[static_cast<size_t>(match[i])], ib[static_cast<size_t>(match[j])], 1.5 * eps);
+        const bool still = Touch(ib[static_cast<size_t>(match[i])], ib[static_cast<size_t>(match[j])], 1.5 * eps);
+        kept += still;
+        if (!still && std::getenv("RESIZE_VERBOSE")) std::cout << "  lost " << ia[i].rule << " - " << ia[j].rule << "\n";
       }
     }
     all_pairs += pairs;
