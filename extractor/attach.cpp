@@ -64,11 +64,17 @@ AxisMap::AxisMap(double length, const std::vector<Interval>& rigid, const std::v
   double widest = 0;
   for (const Interval& g : gaps) widest = std::max(widest, g.hi - g.lo);
   if (blocks.empty()) {
-    // Only stretching children: the margins they all leave at the scope's
-    // ends are fixed (a panel 0.3 in from both sides stays 0.3 in), the
-    // rest scales.
-    double first = length, last = 0;
-    for (const Interval& i : stretching) first = std::min(first, i.lo), last = std::max(last, i.hi);
+    // Only stretching children: what all of them cover takes the resize (a
+    // panel 0.3 in from both sides of a wall stays 0.3 in, beams 180 long
+    // beside ones 185 long keep their 5 short); children that only meet
+    // end to end cover nothing in common, and then the margins they all
+    // leave at the scope's ends are fixed and the rest scales.
+    double first = 0, last = length;
+    for (const Interval& i : stretching) first = std::max(first, i.lo), last = std::min(last, i.hi);
+    if (last - first <= eps) {
+      first = length, last = 0;
+      for (const Interval& i : stretching) first = std::min(first, i.lo), last = std::max(last, i.hi);
+    }
     first = std::clamp(first, 0.0, length), last = std::clamp(last, 0.0, length);
     linear_ = first <= eps && last >= length - eps;
     if (linear_ || last - first <= eps) first = 0, last = length, linear_ = true;

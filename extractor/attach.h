@@ -11,8 +11,9 @@
 //   - the widest gaps between the rigid children (equal gaps share it): the
 //     floating middles between fixed margins a person writes as
 //     `split(x) { 1.2 : A | ~1 : B | 0.8 : C }`, else
-//   - with nothing rigid, what lies between the margins every child leaves
-//     at the scope's ends (the whole span where they reach both: it scales).
+//   - with nothing rigid, what every child covers, or where children only
+//     meet end to end, what lies between the margins they all leave at the
+//     scope's ends (the whole span where that reaches both ends: it scales).
 // Every rigid child lies where Share is flat, so it moves without changing
 // size; a stretching child's ends both follow the map. Two children that
 // touch (at one coordinate) therefore still touch after any resize, which

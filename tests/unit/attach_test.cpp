@@ -56,18 +56,33 @@ TEST(AxisMap, ATiledPatternsSpanTakesTheResize) {
   EXPECT_EQ(cut.Share(3), 0.25);
 }
 
-// Nothing rigid: the margins every child leaves are fixed (a panel 0.3 in
-// from both sides stays 0.3 in), and where they reach both ends it scales.
-TEST(AxisMap, WithNothingRigidTheMarginsAreFixedOrTheAxisScales) {
+// Nothing rigid: what every child covers takes the resize (a panel 0.3 in
+// from both sides stays 0.3 in); children that only meet end to end leave
+// margins fixed, and where those reach both ends it scales.
+TEST(AxisMap, WithNothingRigidWhatAllCoverTakesTheResize) {
   AxisMap margins(10, {}, {}, {{0.3, 9.7}}, kEps);
   EXPECT_FALSE(margins.linear());
   EXPECT_EQ(margins.Share(0.3), 0);
   EXPECT_EQ(margins.Share(9.7), 1);
   EXPECT_EQ(margins.Share(5), 0.5);
+  // Children that only meet end to end share nothing: their margins (none)
+  // are fixed, so the axis scales.
   AxisMap scales(10, {}, {}, {{0, 4}, {4, 10}}, kEps);
   EXPECT_TRUE(scales.linear());
   EXPECT_EQ(scales.Share(4), 0.4);
   EXPECT_EQ(scales.Share(10), 1);
+  // Beams 180 long beside ones 185 long: what all cover, [0, 180], takes the
+  // resize, so the short ones keep their 5 short of the end.
+  AxisMap beams(185, {}, {}, {{0, 180}, {0, 185}}, kEps);
+  EXPECT_FALSE(beams.linear());
+  EXPECT_EQ(beams.Share(90), 0.5);
+  EXPECT_EQ(beams.Share(180), 1);
+  // A wall and a panel 0.3 in from both its sides: the panel keeps its margins.
+  AxisMap panel(10, {}, {}, {{0, 10}, {0.3, 9.7}}, kEps);
+  EXPECT_EQ(panel.Share(0.3), 0);
+  EXPECT_EQ(panel.Share(9.7), 1);
+  EXPECT_EQ(panel.Share(0), 0);
+  EXPECT_EQ(panel.Share(10), 1);
 }
 
 // Rigid children that cover the span leave no gap: crowded, and it scales.
