@@ -5,12 +5,14 @@
 //   - the wide box against the original: 1.5 times as wide (2 %), no higher
 //     or deeper, so no triangle lies outside the widened box (checked per
 //     model);
-//   - rows: a rule's instances whose centres line up along x at one y and z,
-//     evenly spaced. Each row of the original is found again in the wide
-//     mesh; its spacing must be kept: within 1 %, or within what rounding its
-//     span to a whole count allows (half a spacing over each count, as a
-//     floating repeat gives; the strict 1 % count is printed too). A row
-//     along the widened axis gains instances, one across it keeps its count;
+//   - rows: a rule's instances whose centres line up along x (or z) at one
+//     height and depth (or x), three or more evenly spaced. Each row of the
+//     original is found again in the wide mesh (one along z by its rank, as
+//     the widening moves its x); its spacing must be kept: within 1 %, or
+//     within what rounding its span to a whole count allows (half a spacing
+//     over each count, as a floating repeat gives; the strict 1 % count is
+//     printed too). A row along the widened axis x may gain instances, one
+//     along z keeps its count (within one);
 //   - contacts: the pairs of terminal instances that touch (within 1e-3 of
 //     the diagonal) at the original size, and how many still touch when wide.
 //     Instances correspond by (rule, ordinal) among the rules whose instance
@@ -18,7 +20,7 @@
 //     renumbers its own; its pairs are left out and counted).
 // The box is checked per model. The share of contacts kept over all models
 // is gated at the 95 % (kContactFloor; single models fall below it,
-// and are printed), the rows kept at the figure reached (kRowFloor, three
+// and are printed), the rows kept at the figure reached (kRowFloor, four
 // short of every row: a regression fails, the target is not claimed). The
 // rows not kept are printed.
 #include <fmt/format.h>
@@ -33,6 +35,7 @@
 #include <iostream>
 #include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "compiler/check/check.h"
@@ -47,7 +50,7 @@ namespace fs = std::filesystem;
 using geo::Vec3;
 
 constexpr double kContactFloor = 0.95;
-constexpr size_t kRowFloor = 16;  // of the 19 rows the models have
+constexpr size_t kRowFloor = 28;  // of the 32 rows the models have
 
 struct Instance {
   std::string rule;
@@ -108,43 +111,82 @@ bool Touch(const Instance& a, const Instance& b, double eps) {
 
 struct Row {
   std::string rule;
-  double y = 0, z = 0;    // the centres' height and depth
-  std::vector<double> x;  // sorted centres along x
+  int axis = 0;               // 0: along x (the widened axis), 2: along z
+  double key = 0, y = 0;      // the centres' other coordinate (z for a row along x, x for one along z) and height
+  std::vector<double> at;     // sorted centres along the axis
   double Spacing() const {
     std::vector<double> gaps;
-    for (size_t i = 1; i < x.size(); ++i) gaps.push_back(x[i] - x[i - 1]);
+    for (size_t i = 1; i < at.size(); ++i) gaps.push_back(at[i] - at[i - 1]);
     std::nth_element(gaps.begin(), gaps.begin() + static_cast<std::ptrdiff_t>(gaps.size() / 2), gaps.end());
     return gaps[gaps.size() / 2];
   }
 };
 
-// A rule's instances whose centres share y and z (within eps), three or more
-// of them evenly spaced along x (each gap within 5 % of the median): rows.
-std::vector<Row> Rows(const std::vector<Instance>& in, double eps) {
+// A rule's instances whose centres share y and the other horizontal
+// coordinate (within eps), three or more of them evenly spaced along `axis`
+// (each gap within 5 % of the median): rows, sorted by rule, height and key.
+std::vector<Row> Rows(const std::vector<Instance>& in, double eps, int axis) {
+  const int other = 2 - axis;
   std::map<std::string, std::vector<Row>> by_rule;
   for (const Instance& i : in) {
     const Vec3 c = i.Centre();
     std::vector<Row>& rows = by_rule[i.rule];
-    auto it = std::find_if(rows.begin(), rows.end(),
-                           [&](const Row& r) { return std::fabs(r.y - c.y) <= eps && std::fabs(r.z - c.z) <= eps; });
+    auto it = std::find_if(rows.begin(), rows.end(), [&](const Row& r) {
+      return std::fabs(r.y - c.y) <= eps && std::fabs(r.key - c[other]) <= eps;
+    });
     if (it == rows.end()) {
-      rows.push_back({i.rule, c.y, c.z, {}});
+      rows.push_back({i.rule, axis, c[other], c.y, {}});
       it = rows.end() - 1;
     }
-    it->x.push_back(c.x);
+    it->at.push_back(c[axis]);
   }
   std::vector<Row> out;
   for (auto& [rule, rows] : by_rule) {
     for (Row& r : rows) {
-      if (r.x.size() < 3) continue;
-      std::sort(r.x.begin(), r.x.end());
+      if (r.at.size() < 3) continue;
+      std::sort(r.at.begin(), r.at.end());
       const double s = r.Spacing();
       bool even = s > eps;
-      for (size_t i = 1; i < r.x.size() && even; ++i) even = std::fabs(r.x[i] - r.x[i - 1] - s) <= 0.05 * s;
+      for (size_t i = 1; i < r.at.size() && even; ++i) even = std::fabs(r.at[i] - r.at[i - 1] - s) <= 0.05 * s;
       if (even) out.push_back(r);
     }
   }
+  std::sort(out.begin(), out.end(), [](const Row& a, const Row& b) {
+    return std::tie(a.rule, a.y, a.key) < std::tie(b.rule, b.y, b.key);
+  });
   return out;
+}
+
+// The row of `wide` that is `r` of `rows` widened: along x, the one at the
+// same height and depth; along z, whose x the widening moves, the one of the
+// same rank among the rule's rows at that height when both have as many,
+// else the one nearest where a 1.5-times stretch from x0 would put it.
+const Row* Widened(const Row& r, const std::vector<Row>& rows, const std::vector<Row>& wide, double eps, double x0) {
+  auto same = [&](const Row& q) { return q.rule == r.rule && std::fabs(q.y - r.y) <= eps; };
+  if (r.axis == 0) {
+    for (const Row& q : wide) {
+      if (same(q) && std::fabs(q.key - r.key) <= eps) return &q;
+    }
+    return nullptr;
+  }
+  std::vector<const Row*> a, b;
+  for (const Row& q : rows) {
+    if (same(q)) a.push_back(&q);
+  }
+  for (const Row& q : wide) {
+    if (same(q)) b.push_back(&q);
+  }
+  if (a.size() == b.size()) {
+    for (size_t i = 0; i < a.size(); ++i) {
+      if (a[i] == &r) return b[i];
+    }
+  }
+  const Row* best = nullptr;
+  const double want = x0 + 1.5 * (r.key - x0);
+  for (const Row* q : b) {
+    if (!best || std::fabs(q->key - want) < std::fabs(best->key - want)) best = q;
+  }
+  return best;
 }
 
 fs::path DataDir() { return fs::path(SG_SOURCE_DIR) / ".." / "shared" / "data"; }
@@ -204,28 +246,32 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     EXPECT_LE(d, 1.0001);
     const double eps = 1e-3 * geo::Length(ahi - alo);
     // Rows: found again at the same rule, height and depth.
-    const std::vector<Row> ra = Rows(ia, eps), rb = Rows(ib, 1.5 * eps);
-    size_t kept_rows = 0, strict = 0;
-    for (const Row& r : ra) {
-      auto it = std::find_if(rb.begin(), rb.end(), [&](const Row& q) {
-        return q.rule == r.rule && std::fabs(q.y - r.y) <= 1.5 * eps && std::fabs(q.z - r.z) <= 1.5 * eps;
-      });
-      const double s = r.Spacing();
-      bool ok = it != rb.end() && it->x.size() >= r.x.size();
-      if (ok) {
-        const double change = std::fabs(it->Spacing() - s) / s;
-        const double slack = 0.5 / static_cast<double>(r.x.size()) + 0.5 / static_cast<double>(it->x.size());
-        ok = change <= std::max(0.01, slack) + 1e-9;
-        strict += change <= 0.01;
+    // Rows along x gain instances at their spacing; rows along z keep
+    // their count (their span does not change) and spacing.
+    size_t kept_rows = 0, strict = 0, rows_here = 0;
+    for (int axis : {0, 2}) {
+      const std::vector<Row> ra = Rows(ia, eps, axis), rb = Rows(ib, 1.5 * eps, axis);
+      rows_here += ra.size();
+      for (const Row& r : ra) {
+        const Row* w = Widened(r, ra, rb, 1.5 * eps, alo.x);
+        const double s = r.Spacing();
+        bool ok = w != nullptr && (axis == 0 ? w->at.size() >= r.at.size()
+                                             : w->at.size() + 1 >= r.at.size() && w->at.size() <= r.at.size() + 1);
+        if (ok) {
+          const double change = std::fabs(w->Spacing() - s) / s;
+          const double slack = 0.5 / static_cast<double>(r.at.size()) + 0.5 / static_cast<double>(w->at.size());
+          ok = change <= std::max(0.01, slack) + 1e-9;
+          strict += change <= 0.01;
+        }
+        if (!ok) {
+          std::cout << "  row not kept: " << r.rule << " along " << (axis == 0 ? "x" : "z") << " at y " << r.y << ", "
+                    << r.at.size() << " every " << s
+                    << (w == nullptr ? std::string(", not found wide")
+                                     : fmt::format(", wide {} every {}", w->at.size(), w->Spacing()))
+                    << "\n";
+        }
+        kept_rows += ok;
       }
-      if (!ok) {
-        std::cout << "  row not kept: " << r.rule << " at y " << r.y << " z " << r.z << ", " << r.x.size() << " every "
-                  << s
-                  << (it == rb.end() ? std::string(", not found wide")
-                                     : fmt::format(", wide {} every {}", it->x.size(), it->Spacing()))
-                  << "\n";
-      }
-      kept_rows += ok;
     }
     // Contacts, by (rule, ordinal) among rules with as many instances in both.
     std::map<std::string, std::vector<size_t>> by_a, by_b;
@@ -252,11 +298,11 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     }
     all_pairs += pairs;
     all_kept += kept;
-    all_rows += ra.size();
+    all_rows += rows_here;
     rows_kept += kept_rows;
     rows_strict += strict;
     std::cout << fmt::format("{:<34} {:>6.3f} {:>6.3f} {:>6.3f}  {:>4}/{:<4} {:>9}  {:>8} {:>6} {:>5.1f}%  {}\n", name,
-                             w, h, d, kept_rows, ra.size(), strict, pairs, kept, pairs ? 100.0 * kept / pairs : 100.0,
+                             w, h, d, kept_rows, rows_here, strict, pairs, kept, pairs ? 100.0 * kept / pairs : 100.0,
                              left_out)
               << std::flush;
     fs::remove_all(out);
