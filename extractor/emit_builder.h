@@ -468,9 +468,11 @@ class Builder {
   // instance sits in the middle of its tile, its offset is written as
   // `scope.sx / 2 - ...` so that stretched tiles keep it centred.
   // Along the other axes (not the pattern's), the instance follows the
-  // parent's maps, when `attach` (Follow).
+  // parent's maps, when `attach` (Follow). `share_of_tile`: one of several
+  // members of the tile, its middle at its share of the tile along tiled axes.
   std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3],
-                                     const double step[3], const Vec3& L, const Follower& follow) {
+                                     const double step[3], const Vec3& L, const Follower& follow,
+                                     bool share_of_tile = false) {
     const Placement& f = p.first;
     Vec3 c = f.Centre();
     std::vector<ast::ExprPtr> t;
@@ -497,7 +499,11 @@ class Builder {
       // input's size places the instance exactly where it was (a sloped
       // strip 7 off the middle of a 28 tile is not centred).
       const double off_middle = c[k] - tile_start[k] - step[k] / 2;
-      if (tiled[k] && std::fabs(off_middle) <= tol) {
+      if (tiled[k] && share_of_tile) {
+        // One of several in the tile: its middle keeps its share of the
+        // tile, so the members stay evenly spaced when the tiles stretch.
+        t.push_back(Offset(k, o, (c[k] - tile_start[k]) / step[k], step[k], false));
+      } else if (tiled[k] && std::fabs(off_middle) <= tol) {
         double back = c[k] - f.origin[k] - off_middle;
         auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
         t.push_back(std::fabs(Round(back)) > 0
@@ -555,6 +561,16 @@ class Builder {
     }
     return true;
   }
+
+  // Interleaved rows (emit_pairs.cpp): two 1-D patterns of one label along
+  // one axis, with as many members at one step, the second half a step on
+  // (beams turned alternately). Per pattern, its partner's index or -1, and
+  // where the pair's tiles start along the axis; pairs whose tiles would not
+  // fit the scope are none.
+  std::vector<int> Partners(const LabelRule& r, const Vec3& L, std::vector<double>& start) const;
+  // split(k, noAdjust) { start : NIL | { ~step : [ A ] [ B ] }* | rest : NIL }.
+  bool EmitPair(const LabelRule& parent, const Pattern& a, const Pattern& b, double start, const Follower& fa,
+                const Follower& fb, std::vector<ast::Element>& out);
 
   // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
   // or rows whose tiles would not fit the scope.
@@ -725,11 +741,16 @@ class Builder {
     const bool none[3] = {false, false, false};
     std::vector<size_t> pattern_box;  // per pattern, the index of its (first) box
     for (const Placement& s : r.singles) add(BoxOf(s), s.yaw, none);
-    for (const Pattern& p : r.patterns) {
+    std::vector<double> pair_start;
+    const std::vector<int> partner = Partners(r, L, pair_start);
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi) {
+      const Pattern& p = r.patterns[pi];
       bool along[3] = {false, false, false};
       for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
       Vec3 start;
-      if (!Tiles(p, L, start)) {
+      const bool paired = partner[pi] >= 0;
+      if (paired) start[p.axis[0]] = pair_start[pi];
+      if (!paired && !Tiles(p, L, start)) {
         // A row of fixed count: each member is a rigid child of the map
         // (RepeatRow), the first standing for the pattern.
         pattern_box.push_back(boxes.size());
@@ -761,7 +782,16 @@ class Builder {
       if (attach) f.stretch = stretch[i];
       return f;
     };
-    for (size_t pi = 0; pi < r.patterns.size(); ++pi) EmitPattern(r, r.patterns[pi], follower(pattern_box[pi]), body);
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi) {
+      const int j = partner[pi];
+      if (j >= 0 && static_cast<size_t>(j) < pi) continue;  // written with its partner
+      if (j >= 0 && EmitPair(r, r.patterns[pi], r.patterns[static_cast<size_t>(j)], pair_start[pi],
+                             follower(pattern_box[pi]), follower(pattern_box[static_cast<size_t>(j)]), body)) {
+        continue;
+      }
+      EmitPattern(r, r.patterns[pi], follower(pattern_box[pi]), body);
+      if (j >= 0) EmitPattern(r, r.patterns[static_cast<size_t>(j)], follower(pattern_box[static_cast<size_t>(j)]), body);
+    }
     for (size_t si = 0; si < r.singles.size(); ++si) {
       const Placement& s = r.singles[si];
       std::vector<ast::Element> push;

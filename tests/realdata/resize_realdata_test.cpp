@@ -20,7 +20,7 @@
 //     renumbers its own; its pairs are left out and counted).
 // The box is checked per model. The share of contacts kept over all models
 // is gated at the 95 % (kContactFloor; single models fall below it,
-// and are printed), the rows kept at the figure reached (kRowFloor, four
+// and are printed), the rows kept at the figure reached (kRowFloor, three
 // short of every row: a regression fails, the target is not claimed). The
 // rows not kept are printed.
 #include <fmt/format.h>
@@ -50,7 +50,7 @@ namespace fs = std::filesystem;
 using geo::Vec3;
 
 constexpr double kContactFloor = 0.95;
-constexpr size_t kRowFloor = 28;  // of the 32 rows the models have
+constexpr size_t kRowFloor = 29;  // of the 32 rows the models have
 
 struct Instance {
   std::string rule;
