@@ -10,7 +10,7 @@ add_library(sg_extractor STATIC
   emit_rules.cpp
   attach.cpp
   emit_follow.cpp
-  emit_pairs.cpp
+  emit_patterns.cpp
   looks.cpp
   facade.cpp
   massing.cpp

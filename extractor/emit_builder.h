@@ -472,95 +472,16 @@ class Builder {
   // members of the tile, its middle at its share of the tile along tiled axes.
   std::vector<ast::Element> TileBody(const Pattern& p, const Vec3& tile_start, const bool tiled[3],
                                      const double step[3], const Vec3& L, const Follower& follow,
-                                     bool share_of_tile = false) {
-    const Placement& f = p.first;
-    Vec3 c = f.Centre();
-    std::vector<ast::ExprPtr> t;
-    bool along[3] = {false, false, false};
-    for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
-    std::array<ast::ExprPtr, 3> sizes;
-    std::vector<ast::ExprPtr> other;
-    if (follow.attach) {
-      Follow(*follow.maps, L, BoxOf(f), f.origin, f.yaw, f.size, follow.stretch, along, other, sizes);
-    } else {
-      for (int k = 0; k < 3; ++k) {
-        if (!along[k]) other.push_back(Num(f.origin[k]));
-      }
-    }
-    size_t next = 0;
-    for (int k = 0; k < 3; ++k) {
-      if (!along[k]) {
-        t.push_back(std::move(other[next++]));
-        continue;
-      }
-      double o = f.origin[k] - tile_start[k];
-      double tol = params_[ParamId::Ins] * step[k];
-      // Near the middle: the offset from it is kept, so the tile of the
-      // input's size places the instance exactly where it was (a sloped
-      // strip 7 off the middle of a 28 tile is not centred).
-      const double off_middle = c[k] - tile_start[k] - step[k] / 2;
-      if (tiled[k] && share_of_tile) {
-        // One of several in the tile: its middle keeps its share of the
-        // tile, so the members stay evenly spaced when the tiles stretch.
-        t.push_back(Offset(k, o, (c[k] - tile_start[k]) / step[k], step[k], false));
-      } else if (tiled[k] && std::fabs(off_middle) <= tol) {
-        double back = c[k] - f.origin[k] - off_middle;
-        auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
-        t.push_back(std::fabs(Round(back)) > 0
-                        ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
-                        : std::move(half));
-      } else {
-        t.push_back(Num(o));
-      }
-    }
-    std::vector<ast::Element> body;
-    Place(body, p.label, f.origin, f.yaw, f.size, std::move(t), std::move(sizes));
-    return body;
-  }
+                                     bool share_of_tile = false);
 
   // split(k, noAdjust) { start : NIL | { ~step : inner }* | rest : NIL }, or
   // false when the tiles would not fit the parent's scope.
   bool TileSplit(int k, double length, double start, int count, double step, const std::string& step_attr,
-                 std::vector<ast::Element> inner, ast::Element& out) {
-    double rest = length - start - count * step;
-    if (start < 0 || !TilesFit(length, count, step, params_[ParamId::Ins], Tiny())) return false;
-    ast::Element split = Block("split", {kAxisName[k], "noAdjust"});
-    ast::Part tile = Sized(ast::SizeKind::Floating, Name(step_attr), std::move(inner));
-    if (Round(start) <= 0 && Round(rest) <= 0) {
-      split.parts.push_back(std::move(tile));
-      split.repeat = true;
-    } else {
-      if (Round(start) > 0) {
-        std::vector<ast::Element> nil;
-        nil.push_back(Nil());
-        split.parts.push_back(Sized(ast::SizeKind::Absolute, Num(start), std::move(nil)));
-      }
-      ast::Part group;
-      group.kind = ast::Part::Kind::Group;
-      group.group.push_back(std::move(tile));
-      split.parts.push_back(std::move(group));
-      if (Round(rest) > 0) {
-        std::vector<ast::Element> nil;
-        nil.push_back(Nil());
-        split.parts.push_back(Sized(ast::SizeKind::Absolute, Num(rest), std::move(nil)));
-      }
-    }
-    out = std::move(split);
-    return true;
-  }
+                 std::vector<ast::Element> inner, ast::Element& out);
 
   // Does EmitPattern write `p` as tile splits (floating repeats) in a scope
   // of size L, and where do its tiles start along its axes?
-  bool Tiles(const Pattern& p, const Vec3& L, Vec3& start) const {
-    if (p.dims == 1 && std::fabs(Round(p.yaw_step)) > 0) return false;
-    const Vec3 c = p.first.Centre();
-    for (int i = 0; i < p.dims; ++i) {
-      const int a = p.axis[i];
-      start[a] = std::clamp(c[a] - p.step[i] / 2, 0.0, std::max(0.0, L[a] - p.count[i] * p.step[i]));
-      if (!TilesFit(L[a], p.count[i], p.step[i], params_[ParamId::Ins], Tiny())) return false;
-    }
-    return true;
-  }
+  bool Tiles(const Pattern& p, const Vec3& L, Vec3& start) const;
 
   // Interleaved rows (emit_pairs.cpp): two 1-D patterns of one label along
   // one axis, with as many members at one step, the second half a step on
@@ -575,110 +496,9 @@ class Builder {
   // [ t(start) repeat(k, count, step, turn) { step : body } ]: rows that turn,
   // or rows whose tiles would not fit the scope.
   ast::Element RepeatRow(const Pattern& p, const std::string& step_attr, const std::string& count_attr, const Vec3& L,
-                         const Follower& follow) {
-    int k = p.axis[0];
-    Vec3 c = p.first.Centre();
-    double start = c[k] - p.step[0] / 2;
-    Vec3 tile_start;
-    tile_start[k] = start;
-    std::vector<ast::Element> push;
-    // Its members are rigid along k (RuleDecl maps each): the first moves
-    // with the map where it lies, and the step takes up the share of the
-    // resize between the first two (two wings at the ends of a block move
-    // apart with them).
-    const Box6 first = BoxOf(p.first);
-    double c0 = 0, ds = 0;
-    if (follow.attach) {
-      const AxisMap& m = (*follow.maps)[static_cast<size_t>(k)];
-      c0 = RigidShare(m, first[k], first[3 + k], L[k]);
-      if (p.count[0] > 1) ds = RigidShare(m, first[k] + p.step[0], first[3 + k] + p.step[0], L[k]) - c0;
-    }
-    ast::ExprPtr at = follow.attach ? Offset(k, start, c0, L[k], false) : Num(start);
-    auto step_expr = [&]() -> ast::ExprPtr {
-      const double d = std::round(ds * 1e4) / 1e4;
-      if (d == 0) return Name(step_attr);
-      auto grown = Bin(ast::Op::Sub, Name(std::string("scope.s") + kAxisName[k]), Num(L[k]));
-      if (d != 1) grown = Bin(ast::Op::Mul, std::move(grown), ShareNumber(d));
-      return Bin(ast::Op::Add, Name(step_attr), std::move(grown));
-    };
-    if (!(at->kind == ast::ExprKind::Number && at->number == 0)) {
-      std::vector<ast::ExprPtr> t;
-      for (int a = 0; a < 3; ++a) t.push_back(a == k ? std::move(at) : Num(0));
-      push.push_back(Op("t", std::move(t)));
-    }
-    std::vector<ast::ExprPtr> args;
-    args.push_back(Name(kAxisName[k]));
-    args.push_back(Name(count_attr));
-    args.push_back(step_expr());
-    if (std::fabs(Round(p.yaw_step)) > 0) {
-      args.push_back(Num(0));
-      args.push_back(Num(p.yaw_step));
-      args.push_back(Num(0));
-    }
-    ast::Element rep = Op("repeat", std::move(args));
-    rep.has_block = true;
-    bool tiled[3] = {false, false, false};
-    double step[3] = {0, 0, 0};
-    rep.parts.push_back(
-        Sized(ast::SizeKind::Absolute, Name(step_attr), TileBody(p, tile_start, tiled, step, L, follow)));
-    push.push_back(std::move(rep));
-    return Push(std::move(push));
-  }
+                         const Follower& follow);
 
-  void EmitPattern(const LabelRule& parent, const Pattern& p, const Follower& follow, std::vector<ast::Element>& out) {
-    const LabelRule& child = d_.rules[static_cast<size_t>(p.label)];
-    std::string base = Snake(child.name);
-    const Vec3& L = ScopeOf(parent);
-    const char* what[3] = {"spacing along x", "spacing up (floor height)", "spacing along z"};
-    std::string step_attr[2];
-    for (int i = 0; i < p.dims; ++i) {
-      step_attr[i] = AddAttr(base + "_spacing_" + kAxisName[p.axis[i]], p.step[i],
-                             fmt::format("{} {} of the {} {} in {}", child.name, what[p.axis[i]], p.count[i],
-                                         p.dims == 2 ? (i == 0 ? "columns" : "rows") : "instances", parent.name));
-    }
-    Vec3 tile_start;
-    const bool tiles = Tiles(p, L, tile_start);
-    bool tiled[3] = {false, false, false};
-    double step[3] = {0, 0, 0};
-    for (int i = 0; i < p.dims; ++i) {
-      tiled[p.axis[i]] = true;
-      step[p.axis[i]] = p.step[i];
-    }
-    if (tiles && p.dims == 1) {
-      const int k = p.axis[0];
-      ast::Element split;
-      if (TileSplit(k, L[k], tile_start[k], p.count[0], p.step[0], step_attr[0],
-                    TileBody(p, tile_start, tiled, step, L, follow), split)) {
-        out.push_back(Push(Vec(std::move(split))));
-        return;
-      }
-    } else if (tiles) {
-      const int a = p.axis[0], b = p.axis[1];
-      ast::Element inner, outer;
-      // The inner split runs in a row tile, whose origin along a is the parent's.
-      if (TileSplit(a, L[a], tile_start[a], p.count[0], p.step[0], step_attr[0],
-                    TileBody(p, tile_start, tiled, step, L, follow), inner) &&
-          TileSplit(b, L[b], tile_start[b], p.count[1], p.step[1], step_attr[1], Vec(std::move(inner)), outer)) {
-        out.push_back(Push(Vec(std::move(outer))));
-        return;
-      }
-    }
-    if (p.dims == 2) {
-      // Tiles do not fit: one repeat per row.
-      const int b = p.axis[1];
-      for (int row = 0; row < p.count[1]; ++row) {
-        Pattern r = p;
-        r.dims = 1;
-        r.first.origin[b] += row * p.step[1];
-        out.push_back(
-            RepeatRow(r, step_attr[0], AddAttr(base + "_count", p.count[0], "instances per row", true), L, follow));
-      }
-      return;
-    }
-    std::string count_attr =
-        AddAttr(base + "_count", p.count[0], fmt::format("number of {} in {}", child.name, parent.name), true);
-    out.push_back(RepeatRow(p, step_attr[0], count_attr, L, follow));
-  }
+  void EmitPattern(const LabelRule& parent, const Pattern& p, const Follower& follow, std::vector<ast::Element>& out);
 
   static std::vector<ast::Element> Vec(ast::Element e) {
     std::vector<ast::Element> v;
