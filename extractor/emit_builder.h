@@ -483,7 +483,7 @@ class Builder {
   // of size L, and where do its tiles start along its axes?
   bool Tiles(const Pattern& p, const Vec3& L, Vec3& start) const;
 
-  // Interleaved rows (emit_pairs.cpp): two 1-D patterns of one label along
+  // Interleaved rows (emit_patterns.cpp): two 1-D patterns of one label along
   // one axis, with as many members at one step, the second half a step on
   // (beams turned alternately). Per pattern, its partner's index or -1, and
   // where the pair's tiles start along the axis; pairs whose tiles would not
