@@ -506,6 +506,66 @@ class Builder {
     return v;
   }
 
+  // The maps of a rule's scope (attach.h) and what they were made from: its
+  // children's boxes (singles first, then per pattern its tiled span, or
+  // each member of a row of fixed count), which axes each can stretch on
+  // (its own axis lies along it), the interleaved pairs.
+  struct ChildMaps {
+    std::vector<Box6> boxes;
+    std::vector<Axes> stretch;
+    std::array<AxisMap, 3> maps;
+    std::vector<size_t> pattern_box;  // per pattern, the index of its (first) box
+    std::vector<int> partner;         // per pattern, its interleaved partner or -1 (Partners)
+    std::vector<double> pair_start;
+  };
+  ChildMaps MapsOf(const LabelRule& r) const {
+    const Vec3& L = ScopeOf(r);
+    ChildMaps cm;
+    std::vector<Box6>& boxes = cm.boxes;
+    std::vector<Axes> can, tiled;
+    auto add = [&](const Box6& b, double yaw, const bool along[3]) {
+      boxes.push_back(b);
+      can.push_back({}), tiled.push_back({});
+      for (int k = 0; k < 3; ++k) can.back()[static_cast<size_t>(k)] = !along[k] && OwnAxis(yaw, k, kStretchTurn) >= 0;
+    };
+    const bool none[3] = {false, false, false};
+    std::vector<size_t>& pattern_box = cm.pattern_box;
+    for (const Placement& s : r.singles) add(BoxOf(s), s.yaw, none);
+    cm.partner = Partners(r, L, cm.pair_start);
+    for (size_t pi = 0; pi < r.patterns.size(); ++pi) {
+      const Pattern& p = r.patterns[pi];
+      bool along[3] = {false, false, false};
+      for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
+      Vec3 start;
+      const bool paired = cm.partner[pi] >= 0;
+      if (paired) start[p.axis[0]] = cm.pair_start[pi];
+      if (!paired && !Tiles(p, L, start)) {
+        // A row of fixed count: each member is a rigid child of the map
+        // (RepeatRow), the first standing for the pattern.
+        pattern_box.push_back(boxes.size());
+        for (int j = 0; j < (p.dims == 2 ? p.count[1] : 1); ++j) {
+          for (int i = 0; i < p.count[0]; ++i) {
+            Box6 b = BoxOf(p.first);
+            b[p.axis[0]] += i * p.step[0], b[3 + p.axis[0]] += i * p.step[0];
+            if (p.dims == 2) b[p.axis[1]] += j * p.step[1], b[3 + p.axis[1]] += j * p.step[1];
+            add(b, p.first.yaw, along);
+          }
+        }
+        continue;
+      }
+      pattern_box.push_back(boxes.size());
+      add(BoxOf(p), p.first.yaw, along);
+      for (int i = 0; i < p.dims; ++i) {
+        const int a = p.axis[i];
+        tiled.back()[static_cast<size_t>(a)] = true;
+        boxes.back()[static_cast<size_t>(a)] = start[a];
+        boxes.back()[static_cast<size_t>(3 + a)] = start[a] + p.count[i] * p.step[i];
+      }
+    }
+    cm.maps = AxisMaps(boxes, can, tiled, L, Tiny(), 0.25, cm.stretch);
+    return cm;
+  }
+
   ast::Decl RuleDecl(const LabelRule& r) {
     ast::Decl d;
     d.kind = ast::DeclKind::Rule;
@@ -547,54 +607,15 @@ class Builder {
         body.push_back(Push(std::move(own)));
       }
     }
-    // The children's boxes, which axes each can stretch on (its own axis
-    // lies along it) and the patterns' tiled spans: the maps of r's scope.
     const bool attach = OneSize(r.label);
     const Vec3& L = ScopeOf(r);
-    std::vector<Box6> boxes;
-    std::vector<Axes> can, tiled;
-    auto add = [&](const Box6& b, double yaw, const bool along[3]) {
-      boxes.push_back(b);
-      can.push_back({}), tiled.push_back({});
-      for (int k = 0; k < 3; ++k) can.back()[static_cast<size_t>(k)] = !along[k] && OwnAxis(yaw, k, kStretchTurn) >= 0;
-    };
-    const bool none[3] = {false, false, false};
-    std::vector<size_t> pattern_box;  // per pattern, the index of its (first) box
-    for (const Placement& s : r.singles) add(BoxOf(s), s.yaw, none);
-    std::vector<double> pair_start;
-    const std::vector<int> partner = Partners(r, L, pair_start);
-    for (size_t pi = 0; pi < r.patterns.size(); ++pi) {
-      const Pattern& p = r.patterns[pi];
-      bool along[3] = {false, false, false};
-      for (int i = 0; i < p.dims; ++i) along[p.axis[i]] = true;
-      Vec3 start;
-      const bool paired = partner[pi] >= 0;
-      if (paired) start[p.axis[0]] = pair_start[pi];
-      if (!paired && !Tiles(p, L, start)) {
-        // A row of fixed count: each member is a rigid child of the map
-        // (RepeatRow), the first standing for the pattern.
-        pattern_box.push_back(boxes.size());
-        for (int j = 0; j < (p.dims == 2 ? p.count[1] : 1); ++j) {
-          for (int i = 0; i < p.count[0]; ++i) {
-            Box6 b = BoxOf(p.first);
-            b[p.axis[0]] += i * p.step[0], b[3 + p.axis[0]] += i * p.step[0];
-            if (p.dims == 2) b[p.axis[1]] += j * p.step[1], b[3 + p.axis[1]] += j * p.step[1];
-            add(b, p.first.yaw, along);
-          }
-        }
-        continue;
-      }
-      pattern_box.push_back(boxes.size());
-      add(BoxOf(p), p.first.yaw, along);
-      for (int i = 0; i < p.dims; ++i) {
-        const int a = p.axis[i];
-        tiled.back()[static_cast<size_t>(a)] = true;
-        boxes.back()[static_cast<size_t>(a)] = start[a];
-        boxes.back()[static_cast<size_t>(3 + a)] = start[a] + p.count[i] * p.step[i];
-      }
-    }
-    std::vector<Axes> stretch;
-    const std::array<AxisMap, 3> maps = AxisMaps(boxes, can, tiled, L, Tiny(), 0.25, stretch);
+    const ChildMaps cm = MapsOf(r);
+    const std::vector<size_t>& pattern_box = cm.pattern_box;
+    const std::vector<int>& partner = cm.partner;
+    const std::vector<double>& pair_start = cm.pair_start;
+    const std::vector<Box6>& boxes = cm.boxes;
+    const std::vector<Axes>& stretch = cm.stretch;
+    const std::array<AxisMap, 3>& maps = cm.maps;
     auto follower = [&](size_t i) {
       Follower f;
       f.attach = attach;
