@@ -52,17 +52,6 @@ AxisMap::AxisMap(double length, const std::vector<Interval>& rigid, const std::v
   }
   zones_.clear();
   total_ = 0;
-  // The gaps between the rigid blocks and the scope's ends; the widest (and
-  // those as wide, within eps) share the resize equally.
-  std::vector<Interval> gaps;
-  double at = 0;
-  for (const Interval& b : blocks) {
-    gaps.push_back({at, b.lo});
-    at = std::max(at, b.hi);
-  }
-  gaps.push_back({at, length});
-  double widest = 0;
-  for (const Interval& g : gaps) widest = std::max(widest, g.hi - g.lo);
   if (blocks.empty()) {
     // Only stretching children: what all of them cover takes the resize (a
     // panel 0.3 in from both sides of a wall stays 0.3 in, beams 180 long
@@ -82,6 +71,17 @@ AxisMap::AxisMap(double length, const std::vector<Interval>& rigid, const std::v
     total_ = 1;
     return;
   }
+  // The gaps between the rigid blocks and the scope's ends; the widest (and
+  // those as wide, within eps) share the resize equally.
+  std::vector<Interval> gaps;
+  double at = 0;
+  for (const Interval& b : blocks) {
+    gaps.push_back({at, b.lo});
+    at = std::max(at, b.hi);
+  }
+  gaps.push_back({at, length});
+  double widest = 0;
+  for (const Interval& g : gaps) widest = std::max(widest, g.hi - g.lo);
   if (widest <= eps) {
     crowded_ = true;
     zones_.push_back({0, length, 1});

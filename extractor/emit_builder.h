@@ -217,6 +217,8 @@ class Builder {
   }
 
   static ast::ExprPtr Name(const std::string& n) { return ast::MakeName(n); }
+  // scope.sx, scope.sy or scope.sz.
+  static ast::ExprPtr ScopeSize(int k) { return Name(std::string("scope.s") + kAxisName[k]); }
   static ast::ExprPtr Str(const std::string& s) {
     auto e = std::make_unique<ast::Expr>();
     e->kind = ast::ExprKind::String;
@@ -447,7 +449,7 @@ class Builder {
       if (diff == 0 || mean->kind == ast::ExprKind::Number) {
         s.push_back(diff == 0 ? std::move(mean) : Num(size[k]));
       } else {
-        s.push_back(Bin(diff > 0 ? ast::Op::Add : ast::Op::Sub, std::move(mean), Num(std::fabs(diff))));
+        s.push_back(Plus(std::move(mean), diff));
       }
     }
     out.push_back(Op("s", std::move(s)));

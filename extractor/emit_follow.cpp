@@ -12,12 +12,6 @@ ast::ExprPtr Builder::ShareNumber(double c) {
   return e;
 }
 
-namespace {
-
-ast::ExprPtr ScopeSize(int k) { return ast::MakeName(std::string("scope.s") + kAxisName[k]); }
-
-}  // namespace
-
 ast::ExprPtr Builder::Plus(ast::ExprPtr e, double d) const {
   d = Round(d);
   return d == 0 ? std::move(e) : Bin(d > 0 ? ast::Op::Add : ast::Op::Sub, std::move(e), Num(std::fabs(d)));
@@ -25,9 +19,11 @@ ast::ExprPtr Builder::Plus(ast::ExprPtr e, double d) const {
 
 ast::ExprPtr Builder::Offset(int k, double o, double c, double L, bool linear) const {
   if (L <= Tiny()) return Num(o);
-  // A scaled axis: the share is o / L inside the scope.
-  if (linear) c = o <= 0 ? 0 : o >= L ? 1 : -1;
-  if (c < 0) return Round(o) == 0 ? Num(0) : Bin(ast::Op::Div, Bin(ast::Op::Mul, ScopeSize(k), Num(o)), Num(L));
+  if (linear) {
+    // A scaled axis: the share is o / L inside the scope (0 before it, 1 beyond).
+    if (o > 0 && o < L) return Round(o) == 0 ? Num(0) : Bin(ast::Op::Div, Bin(ast::Op::Mul, ScopeSize(k), Num(o)), Num(L));
+    c = o <= 0 ? 0 : 1;
+  }
   c = std::round(c * 1e4) / 1e4;
   if (c == 0) return Num(o);
   if (c == 1) return Plus(ScopeSize(k), o - L);

@@ -411,11 +411,11 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
     if (cell.parts[i].Size(k) > cell.parts[largest].Size(k)) largest = i;
   }
   std::vector<char> float_wall(cell.parts.size(), 0);
-  bool any_wall = false;
+  bool any_float = false;
   for (size_t i = 0; i < cell.parts.size(); ++i) {
     const FacadeCell& p = cell.parts[i];
     float_wall[i] = p.wall() && (Walled(face, p) || p.Size(k) >= widest_item - cut_eps_);
-    any_wall |= float_wall[i] != 0;
+    any_float |= float_wall[i] != 0;
   }
   // The repeats first, then the fixed parts between them: a repeat's attrs
   // take the plain names (`bay_width` for a storey's bays, not for the
@@ -464,7 +464,7 @@ ast::Element Builder::SplitOf(const MassingFace& face, const FacadeCell& cell, i
     if (Round(hi - lo) <= 0) continue;
     // Fixed parts beside a repeat; with none, the walls float (else the
     // largest part), so the split fills any size.
-    const bool floats = runs.empty() && (any_wall ? float_wall[i] != 0 : i == largest);
+    const bool floats = runs.empty() && (any_float ? float_wall[i] != 0 : i == largest);
     ast::ExprPtr size = Num(hi - lo);
     if (role == kFacade && k == 1 && !runs.empty() && i < runs[0].first && i == 0 && !p.wall()) {
       size = Name(AddAttr("ground_floor_height", hi - lo, "height of the ground floor"));

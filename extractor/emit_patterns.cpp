@@ -44,11 +44,8 @@ std::vector<ast::Element> Builder::TileBody(const Pattern& p, const Vec3& tile_s
       // tile, so the members stay evenly spaced when the tiles stretch.
       t.push_back(Offset(k, o, (c[k] - tile_start[k]) / step[k], step[k], false));
     } else if (tiled[k] && std::fabs(off_middle) <= tol) {
-      double back = c[k] - f.origin[k] - off_middle;
-      auto half = Bin(ast::Op::Div, Name(std::string("scope.s") + kAxisName[k]), Num(2));
-      t.push_back(std::fabs(Round(back)) > 0
-                      ? Bin(back > 0 ? ast::Op::Sub : ast::Op::Add, std::move(half), Num(std::fabs(back)))
-                      : std::move(half));
+      const double back = c[k] - f.origin[k] - off_middle;
+      t.push_back(Plus(Bin(ast::Op::Div, ScopeSize(k), Num(2)), -back));
     } else {
       t.push_back(Num(o));
     }
@@ -121,7 +118,7 @@ ast::Element Builder::RepeatRow(const Pattern& p, const std::string& step_attr, 
   auto step_expr = [&]() -> ast::ExprPtr {
     const double d = std::round(ds * 1e4) / 1e4;
     if (d == 0) return Name(step_attr);
-    auto grown = Bin(ast::Op::Sub, Name(std::string("scope.s") + kAxisName[k]), Num(L[k]));
+    auto grown = Bin(ast::Op::Sub, ScopeSize(k), Num(L[k]));
     if (d != 1) grown = Bin(ast::Op::Mul, std::move(grown), ShareNumber(d));
     return Bin(ast::Op::Add, Name(step_attr), std::move(grown));
   };
