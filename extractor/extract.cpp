@@ -310,7 +310,7 @@ bool TryOneMassing(Extraction& e, const std::string& out_dir, const std::string&
     inner.massing_again = false;
     inner.massing_force = true;
     inner.massing_measure = false;
-    inner.footprints = ms.outline.size() > 4 ? Footprints::Polygon : Footprints::Rectangle;
+    inner.footprints = ms.footprint;
     inner.stem = stem;
     inner.load.up = "y";
     std::string inner_error;

@@ -602,14 +602,8 @@ Fit RectangleFootprint(const Model& m, const Frame& f, double eps, double flat, 
   return Fit::Found;
 }
 
-// The rectilinear polygon the walls enclose (outline.h), in the lot frame
-// of its box.
-Fit PolygonFootprint(const Model& m, const Frame& f, double eps, double flat, Massing& ms) {
-  WallOutline o;
-  if (!FindWallOutline(m, f, eps, flat, o)) {
-    ms.why = o.why;
-    return Fit::Refused;
-  }
+// The lot of an outline (outline.h) in the frame f: the frame of its box.
+void SetLot(const WallOutline& o, const Frame& f, Massing& ms) {
   double lo[2] = {1e300, 1e300}, hi[2] = {-1e300, -1e300};
   for (const auto& p : o.corners) {
     for (int k = 0; k < 2; ++k) {
@@ -623,6 +617,31 @@ Fit PolygonFootprint(const Model& m, const Frame& f, double eps, double flat, Ma
   ms.lot.size = {hi[0] - lo[0], o.eave - o.ground, hi[1] - lo[1]};
   ms.outline.clear();
   for (const auto& p : o.corners) ms.outline.push_back({p[0] - lo[0], p[1] - lo[1]});
+}
+
+// The rectilinear polygon the walls enclose, in the lot frame of its box.
+Fit PolygonFootprint(const Model& m, const Frame& f, double eps, double flat, Massing& ms) {
+  WallOutline o;
+  if (!FindWallOutline(m, f, eps, flat, o)) {
+    ms.why = o.why;
+    return Fit::Refused;
+  }
+  SetLot(o, f, ms);
+  return Fit::Found;
+}
+
+// The convex polygon of walls that leave the heading (a round tower), in the
+// lot frame of its first edge.
+Fit ConvexFootprint(const Model& m, const Frame& f, double eps, double flat, Massing& ms) {
+  WallOutline o;
+  double yaw = 0;
+  if (!FindConvexOutline(m, f, eps, flat, o, yaw)) {
+    ms.why = o.why;
+    return Fit::Refused;
+  }
+  Frame lot;
+  lot.SetYaw(WrapDegrees(yaw));
+  SetLot(o, lot, ms);
   return Fit::Found;
 }
 
@@ -637,10 +656,17 @@ double Massing::Outside(double x, double z) const {
     const auto& a = outline[i];
     const auto& b = outline[(i + 1) % n];
     if ((a[1] > z) != (b[1] > z) && x < a[0] + (z - a[1]) * (b[0] - a[0]) / (b[1] - a[1])) in = !in;
-    // The distance along each axis to the edge's box (edges run along x or z).
-    const double dx = std::max({0.0, std::min(a[0], b[0]) - x, x - std::max(a[0], b[0])});
-    const double dz = std::max({0.0, std::min(a[1], b[1]) - z, z - std::max(a[1], b[1])});
-    best = std::min(best, std::max(dx, dz));
+    const double ex = b[0] - a[0], ez = b[1] - a[1];
+    if (ex == 0 || ez == 0) {
+      // The distance along each axis to the edge's box (an edge along x or z).
+      const double dx = std::max({0.0, std::min(a[0], b[0]) - x, x - std::max(a[0], b[0])});
+      const double dz = std::max({0.0, std::min(a[1], b[1]) - z, z - std::max(a[1], b[1])});
+      best = std::min(best, std::max(dx, dz));
+    } else {
+      // The distance to a slanted edge.
+      const double u = std::clamp(((x - a[0]) * ex + (z - a[1]) * ez) / (ex * ex + ez * ez), 0.0, 1.0);
+      best = std::min(best, std::hypot(x - a[0] - u * ex, z - a[1] - u * ez));
+    }
   }
   return in ? 0.0 : best;
 }
@@ -666,23 +692,36 @@ std::vector<Massing> FindMassings(const Model& m, const Segmentation& seg, const
   // roof as parts placed as they are), then the rectangle between the four
   // sides' largest walls.
   Massing poly;
-  if (which != Footprints::Rectangle && PolygonFootprint(m, f, eps, flat, poly) == Fit::Found &&
-      poly.outline.size() > 4 && FitMassing(m, seg, d, eps, flat, poly) == Fit::Found) {
+  auto asked = [which](Footprints k) { return which == Footprints::Any || which == k; };
+  if (asked(Footprints::Polygon) && PolygonFootprint(m, f, eps, flat, poly) == Fit::Found && poly.outline.size() > 4 &&
+      FitMassing(m, seg, d, eps, flat, poly) == Fit::Found) {
     poly.found = true;
+    poly.footprint = Footprints::Polygon;
     out.push_back(std::move(poly));
     poly = Massing();
   }
+  // A convex polygon with slanted edges (a round or many-sided tower).
+  Massing convex;
+  if (asked(Footprints::Convex) && ConvexFootprint(m, f, eps, flat, convex) == Fit::Found &&
+      FitMassing(m, seg, d, eps, flat, convex) == Fit::Found) {
+    convex.found = true;
+    convex.footprint = Footprints::Convex;
+    out.push_back(std::move(convex));
+    convex = Massing();
+  }
   Massing rect;
-  if (which == Footprints::Polygon) {
-    rect.why = "no polygon of more than four corners";
+  if (!asked(Footprints::Rectangle)) {
+    rect.why = "not a rectangle";
   } else if (RectangleFootprint(m, f, eps, flat, rect) == Fit::Found &&
              FitMassing(m, seg, d, eps, flat, rect) == Fit::Found) {
     rect.found = true;
+    rect.footprint = Footprints::Rectangle;
     out.push_back(std::move(rect));
   }
   if (out.empty()) {
     out.emplace_back();
-    out.back().why = rect.why + (poly.why.empty() ? std::string() : "; over the walls' polygon: " + poly.why);
+    out.back().why = rect.why + (poly.why.empty() ? std::string() : "; over the walls' polygon: " + poly.why) +
+                     (convex.why.empty() ? std::string() : "; over their convex hull: " + convex.why);
   }
   return out;
 }

@@ -56,6 +56,7 @@ struct MassingFace {
 };
 
 enum class RoofKind { None, Flat, Gable, Hip, Pyramid, Shed };
+enum class Footprints { Any, Polygon, Convex, Rectangle };
 
 struct Massing {
   bool found = false;
@@ -67,6 +68,7 @@ struct Massing {
   // far side, each next corner clockwise in (x, z) (the rectangle is
   // (0, D), (W, D), (W, 0), (0, 0)); face i stands on edge i.
   std::vector<std::array<double, 2>> outline;
+  Footprints footprint = Footprints::Any;  // the hypothesis it is
   std::vector<MassingFace> faces;
   RoofKind roof = RoofKind::None;
   double roof_angle = 0;
@@ -89,10 +91,10 @@ struct Massing {
 };
 
 // The footprint hypotheses that hold, best first: the rectilinear polygon
-// the walls enclose when it has more than four corners, then the rectangle
-// of the four largest walls (`which` may leave either out); when none
-// holds, one that is not found, with why.
-enum class Footprints { Any, Polygon, Rectangle };
+// the walls enclose when it has more than four corners, the convex polygon
+// of walls that leave the heading, then the rectangle of the four largest
+// walls (`which` other than Any asks for one of them); when none holds, one
+// that is not found, with why.
 std::vector<Massing> FindMassings(const Model& m, const Segmentation& seg, const Discovery& d, const Params& params,
                                   Footprints which = Footprints::Any);
 // The first of them.

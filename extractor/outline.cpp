@@ -6,6 +6,8 @@
 #include <cmath>
 #include <map>
 
+#include "runtime/geometry/polygons.h"
+
 namespace sg::extract {
 
 using geo::Vec3;
@@ -267,6 +269,129 @@ bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, Wa
     }
     out.eave = std::min(out.eave, top);
   }
+  return true;
+}
+
+namespace {
+
+// The corners of a hull (counter-clockwise in (x, z)) less those within
+// `flat` of the line through their neighbours, until none is.
+void DropStraightCorners(std::vector<geo::Vec2>& hull, double flat) {
+  for (bool dropped = true; dropped && hull.size() > 3;) {
+    dropped = false;
+    for (size_t i = 0; i < hull.size() && hull.size() > 3; ++i) {
+      const geo::Vec2& a = hull[(i + hull.size() - 1) % hull.size()];
+      const geo::Vec2& b = hull[i];
+      const geo::Vec2& c = hull[(i + 1) % hull.size()];
+      const double len = std::hypot(c.x - a.x, c.y - a.y);
+      const double off = len > 0 ? std::fabs((c.x - a.x) * (b.y - a.y) - (c.y - a.y) * (b.x - a.x)) / len : 0;
+      if (off <= flat) {
+        hull.erase(hull.begin() + static_cast<std::ptrdiff_t>(i));
+        dropped = true;
+      }
+    }
+  }
+}
+
+}  // namespace
+
+bool FindConvexOutline(const Model& m, const Frame& heading, double eps, double flat, WallOutline& out, double& yaw) {
+  // The upright triangles (normal within about 10 degrees of level).
+  const double level = std::sin(10 * kPi / 180);
+  std::vector<uint32_t> upright;
+  std::vector<geo::Vec2> plan;
+  double ground = 1e300;
+  for (const Vec3& p : m.positions) ground = std::min(ground, p.y);
+  for (uint32_t t = 0; t < m.triangles.size(); ++t) {
+    const auto& tri = m.triangles[t];
+    const Vec3 n = geo::Cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]);
+    const double twice = geo::Length(n);
+    if (twice <= 0 || std::fabs(n.y) > level * twice) continue;
+    upright.push_back(t);
+    // Where the walls stand: a band or a sill proud of its wall higher up
+    // is no corner of the footprint.
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& p = m.positions[tri[k]];
+      if (p.y <= ground + eps) plan.push_back({p.x, p.z});
+    }
+  }
+  std::vector<geo::Vec2> hull = geo::ConvexHull(plan);
+  DropStraightCorners(hull, flat);
+  if (hull.size() < 3) {
+    out.why = "no upright walls round a plan";
+    return false;
+  }
+  // Clockwise in (x, z), as the lot's corners run.
+  std::reverse(hull.begin(), hull.end());
+  const size_t n = hull.size();
+  const Vec3 hx = heading.Axis(0), hz = heading.Axis(2);
+  bool slanted = false;
+  size_t first = 0;
+  double facing = -2;
+  for (size_t i = 0; i < n; ++i) {
+    const geo::Vec2 &a = hull[i], &b = hull[(i + 1) % n];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    // The outward normal (-dz, dx) of a clockwise edge, against the heading.
+    const double nx = -(b.y - a.y) / len, nz = (b.x - a.x) / len;
+    const double along_x = nx * hx.x + nz * hx.z, along_z = nx * hz.x + nz * hz.z;
+    slanted = slanted || std::min(std::fabs(along_x), std::fabs(along_z)) > std::sin(kPi / 180);
+    if (along_z > facing) facing = along_z, first = i;
+  }
+  if (!slanted) {
+    out.why = "its edges run along the walls' heading";
+    return false;
+  }
+  std::rotate(hull.begin(), hull.begin() + static_cast<std::ptrdiff_t>(first), hull.end());
+  // Each upright triangle's area goes to the edge whose plane it lies in.
+  std::vector<double> area(n, 0), top(n, -1e300);
+  for (uint32_t t : upright) {
+    const auto& tri = m.triangles[t];
+    for (size_t i = 0; i < n; ++i) {
+      const geo::Vec2 &a = hull[i], &b = hull[(i + 1) % n];
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      bool in = true;
+      double hi = -1e300;
+      for (int k = 0; k < 3 && in; ++k) {
+        const Vec3& p = m.positions[tri[k]];
+        const double along = ((p.x - a.x) * (b.x - a.x) + (p.z - a.y) * (b.y - a.y)) / len;
+        const double off = ((b.x - a.x) * (p.z - a.y) - (b.y - a.y) * (p.x - a.x)) / len;
+        in = std::fabs(off) <= flat && along >= -eps && along <= len + eps;
+        hi = std::max(hi, p.y);
+      }
+      if (!in) continue;
+      area[i] += 0.5 * geo::Length(geo::Cross(m.positions[tri[1]] - m.positions[tri[0]],
+                                              m.positions[tri[2]] - m.positions[tri[0]]));
+      top[i] = std::max(top[i], hi);
+      break;
+    }
+  }
+  double eave = 1e300;
+  for (size_t i = 0; i < n; ++i) eave = std::min(eave, top[i]);
+  const double height = eave - ground;
+  if (height <= eps) {
+    out.why = "no wall stands on every edge of the hull";
+    return false;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const geo::Vec2 &a = hull[i], &b = hull[(i + 1) % n];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    if (area[i] < kMinCover * len * height) {
+      out.why = fmt::format("the wall on edge {} of the {}-cornered hull covers {:.0f}% of it", i, n,
+                            100 * area[i] / (len * height));
+      return false;
+    }
+  }
+  const geo::Vec2 &a = hull[0], &b = hull[1 % n];
+  yaw = std::atan2(-(b.y - a.y), b.x - a.x) * 180 / kPi;
+  Frame lot;
+  lot.SetYaw(yaw);
+  out.corners.clear();
+  for (const geo::Vec2& p : hull) {
+    const Vec3 l = lot.ToLocal({p.x, 0, p.y});
+    out.corners.push_back({l.x, l.z});
+  }
+  out.ground = ground;
+  out.eave = eave;
   return true;
 }
 

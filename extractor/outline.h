@@ -32,6 +32,18 @@ struct WallOutline {
 
 bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, WallOutline& out);
 
+// A convex footprint whose edges need not run along the walls' heading (a
+// round or many-sided tower, a block with a slanted side): the convex hull in
+// plan of the upright triangles' corners on the ground (within `eps` of the
+// model's lowest point), less the corners within `flat` of the line through
+// their neighbours. Every edge must have wall in its plane (within `flat`)
+// over 30 % of it up to the eave, and one edge at least must leave the
+// heading's axes (else the rectilinear hypotheses hold it). The first edge is
+// the one facing nearest the heading's +z; `yaw` is its heading, and the
+// corners are in the frame of that yaw at the world origin (the first edge
+// along +x on the far side, each next corner clockwise, as WallOutline's).
+bool FindConvexOutline(const Model& m, const Frame& heading, double eps, double flat, WallOutline& out, double& yaw);
+
 // Which way a wall faces, from its unit normal's x and z in a frame: +x, -x,
 // +z, -z (0 to 3) within about 10 degrees, else -1. Shared with the
 // rectangle's wall planes (massing.cpp).

@@ -88,6 +88,29 @@ std::vector<Instance> Instances(const Mesh& m) {
   return out;
 }
 
+// The x axis of a start shape's scope: its lot's first edge (as the runtime
+// takes it), the world's x for a box.
+Vec3 ScopeAxis(const StartShape& s) {
+  const auto& f = s.footprint;
+  for (size_t i = 0; i < f.size(); ++i) {
+    const Vec3 e = f[(i + 1) % f.size()] - f[i];
+    if (geo::Length(e) > 1e-12) return geo::Normalized(e);
+  }
+  return {1, 0, 0};
+}
+
+// A mesh turned about y so that `ex` is its x axis (z across it, as the
+// runtime's lot frame).
+Mesh InScope(Mesh m, const Vec3& ex) {
+  const Vec3 ez{-ex.z, 0, ex.x};
+  for (size_t v = 0; v + 2 < m.positions.size(); v += 3) {
+    const Vec3 p{m.positions[v], m.positions[v + 1], m.positions[v + 2]};
+    m.positions[v] = static_cast<float>(geo::Dot(p, ex));
+    m.positions[v + 2] = static_cast<float>(geo::Dot(p, ez));
+  }
+  return m;
+}
+
 // Do two instances touch: boxes within eps, and a corner or edge midpoint of
 // one within eps of a triangle of the other?
 bool Touch(const Instance& a, const Instance& b, double eps) {
@@ -229,7 +252,10 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
       for (const Diagnostic& diag : r->diagnostics) std::cout << "  derive: " << diag.message << "\n";
     }
     ASSERT_TRUE(a.ok() && b.ok());
-    const std::vector<Instance> ia = Instances(a.mesh), ib = Instances(b.mesh);
+    // Measured in the start scope's axes: a lot's scope runs along its first
+    // edge (a round tower's need not run along the world's x).
+    const Vec3 ex = ScopeAxis(ScopeStart(*c.program, *sc));
+    const std::vector<Instance> ia = Instances(InScope(a.mesh, ex)), ib = Instances(InScope(b.mesh, ex));
     // Boxes.
     Vec3 alo{1e300, 1e300, 1e300}, ahi{-1e300, -1e300, -1e300}, blo = alo, bhi = ahi;
     for (const Instance& i : ia) {

@@ -391,6 +391,57 @@ TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
   EXPECT_NE(x.e.massing.why.find("more than one footprint"), std::string::npos) << x.e.massing.why;
 }
 
+// Blocks on convex lots with slanted edges (a regular octagon, a long
+// hexagon, a trapezoid): the footprint found is the lot's polygon, corner for
+// corner, the grammar written derives the block again, and widened by
+// --scope (along its lot's first edge) it is the source derived on that
+// widened lot: every face stretches with its edge.
+TEST(Footprints, ConvexLotsWithSlantedEdgesComeBackAsTheirPolygon) {
+  const fs::path dir = TestDir();
+  const std::string block =
+      std::string("@StartRule\nLot --> extrude(6) comp(f) { side : Wall | top : Roof. | bottom : NIL }\n") + kBlockWall;
+  std::string octagon;
+  for (int k = 0; k < 8; ++k) {
+    const double a = (22.5 + 45.0 * k) * 3.14159265358979323846 / 180;
+    octagon += fmt::format("{}{:.6f},{:.6f}", k ? " " : "", 8 * std::cos(a), 8 * std::sin(a));
+  }
+  struct Case {
+    const char* name;
+    std::string lot;
+    size_t corners;
+  } cases[] = {
+      {"octagon", octagon, 8}, {"hexagon", "0,0 12,0 16,5 12,10 0,10 -4,5", 6}, {"trapezoid", "0,0 14,0 10,9 0,9", 4}};
+  for (const Case& k : cases) {
+    Extracted x = DeriveAndExtract(dir, k.name, block, k.lot);
+    ASSERT_TRUE(x.e.massing_kept) << k.name << ": " << x.e.stages.back().summary;
+    EXPECT_EQ(x.e.massing.footprint, extract::Footprints::Convex) << k.name;
+    const auto corners = x.e.massing.Footprint();
+    ASSERT_EQ(corners.size(), k.corners) << k.name;
+    StartShape lot;
+    std::string error;
+    ASSERT_TRUE(ParseLot(k.lot, {}, lot.footprint, error)) << error;
+    for (const geo::Vec3& p : lot.footprint) {
+      double nearest = 1e300;
+      for (const auto& c : corners) nearest = std::min(nearest, std::hypot(c[0] - p.x, c[1] - p.z));
+      EXPECT_LE(nearest, 1e-4) << k.name << " corner " << p.x << "," << p.z;
+    }
+    DerivesItsInput(x, k.name);
+    // Widened: the extracted grammar on its scope 1.5 times as wide, the
+    // source on the lot that gives (all its faces alike, so the lot's first
+    // corner does not matter to it).
+    std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
+    std::unique_ptr<ir::Program> src = Compile((dir / (std::string(k.name) + "_source.sg")).string());
+    ASSERT_TRUE(ex && src) << k.name;
+    const std::optional<geo::Vec3> sc = RecordedScope(*ex);
+    ASSERT_TRUE(sc.has_value()) << k.name;
+    const StartShape wide = ScopeStart(*ex, {1.5 * sc->x, sc->y, sc->z});
+    StartShape wide_lot;
+    wide_lot.footprint = wide.footprint;
+    auto [chamfer, hausdorff] = Distance(DeriveOn(*src, wide_lot), DeriveOn(*ex, wide));
+    EXPECT_LE(hausdorff, 1e-3) << k.name << " widened";
+  }
+}
+
 // More CGA-style sources (bench/grammars/, examples/): each comes back in the
 // massing form with its roof operation, and derives like its source on a
 // wider, a deeper and another lot and two storeys taller (Chamfer <= 0.5 %,
