@@ -778,10 +778,7 @@ int RunRoundtrip(const RoundtripArgs& args, std::ostream& out, std::ostream& err
     // placement form's, may well have a massing of its own).
     again.massing = eo.massing && first.massing_kept;
     // And over the same kind of footprint (a rectangle's derivation may have a polygon of its own).
-    if (first.massing_kept) {
-      again.footprints =
-          first.massing.outline.size() > 4 ? extract::Footprints::Polygon : extract::Footprints::Rectangle;
-    }
+    if (first.massing_kept) again.footprints = first.massing.footprint;
     extract::UpAxis up = extract::UpAxis::Y;
     if (!extract::ResolveUp(a.model, a.up, up, error)) return fail(error);
     again.load.up = up == extract::UpAxis::Z ? "z" : "y";

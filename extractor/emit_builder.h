@@ -145,6 +145,9 @@ class Builder {
   std::string RoleName(const FacadeCell& cell) const;
   std::vector<ast::Element> WallBody() const;
   bool AllWalled(const MassingFace& face, const FacadeCell& cell) const;
+  // Whether a face's several walls look unlike one surface: neither one
+  // colour nor one projected texture shows them as they were.
+  bool UnlikeWalls(const MassingFace& face);
   ast::Part RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   double RoundRatio(double r) const;
   std::string TileKey(const FacadeCell& split, const FacadeRun& run) const;

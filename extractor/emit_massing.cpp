@@ -121,6 +121,14 @@ bool Builder::Walled(const MassingFace& face, const FacadeCell& cell) const {
   return true;
 }
 
+bool Builder::UnlikeWalls(const MassingFace& face) {
+  if (face.walls.size() < 2) return false;
+  const geo::Scope scope = FrameScope(face.frame);
+  SurfaceLook look = LookOf(m_, seg_, d_, face.walls, &scope, cut_eps_);
+  if (look.material >= 0 && TexturePath(look.material).empty()) look.material = -1;
+  return look.found && !look.one_colour && (look.material < 0 || look.agreement < 0.99);
+}
+
 bool Builder::AllWalled(const MassingFace& face, const FacadeCell& cell) const {
   if (cell.wall()) return Walled(face, cell);
   for (const FacadeCell& p : cell.parts) {
@@ -539,8 +547,11 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
     // A face whose walls leave openings in the cells between its parts (a
     // curtain wall of panes and spandrels) has no background: its walls are
-    // parts like the others, cut into the splits.
-    if (!f.walls.empty() && f.shared_walls.empty() && !AllWalled(f, trees[i])) {
+    // parts like the others, cut into the splits. So has a face of several
+    // walls that no one colour or projected texture shows as they were (two
+    // storeys textured apart): each is its own part, not the whole face one
+    // asset of its own.
+    if (!f.walls.empty() && f.shared_walls.empty() && (!AllWalled(f, trees[i]) || UnlikeWalls(f))) {
       for (int n : f.walls) {
         const geo::Bounds b = NodeBox(n, f.frame);
         FacadeItem item;
@@ -741,15 +752,17 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (ast::Decl& r : look_rules_) all.push_back(std::move(r));
   MergeEqualRules(all);
   InlineChains(all, label_rules);
-  for (ast::Decl& r : all) {
-    if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
-  }
   std::set<std::string> label_names;
   for (ast::Decl& r : label_rules) {
     label_names.insert(r.name);
     all.push_back(std::move(r));
   }
   MergeEqualRules(all, label_names);
+  // The faces grouped by selector once every rule that prints alike is one
+  // (two faces whose walls are labels that place one asset are one facade).
+  for (ast::Decl& r : all) {
+    if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
+  }
   rules_ = std::move(all);
   return Finish(rules_.size());
 }

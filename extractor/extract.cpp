@@ -261,7 +261,16 @@ bool TryOneMassing(Extraction& e, const std::string& out_dir, const std::string&
   }
   const double chamfer = 100 * cmp.chamfer / std::max(cmp.diagonal, 1e-300),
                hausdorff = 100 * cmp.hausdorff / std::max(cmp.diagonal, 1e-300);
-  if (keep && !options.massing_force && (chamfer > kMassingChamfer || hausdorff > kMassingHausdorff)) {
+  // A roof that its operation makes within FitRoof's tolerance (a hand-made
+  // hip whose ridge bends near a notch) may put the derivation as far from
+  // the model as the roof lies from its parts, the mean a fifth of that;
+  // only when those parts are the roof, area for area (not a roof that
+  // takes the low plant standing on it).
+  const bool roof_is_parts = ms.roof != RoofKind::None && std::fabs(ms.roof_cover - 1) <= kRoofCover;
+  const double roof = roof_is_parts ? 100 * ms.roof_deviation / std::max(cmp.diagonal, 1e-300) : 0;
+  const double max_hausdorff = std::max(kMassingHausdorff, kRoofSlack * roof),
+               max_chamfer = std::max(kMassingChamfer, 0.2 * max_hausdorff);
+  if (keep && !options.massing_force && (chamfer > max_chamfer || hausdorff > max_hausdorff)) {
     why = fmt::format("its derivation lies {:.3g}% (Chamfer) and {:.3g}% (Hausdorff) of the diagonal from the model", chamfer,
                       hausdorff);
     keep = false;

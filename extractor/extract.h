@@ -40,7 +40,10 @@ struct Extraction {
 
 // How near the massing form's derivation must lie to the model to be kept,
 // in percent of the diagonal (well inside the round-trip gate's 0.2 and 1).
-constexpr double kMassingChamfer = 0.01, kMassingHausdorff = 0.05;
+// A fitted roof's own deviation (both ways, FitRoof) widens the Hausdorff
+// bound to kRoofSlack times it, and the Chamfer bound to a fifth of that,
+// when the parts on the roof have its area within kRoofCover.
+constexpr double kMassingChamfer = 0.01, kMassingHausdorff = 0.05, kRoofSlack = 1.1, kRoofCover = 0.02;
 
 // How far each label's members lie from the copies of its representative the
 // grammar derives for them: the largest over its members, per label.

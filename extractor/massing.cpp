@@ -250,6 +250,7 @@ void FitRoof(const Model& m, const Segmentation& seg, const Discovery& d, Massin
           ms.roof_angle = angle;
           ms.roof_edge = edge;
           ms.roof_deviation = dev;
+          ms.roof_cover = on_area / std::max(geo::Area(roof), 1e-300);
         }
       }
     }

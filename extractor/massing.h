@@ -76,6 +76,7 @@ struct Massing {
   std::vector<int> roof_nodes;  // what the roof operation derives
   int roof_label = -1, gable_label = -1;
   double roof_deviation = 0;    // the roof's distance to its parts, both ways
+  double roof_cover = 0;        // the area of the parts on it over the roof's (1: they are the roof)
   // Roof ends welded to a wall (world triangles, nine numbers each), made by
   // the roof operation with the rest of the roof, and the nodes they are in.
   std::vector<double> roof_ends;

@@ -108,6 +108,54 @@ std::vector<double> Lines(const std::vector<Stretch>& walls, bool along_x, doubl
   return out;
 }
 
+// The stretches set back (by up to `depth`) behind a wall facing the same
+// way whose span covers theirs: a door or a window recessed in that wall,
+// not a wall of the plan.
+void DropRecesses(double depth, double eps, std::vector<Stretch>& walls) {
+  std::vector<Stretch> kept;
+  for (const Stretch& s : walls) {
+    bool recessed = false;
+    for (const Stretch& w : walls) {
+      // Out of the building is +offset for sides 0 and 2, -offset for 1 and 3.
+      const double ahead = (w.offset - s.offset) * (s.side % 2 == 0 ? 1 : -1);
+      recessed = recessed || (w.side == s.side && ahead > eps && ahead <= depth && w.lo <= s.lo + eps &&
+                              w.hi >= s.hi - eps && w.hi - w.lo > s.hi - s.lo);
+    }
+    if (!recessed) kept.push_back(s);
+  }
+  walls = std::move(kept);
+}
+
+// Whether a wall stretch ends on the line of a wall across it that reaches
+// it: at its start (lo) or its end (hi).
+bool EndsOn(const Stretch& s, bool at_hi, const std::vector<Stretch>& walls, double eps) {
+  const double end = at_hi ? s.hi : s.lo;
+  for (const Stretch& w : walls) {
+    if ((w.side < 2) != (s.side < 2) && std::fabs(w.offset - end) <= eps && s.offset >= w.lo - eps &&
+        s.offset <= w.hi + eps)
+      return true;
+  }
+  return false;
+}
+
+// The short stretches that join two walls end to end (the returns of a
+// recess or a jog in the plan, shorter than a wall on its own), added to the
+// walls until no more join.
+void AddJogs(std::vector<Stretch> short_walls, double eps, std::vector<Stretch>& walls) {
+  for (bool added = true; added;) {
+    added = false;
+    for (auto it = short_walls.begin(); it != short_walls.end();) {
+      if (EndsOn(*it, false, walls, eps) && EndsOn(*it, true, walls, eps)) {
+        walls.push_back(*it);
+        it = short_walls.erase(it);
+        added = true;
+      } else {
+        ++it;
+      }
+    }
+  }
+}
+
 // Whether the nearest wall from (x, z) along one way faces away from the
 // point, as a wall of the building around it does (way: +x, -x, +z, -z).
 bool FacesOut(const std::vector<Stretch>& walls, double x, double z, int way, double eps) {
@@ -207,15 +255,19 @@ bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, Wa
   }
   const double extent = std::max(hi[0] - lo[0], hi[1] - lo[1]);
   // A wall stands on the ground, is at least a twentieth of the plan long
-  // (not a pilaster or a reveal), and its triangles cover its stretch.
+  // (not a pilaster or a reveal) or joins two walls end to end (a recess's
+  // return), is not set back behind a wall that covers it (a door's
+  // recess), and its triangles cover its stretch.
   const double min_length = std::max(4 * eps, 0.05 * extent);
-  std::vector<Stretch> walls;
+  std::vector<Stretch> walls, short_walls;
   for (const Stretch& s : Stretches(m, f, flat, std::max(eps, 0.02 * m.diagonal))) {
     const double length = s.hi - s.lo, height = s.top - ground;
-    if (s.bottom <= ground + eps && height > eps && length >= min_length && s.area >= kMinCover * length * height) {
-      walls.push_back(s);
+    if (s.bottom <= ground + eps && height > eps && length > 2 * eps && s.area >= kMinCover * length * height) {
+      (length >= min_length ? walls : short_walls).push_back(s);
     }
   }
+  DropRecesses(0.1 * extent, eps, walls);
+  AddJogs(short_walls, eps, walls);
   const std::vector<double> xs = Lines(walls, true, flat), zs = Lines(walls, false, flat);
   if (xs.size() < 2 || zs.size() < 2) {
     out.why = "no walls on two lines each way";

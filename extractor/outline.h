@@ -4,12 +4,14 @@
 // From geometry alone, in a frame whose axes are the walls' heading: the
 // upright triangles facing +x, -x, +z or -z are gathered into planes (within
 // `flat`), each plane into stretches along it; a stretch is a wall when it
-// stands on the ground, is long enough, and its triangles cover at least
-// 30 % of it up to its top. The plan is cut into the cells between those
-// walls' lines, and a cell is inside when the nearest wall each way along x
-// and z faces out of it; a cell some walls call inside and others outside
-// refuses the hypothesis. The inside cells must make one polygon without
-// holes; its corners are the footprint.
+// stands on the ground, is long enough (or joins two walls end to end, a
+// recess's return), is not set back behind a wall that covers its span (a
+// recessed door), and its triangles cover at least 30 % of it up to its top.
+// The plan is cut into the cells between those walls' lines, and a cell is
+// inside when the nearest wall each way along x and z faces out of it; a
+// cell some walls call inside and others outside refuses the hypothesis.
+// The inside cells must make one polygon without holes; its corners are the
+// footprint.
 #pragma once
 
 #include <array>

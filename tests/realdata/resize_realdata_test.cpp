@@ -20,9 +20,10 @@
 //     renumbers its own; its pairs are left out and counted).
 // The box is checked per model. The share of contacts kept over all models
 // is gated at the 95 % (kContactFloor; single models fall below it,
-// and are printed), the rows kept at the figure reached (kRowFloor, three
+// and are printed), the rows kept at the figure reached (kRowFloor, five
 // short of every row: a regression fails, the target is not claimed). The
-// rows not kept are printed.
+// rows not kept are printed. RESIZE_ONLY=<part of a name> runs those models
+// alone (and gates nothing over all), RESIZE_VERBOSE=1 lists lost pairs.
 #include <fmt/format.h>
 #include <unistd.h>
 #include <gtest/gtest.h>
@@ -50,7 +51,7 @@ namespace fs = std::filesystem;
 using geo::Vec3;
 
 constexpr double kContactFloor = 0.95;
-constexpr size_t kRowFloor = 29;  // of the 32 rows the models have
+constexpr size_t kRowFloor = 31;  // of the 36 rows the models have
 
 struct Instance {
   std::string rule;
@@ -224,6 +225,10 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
   std::vector<std::string> models;
   for (const auto& e : fs::recursive_directory_iterator(DataDir() / "meshes")) {
     const std::string ext = e.path().extension().string();
+    // RESIZE_ONLY=<part of a name> looks at those models alone (the gates
+    // over all models are then not asked).
+    const char* only = std::getenv("RESIZE_ONLY");
+    if (only && e.path().filename().string().find(only) == std::string::npos) continue;
     if (ext == ".obj" || ext == ".glb" || ext == ".off") models.push_back(e.path().string());
   }
   std::sort(models.begin(), models.end());
@@ -338,6 +343,7 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
   std::cout << fmt::format(
       "{} models; rows kept {} of {} ({} within 1 %); contacts kept {} of {} ({:.1f} %, target 95 %)\n", models.size(),
       rows_kept, all_rows, rows_strict, all_kept, all_pairs, 100 * share);
+  if (std::getenv("RESIZE_ONLY")) return;
   EXPECT_GE(share, kContactFloor);
   EXPECT_GE(rows_kept, kRowFloor);
 }

@@ -335,10 +335,11 @@ void DerivesItsInput(const Extracted& x, const std::string& name) {
 
 constexpr const char* kBlockWall = "Wall --> split(y) { ~1 : Plaster. | 1 : t(0, 0, -0.2) Band. | ~1 : Plaster. }\n";
 
-// Blocks on rectilinear lots that are not rectangles (U, T, stepped): the
-// footprint found is the lot's polygon, corner for corner, and the grammar
-// written derives the block again. An L whose faces facing one way differ
-// takes them by index. Two blocks apart are not one footprint.
+// Blocks on rectilinear lots that are not rectangles (U, T, stepped, a
+// shallow recess): the footprint found is the lot's polygon, corner for
+// corner, and the grammar written derives the block again. An L whose faces
+// facing one way differ takes them by index (its door, recessed in a wall,
+// is no wall of the plan). Two blocks apart are not one footprint.
 TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
   const fs::path dir = TestDir();
   const std::string block =
@@ -349,7 +350,9 @@ TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
     size_t corners;
   } cases[] = {{"U", "0,0 18,0 18,12 12,12 12,5 6,5 6,12 0,12", 8},
                {"T", "0,0 6,0 6,8 14,8 14,12 -8,12 -8,8 0,8", 8},
-               {"stepped", "0,0 12,0 12,4 8,4 8,8 4,8 4,12 0,12", 8}};
+               {"stepped", "0,0 12,0 12,4 8,4 8,8 4,8 4,12 0,12", 8},
+               // A recess whose returns (0.8) are shorter than a wall on its own.
+               {"recess", "0,0 20,0 20,10 13,10 13,9.2 7,9.2 7,10 0,10", 8}};
   for (const Case& k : cases) {
     Extracted x = DeriveAndExtract(dir, k.name, block, k.lot);
     ASSERT_TRUE(x.e.massing_kept) << k.name << ": " << x.e.stages.back().summary;
@@ -366,12 +369,12 @@ TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
     }
     DerivesItsInput(x, k.name);
   }
-  // An L whose first edge's face has a door: that face and the other one
-  // facing the same way differ, so comp(f) takes each by its index.
+  // An L whose inner face (its third edge's) has a door: that face and the
+  // other one facing the same way differ, so comp(f) takes each by its index.
   {
     const std::string door =
         std::string(
-            "@StartRule\nLot --> extrude(6) comp(f) { 1 : Entrance | side : Wall | top : Roof. | bottom : NIL }\n") +
+            "@StartRule\nLot --> extrude(6) comp(f) { 3 : Entrance | side : Wall | top : Roof. | bottom : NIL }\n") +
         kBlockWall +
         "Entrance --> split(x) { ~1 : Wall | 2 : split(y) { 2.5 : t(0, 0, -0.3) Door. | ~1 : Plaster. } | ~1 : Wall "
         "}\n";
@@ -389,6 +392,37 @@ TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
   Extracted x = DeriveAndExtract(dir, "apart", apart, "0,0 30,0 30,10 0,10");
   EXPECT_FALSE(x.e.massing_kept);
   EXPECT_NE(x.e.massing.why.find("more than one footprint"), std::string::npos) << x.e.massing.why;
+}
+
+// A block whose walls are two storeys of different colours (no one colour
+// or projected texture shows a face): each face is cut into its two walls,
+// every face is one facade rule (`side`), no face becomes an asset of its
+// own, and widened by --scope it is the source on the widened lot.
+TEST(Footprints, FacesOfUnlikeWallsAreCutIntoThem) {
+  const fs::path dir = TestDir();
+  const std::string block =
+      "@StartRule\nLot --> extrude(7) comp(f) { side : Wall | top : Roof. | bottom : NIL }\n"
+      "Wall --> split(y) { ~1 : color(\"#b03030\") Lower. | 2.5 : color(\"#3030b0\") Upper. }\n";
+  Extracted x = DeriveAndExtract(dir, "storeys", block, "0,0 12,0 12,8 0,8");
+  ASSERT_TRUE(x.e.massing_kept) << x.e.stages.back().summary;
+  std::ifstream in(x.grammar);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(std::regex_search(text, std::regex("comp\\(f\\) \\{ side : (\\w+) \\|"))) << text;
+  EXPECT_TRUE(std::regex_search(text, std::regex("split\\(y\\) \\{ ~[0-9.]+ : [^|]*\\| 2\\.5 : "))) << text;
+  for (const auto& e : fs::directory_iterator(dir / "storeys" / "assets" / "storeys")) {
+    EXPECT_EQ(e.path().filename().string().find("Facade"), std::string::npos) << e.path();
+  }
+  DerivesItsInput(x, "storeys");
+  std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
+  std::unique_ptr<ir::Program> src = Compile((dir / "storeys_source.sg").string());
+  ASSERT_TRUE(ex && src);
+  const std::optional<geo::Vec3> sc = RecordedScope(*ex);
+  ASSERT_TRUE(sc.has_value());
+  const StartShape wide = ScopeStart(*ex, {1.5 * sc->x, sc->y, sc->z});
+  StartShape wide_lot;
+  wide_lot.footprint = wide.footprint;
+  auto [chamfer, hausdorff] = Distance(DeriveOn(*src, wide_lot), DeriveOn(*ex, wide));
+  EXPECT_LE(hausdorff, 1e-3) << "widened";
 }
 
 // Blocks on convex lots with slanted edges (a regular octagon, a long
