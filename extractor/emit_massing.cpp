@@ -763,6 +763,7 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (ast::Decl& r : all) {
     if (r.kind == ast::DeclKind::Rule && r.name == "Mass") GroupFaces(face_of, r.body->elements.back());
   }
+  CompactNames(all, {"Facade", "SideFacade", "BackFacade"});
   rules_ = std::move(all);
   return Finish(rules_.size());
 }

@@ -1,6 +1,7 @@
 // Passes over the rules of an extracted grammar (emit_rules.h).
 #include "extractor/emit_rules.h"
 
+#include <algorithm>
 #include <functional>
 #include <map>
 
@@ -77,6 +78,38 @@ void MergeEqualRules(std::vector<ast::Decl>& rules, const std::set<std::string>&
       kept.push_back(std::move(r));
     }
     rules = std::move(kept);
+  }
+}
+
+void CompactNames(std::vector<ast::Decl>& rules, const std::set<std::string>& bases) {
+  std::set<std::string> taken;
+  std::map<std::string, std::vector<std::pair<int, std::string>>> family;
+  for (const ast::Decl& r : rules) {
+    const std::string base = NameBase(r.name);
+    if (r.kind == ast::DeclKind::Rule && bases.count(base)) {
+      const int number = r.name.size() > base.size() ? std::stoi(r.name.substr(base.size())) : 1;
+      family[base].push_back({number, r.name});
+    } else {
+      taken.insert(r.name);
+    }
+  }
+  std::map<std::string, std::string> to;
+  for (auto& [base, names] : family) {
+    std::sort(names.begin(), names.end());
+    int next = 1;
+    for (const auto& [number, name] : names) {
+      std::string want;
+      do {
+        want = next == 1 ? base : base + std::to_string(next);
+        ++next;
+      } while (taken.count(want));
+      if (want != name) to[name] = want;
+    }
+  }
+  if (to.empty()) return;
+  for (ast::Decl& r : rules) {
+    if (r.kind == ast::DeclKind::Rule && to.count(r.name)) r.name = to.at(r.name);
+    if (r.body) RenameIn(*r.body, to);
   }
 }
 

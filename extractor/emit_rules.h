@@ -22,6 +22,12 @@ std::string NameBase(const std::string& name);
 // asset too, while a `Door` and a `Window` that place one asset stay two.
 void MergeEqualRules(std::vector<ast::Decl>& rules, const std::set<std::string>& labels = {});
 
+// The rules of each family in `bases` (`Facade`, `Facade2`, ... by
+// NameBase) renumbered from the base up in their order, where merging left
+// gaps (`Facade2` alone is `Facade`); a name another declaration has is
+// skipped.
+void CompactNames(std::vector<ast::Decl>& rules, const std::set<std::string>& bases);
+
 // `A --> B` where B is called from A alone (among `rules` and `others`): A
 // takes B's body (`Roof --> Roof2`, `Roof2 --> color(...)` is
 // `Roof --> color(...)`). Only rules of `rules` are inlined.
