@@ -17,11 +17,17 @@
 //     the diagonal) at the original size, and how many still touch when wide.
 //     Instances correspond by (rule, ordinal) among the rules whose instance
 //     count the widening does not change (a pattern that gains copies
-//     renumbers its own; its pairs are left out and counted).
+//     renumbers its own; its pairs are left out and counted);
+//   - seams: points along each such instance's open edges (a quarter, half
+//     and three quarters along) that lie on another instance at the
+//     original size, and how many still do when wide. A pair keeps its
+//     contact with one point touching; a seam that opens elsewhere (a hole
+//     in a roof where a stretched plane meets rigid ones) shows here.
 // The box is checked per model. The share of contacts kept over all models
 // is gated at the 95 % (kContactFloor; single models fall below it,
 // and are printed), the rows kept at the figure reached (kRowFloor, five
-// short of every row: a regression fails, the target is not claimed). The
+// short of every row: a regression fails, the target is not claimed), the
+// seam points likewise (kSeamFloor). The
 // rows not kept are printed. RESIZE_ONLY=<part of a name> runs those models
 // alone (and gates nothing over all), RESIZE_VERBOSE=1 lists lost pairs.
 #include <fmt/format.h>
@@ -52,6 +58,10 @@ using geo::Vec3;
 
 constexpr double kContactFloor = 0.95;
 constexpr size_t kRowFloor = 31;  // of the 36 rows the models have
+// Seam points kept over all models: the figure reached (87.7 %), a floor
+// against regression; not a target met (an asset stretched whole, a roof
+// slab's ring or a hip's trapezoid, opens where rigid neighbours meet it).
+constexpr double kSeamFloor = 0.87;
 
 struct Instance {
   std::string rule;
@@ -132,6 +142,76 @@ bool Touch(const Instance& a, const Instance& b, double eps) {
   };
   return near(a, b) || near(b, a);
 }
+
+// The open edges of an instance (edges of one of its triangles that no other
+// of its triangles shares, by their corners' positions), as (triangle, edge)
+// in triangle order: a derivation of the same rule instance at another size
+// has the same triangles in the same order, so the same list names the
+// corresponding edges.
+std::vector<std::pair<uint32_t, int>> OpenEdges(const Instance& in) {
+  using Key = std::array<float, 6>;
+  auto key = [&](uint32_t t, int k) {
+    const Vec3 &a = in.triangles[t][static_cast<size_t>(k)], &b = in.triangles[t][static_cast<size_t>((k + 1) % 3)];
+    Key p{static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z),
+          static_cast<float>(b.x), static_cast<float>(b.y), static_cast<float>(b.z)};
+    Key q{p[3], p[4], p[5], p[0], p[1], p[2]};
+    return std::min(p, q);
+  };
+  std::map<Key, int> uses;
+  for (uint32_t t = 0; t < in.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) ++uses[key(t, k)];
+  }
+  std::vector<std::pair<uint32_t, int>> out;
+  for (uint32_t t = 0; t < in.triangles.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      if (uses[key(t, k)] == 1) out.push_back({t, k});
+    }
+  }
+  return out;
+}
+
+// Points along an open edge: a quarter, half and three quarters of the way.
+std::array<Vec3, 3> EdgeSamples(const Instance& in, std::pair<uint32_t, int> e) {
+  const Vec3& a = in.triangles[e.first][static_cast<size_t>(e.second)];
+  const Vec3& b = in.triangles[e.first][static_cast<size_t>((e.second + 1) % 3)];
+  return {a + (b - a) * 0.25, a + (b - a) * 0.5, a + (b - a) * 0.75};
+}
+
+// The instances near a point, from a grid over their boxes.
+struct Near {
+  Near(const std::vector<Instance>& in, double cell) : in_(in), cell_(cell) {
+    for (size_t i = 0; i < in.size(); ++i) {
+      const auto lo = Cell(in[i].lo), hi = Cell(in[i].hi);
+      for (int64_t x = lo[0]; x <= hi[0]; ++x)
+        for (int64_t y = lo[1]; y <= hi[1]; ++y)
+          for (int64_t z = lo[2]; z <= hi[2]; ++z) grid_[{x, y, z}].push_back(i);
+    }
+  }
+  // Whether an instance other than `self` has surface within eps of p.
+  bool Sealed(const Vec3& p, size_t self, double eps) const {
+    auto it = grid_.find(Cell(p));
+    if (it == grid_.end()) return false;
+    for (size_t i : it->second) {
+      const Instance& o = in_[i];
+      if (i == self || p.x < o.lo.x - eps || p.y < o.lo.y - eps || p.z < o.lo.z - eps || p.x > o.hi.x + eps ||
+          p.y > o.hi.y + eps || p.z > o.hi.z + eps)
+        continue;
+      for (const auto& u : o.triangles) {
+        if (geo::Length(p - geo::ClosestOnTriangle(p, u[0], u[1], u[2])) <= eps) return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  std::array<int64_t, 3> Cell(const Vec3& p) const {
+    return {static_cast<int64_t>(std::floor(p.x / cell_)), static_cast<int64_t>(std::floor(p.y / cell_)),
+            static_cast<int64_t>(std::floor(p.z / cell_))};
+  }
+  const std::vector<Instance>& in_;
+  double cell_;
+  std::map<std::array<int64_t, 3>, std::vector<size_t>> grid_;
+};
 
 struct Row {
   std::string rule;
@@ -234,9 +314,10 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
   std::sort(models.begin(), models.end());
   // Per process: two runs at once (a local suite beside CI's) must not share it.
   const fs::path tmp = fs::path(testing::TempDir()) / fmt::format("resize_wider_{}", ::getpid());
-  std::cout << fmt::format("{:<34} {:>6} {:>6} {:>6}  {:>9} {:>9}  {:>8} {:>6} {:>6}  {}\n", "model", "width", "height",
-                           "depth", "rows kept", "1% strict", "touching", "kept", "share", "pairs left out");
-  size_t all_pairs = 0, all_kept = 0, all_rows = 0, rows_kept = 0, rows_strict = 0;
+  std::cout << fmt::format("{:<34} {:>6} {:>6} {:>6}  {:>9} {:>9}  {:>8} {:>6} {:>6}  {:>6} {:>6}  {}\n", "model", "width",
+                           "height", "depth", "rows kept", "1% strict", "touching", "kept", "share", "seams", "kept",
+                           "pairs left out");
+  size_t all_pairs = 0, all_kept = 0, all_rows = 0, rows_kept = 0, rows_strict = 0, all_seams = 0, all_seams_kept = 0;
   for (const std::string& path : models) {
     const std::string name = fs::path(path).filename().string();
     SCOPED_TRACE(name);
@@ -327,25 +408,55 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
         if (!still && std::getenv("RESIZE_VERBOSE")) std::cout << "  lost " << ia[i].rule << " - " << ia[j].rule << "\n";
       }
     }
+    // Seams: the points along each matched instance's open edges that lie
+    // on another instance at the original size (a roof plane against the
+    // next, a panel against its wall) and still do when wide. A contact of
+    // one point is kept by Touch even where the rest of the seam opens.
+    const Near near_a(ia, 0.02 * geo::Length(ahi - alo)), near_b(ib, 0.02 * geo::Length(bhi - blo));
+    size_t seams = 0, seams_kept = 0;
+    for (size_t i = 0; i < ia.size(); ++i) {
+      if (match[i] < 0) continue;
+      const Instance& wide = ib[static_cast<size_t>(match[i])];
+      if (wide.triangles.size() != ia[i].triangles.size()) continue;
+      for (const auto& e : OpenEdges(ia[i])) {
+        const std::array<Vec3, 3> pa = EdgeSamples(ia[i], e), pb = EdgeSamples(wide, e);
+        for (size_t k = 0; k < 3; ++k) {
+          if (!near_a.Sealed(pa[k], i, eps)) continue;
+          ++seams;
+          const bool sealed = near_b.Sealed(pb[k], static_cast<size_t>(match[i]), 1.5 * eps);
+          seams_kept += sealed;
+          if (!sealed && std::getenv("RESIZE_VERBOSE"))
+            std::cout << fmt::format("  seam lost: {} at ({:.3g}, {:.3g}, {:.3g})\n", ia[i].rule, pa[k].x, pa[k].y, pa[k].z);
+        }
+      }
+    }
+    all_seams += seams;
+    all_seams_kept += seams_kept;
     all_pairs += pairs;
     all_kept += kept;
     all_rows += rows_here;
     rows_kept += kept_rows;
     rows_strict += strict;
-    std::cout << fmt::format("{:<34} {:>6.3f} {:>6.3f} {:>6.3f}  {:>4}/{:<4} {:>9}  {:>8} {:>6} {:>5.1f}%  {}\n", name,
-                             w, h, d, kept_rows, rows_here, strict, pairs, kept, pairs ? 100.0 * kept / pairs : 100.0,
-                             left_out)
+    std::cout << fmt::format("{:<34} {:>6.3f} {:>6.3f} {:>6.3f}  {:>4}/{:<4} {:>9}  {:>8} {:>6} {:>5.1f}%  {:>6} {:>5.1f}%  {}\n",
+                             name, w, h, d, kept_rows, rows_here, strict, pairs, kept,
+                             pairs ? 100.0 * kept / pairs : 100.0, seams,
+                             seams ? 100.0 * static_cast<double>(seams_kept) / static_cast<double>(seams) : 100.0, left_out)
               << std::flush;
     fs::remove_all(out);
   }
   fs::remove_all(tmp);
   const double share = all_pairs ? static_cast<double>(all_kept) / static_cast<double>(all_pairs) : 1.0;
+  const double seam_share =
+      all_seams ? static_cast<double>(all_seams_kept) / static_cast<double>(all_seams) : 1.0;
   std::cout << fmt::format(
-      "{} models; rows kept {} of {} ({} within 1 %); contacts kept {} of {} ({:.1f} %, target 95 %)\n", models.size(),
-      rows_kept, all_rows, rows_strict, all_kept, all_pairs, 100 * share);
+      "{} models; rows kept {} of {} ({} within 1 %); contacts kept {} of {} ({:.1f} %, target 95 %); seam points kept "
+      "{} of {} ({:.1f} %)\n",
+      models.size(), rows_kept, all_rows, rows_strict, all_kept, all_pairs, 100 * share, all_seams_kept, all_seams,
+      100 * seam_share);
   if (std::getenv("RESIZE_ONLY")) return;
   EXPECT_GE(share, kContactFloor);
   EXPECT_GE(rows_kept, kRowFloor);
+  EXPECT_GE(seam_share, kSeamFloor);
 }
 
 }  // namespace
