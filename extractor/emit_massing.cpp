@@ -617,7 +617,23 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   // Facades: one rule per distinct face (its cuts and its wall).
   std::vector<ast::Element> mass;
   ast::Element comp = Block("comp", {"f"});
-  std::map<std::string, std::string> facade_rule;
+  // Faces of one cut, wall and projection (within a thousandth of its size:
+  // a round tower's faces measure their texture's offset apart by 1e-4) are
+  // one facade rule.
+  struct FacadeKey {
+    std::string cut;
+    const SurfaceLook* look = nullptr;
+    std::string name;
+  };
+  std::vector<SurfaceLook> looks(faces);
+  std::vector<FacadeKey> facade_rule;
+  auto same_projection = [](const SurfaceLook& a, const SurfaceLook& b) {
+    if ((a.material >= 0) != (b.material >= 0)) return false;
+    if (a.material < 0) return true;
+    const double tu = 1e-3 * std::fabs(a.width), tv = 1e-3 * std::fabs(a.height);
+    return a.material == b.material && std::fabs(a.width - b.width) <= tu && std::fabs(a.off_u - b.off_u) <= tu &&
+           std::fabs(a.height - b.height) <= tv && std::fabs(a.off_v - b.off_v) <= tv;
+  };
   const char* facade_base[4] = {"Facade", "SideFacade", "BackFacade", "SideFacade"};
   std::vector<std::vector<ast::Element>> face_body(faces);
   for (size_t i = 0; i < faces; ++i) {
@@ -628,7 +644,8 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     std::vector<int> wall_nodes = f.walls;
     wall_nodes.insert(wall_nodes.end(), f.shared_walls.begin(), f.shared_walls.end());
     const geo::Scope face_scope = FrameScope(f.frame);
-    SurfaceLook look = LookOf(m_, seg_, d_, wall_nodes, &face_scope, cut_eps_);
+    SurfaceLook& look = looks[i];
+    look = LookOf(m_, seg_, d_, wall_nodes, &face_scope, cut_eps_);
     if (look.material >= 0 && TexturePath(look.material).empty()) look.material = -1;
     std::vector<ast::Element>& body = face_body[i];
     if (trees[i].wall() && look.found && !look.one_colour && (look.material < 0 || look.agreement < 0.99)) {
@@ -640,16 +657,16 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     }
     wall_terminal_ = Looked(wall_terminal_, look);
     if (!trees[i].wall() || !wall_terminal_.empty()) {
-      std::string key = trees[i].signature + "/" + wall_terminal_;
-      if (look.material >= 0) key += fmt::format("/{}x{}+{}+{}", NumText(look.width), NumText(look.height),
-                                                 NumText(look.off_u), NumText(look.off_v));
-      auto it = facade_rule.find(key);
+      const std::string key = trees[i].signature + "/" + wall_terminal_;
+      auto it = std::find_if(facade_rule.begin(), facade_rule.end(), [&](const FacadeKey& k) {
+        return k.cut == key && same_projection(*k.look, look);
+      });
       std::string name;
       if (it != facade_rule.end()) {
-        name = it->second;
+        name = it->name;
       } else {
         name = NewRuleName(base);
-        facade_rule[key] = name;
+        facade_rule.push_back({key, &look, name});
         std::vector<ast::Element> cells = CellBody(f, trees[i], kFacade);
         if (look.material >= 0) cells.insert(cells.begin(), Projection(look));
         rules_.push_back(Rule(name, std::move(cells)));

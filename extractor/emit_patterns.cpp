@@ -206,7 +206,8 @@ std::vector<int> Builder::Partners(const LabelRule& r, const Vec3& L, std::vecto
   std::vector<int> partner(n, -1);
   start.assign(n, 0);
   const double ins = params_[ParamId::Ins];
-  auto row = [](const Pattern& p) { return p.dims == 1 && std::fabs(p.yaw_step) <= 1e-9 && p.count[0] >= 2; };
+  // Rows that do not turn, as Tiles takes them (the step rounded as written).
+  auto row = [&](const Pattern& p) { return p.dims == 1 && std::fabs(Round(p.yaw_step)) == 0 && p.count[0] >= 2; };
   for (size_t i = 0; i < n; ++i) {
     const Pattern& a = r.patterns[i];
     if (partner[i] >= 0 || !row(a)) continue;
