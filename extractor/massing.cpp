@@ -488,6 +488,30 @@ void ClassifyNodes(const Model& m, const Segmentation& seg, const Discovery& d, 
   }
 }
 
+// A residual node's rule places its children: none of them is placed again
+// (a block on a roof that no roof operation derives goes to the residual
+// after its children were classified, as part of the roof).
+void DropPlacedTwice(const Discovery& d, Massing& ms) {
+  std::set<int> under;
+  std::vector<int> stack;
+  for (int n : ms.residual) {
+    for (int c : d.nodes[static_cast<size_t>(n)].children) stack.push_back(c);
+  }
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    if (!under.insert(n).second) continue;
+    for (int c : d.nodes[static_cast<size_t>(n)].children) stack.push_back(c);
+  }
+  if (under.empty()) return;
+  auto drop = [&](std::vector<int>& v) {
+    v.erase(std::remove_if(v.begin(), v.end(), [&](int n) { return under.count(n) > 0; }), v.end());
+  };
+  drop(ms.residual);
+  drop(ms.roof_nodes);
+  drop(ms.bottom_nodes);
+}
+
 // The roof's kind and labels, and the labels of the walls and the bottom.
 void SettleRoof(const Model& m, const Segmentation& seg, const Discovery& d, double eps, Massing& ms) {
   for (MassingFace& face : ms.faces) {
@@ -500,8 +524,10 @@ void SettleRoof(const Model& m, const Segmentation& seg, const Discovery& d, dou
   if (ms.roof == RoofKind::None) {
     for (int n : ms.roof_nodes) ms.residual.push_back(n);
     ms.roof_nodes.clear();
+    DropPlacedTwice(d, ms);
     return;
   }
+  DropPlacedTwice(d, ms);
   std::vector<int> vertical, sloped;
   for (int n : ms.roof_nodes) {
     const Component& c = seg.components[static_cast<size_t>(d.nodes[static_cast<size_t>(n)].component)];

@@ -2,9 +2,10 @@
 // (ctest label `realdata`). Each model is extracted and its grammar derived
 // on its recorded start scope and on one 1.5 times as wide (what `derive
 // --scope` does). Printed per model, measured in this run:
-//   - the wide box against the original: 1.5 times as wide (2 %), no higher
-//     or deeper, so no triangle lies outside the widened box (checked per
-//     model);
+//   - the wide box against the original: 1.5 times as wide (2 %), no
+//     deeper, and no higher but for pitched roof planes and gable ends (a
+//     roof operation at its pitch rises over a wider footprint; nothing flat
+//     lies above the original top), checked per model;
 //   - rows: a rule's instances whose centres line up along x (or z) at one
 //     height and depth (or x), three or more evenly spaced. Each row of the
 //     original is found again in the wide mesh (one along z by its rank, as
@@ -58,7 +59,7 @@ using geo::Vec3;
 
 constexpr double kContactFloor = 0.95;
 constexpr size_t kRowFloor = 31;  // of the 36 rows the models have
-// Seam points kept over all models: the figure reached (87.7 %), a floor
+// Seam points kept over all models: the figure reached (87.8 %), a floor
 // against regression; not a target met (an asset stretched whole, a roof
 // slab's ring or a hip's trapezoid, opens where rigid neighbours meet it).
 constexpr double kSeamFloor = 0.87;
@@ -354,7 +355,22 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     const double h = (bhi.y - blo.y) / std::max(ahi.y - alo.y, 1e-12);
     const double d = (bhi.z - blo.z) / std::max(ahi.z - alo.z, 1e-12);
     EXPECT_NEAR(w, 1.5, 0.03);
-    EXPECT_LE(h, 1.0001);
+    // No higher, but for a pitched roof: a roof operation at its pitch over a
+    // wider footprint rises (a hip's ridge with its shorter side). What lies
+    // above the original top must be sloped or upright (roof planes, gable
+    // ends), never flat: a slab or a flat roof that rose would be a part
+    // flown off.
+    EXPECT_GE(blo.y, alo.y - 1e-4 * (ahi.y - alo.y));
+    size_t flat_above = 0;
+    for (const Instance& i : ib) {
+      if (i.hi.y <= ahi.y + 1e-4 * (ahi.y - alo.y)) continue;
+      for (const auto& t : i.triangles) {
+        const Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]);
+        const double len = geo::Length(n);
+        if (len > 0 && std::fabs(n.y) > 0.999 * len && std::max({t[0].y, t[1].y, t[2].y}) > ahi.y) ++flat_above;
+      }
+    }
+    EXPECT_EQ(flat_above, 0u) << "flat triangles above the original top";
     EXPECT_LE(d, 1.0001);
     const double eps = 1e-3 * geo::Length(ahi - alo);
     // Rows: found again at the same rule, height and depth.

@@ -425,6 +425,27 @@ TEST(Footprints, FacesOfUnlikeWallsAreCutIntoThem) {
   EXPECT_LE(hausdorff, 1e-3) << "widened";
 }
 
+// A box standing on a flat roof with a sign on its side (its child in the
+// instance tree): the flat roof does not derive it, so it is placed as it
+// is, and its rule places the sign; the sign, classified with the roof
+// before, is not placed a second time (each triangle derived once).
+TEST(Footprints, APartOnTheRoofIsPlacedOnceWithItsChildren) {
+  const fs::path dir = TestDir();
+  const std::string block =
+      "@StartRule\nLot --> extrude(6) comp(f) { side : Wall | top : Top | bottom : NIL }\n"
+      "Wall --> color(\"#cccccc\")\n"
+      "Top --> [ color(\"#888888\") Deck. ] t(3, 0, 2) s(4, 2, 3) Plant\n"
+      "Plant --> [ primitiveCube() color(\"#555555\") Box. ] t(0, 0.2, 0) s(scope.sx, 1.2, 0) t(0, 0, -0.01) "
+      "primitiveQuad() color(\"#aa2222\") Sign.\n";
+  Extracted x = DeriveAndExtract(dir, "plant", block, "0,0 12,0 12,8 0,8");
+  ASSERT_TRUE(x.e.massing_kept) << x.e.stages.back().summary;
+  EXPECT_EQ(x.e.massing.residual.size(), 1u);
+  std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
+  ASSERT_TRUE(ex);
+  EXPECT_EQ(DeriveOn(*ex, RecordedStart(*ex)).triangle_count(), x.input.triangle_count());
+  DerivesItsInput(x, "plant");
+}
+
 // Blocks on convex lots with slanted edges (a regular octagon, a long
 // hexagon, a trapezoid): the footprint found is the lot's polygon, corner for
 // corner, the grammar written derives the block again, and widened by
