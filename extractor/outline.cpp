@@ -285,11 +285,13 @@ bool FindWallOutline(const Model& m, const Frame& f, double eps, double flat, Wa
       const double x = 0.5 * (xs[i] + xs[i + 1]), z = 0.5 * (zs[j] + zs[j + 1]);
       int votes = 0;
       for (int way = 0; way < 4; ++way) votes += FacesOut(walls, x, z, way, eps) ? 1 : 0;
-      if (votes != 0 && votes != 4) {
+      // Three ways of four: a wing against a block whose wall runs on
+      // through the junction (a wall inside the plan) sees that wall one way.
+      if (votes == 2) {
         out.why = fmt::format("the walls do not close round the plan at ({:.4g}, {:.4g})", x, z);
         return false;
       }
-      in[i][j] = votes == 4;
+      in[i][j] = votes >= 3;
     }
   }
   std::vector<Corner> loop;

@@ -8,8 +8,9 @@
 // recess's return), is not set back behind a wall that covers its span (a
 // recessed door), and its triangles cover at least 30 % of it up to its top.
 // The plan is cut into the cells between those walls' lines, and a cell is
-// inside when the nearest wall each way along x and z faces out of it; a
-// cell some walls call inside and others outside refuses the hypothesis.
+// inside when the nearest wall three ways of the four along x and z faces
+// out of it (a wall inside the plan, where a wing meets a block, is seen one
+// way), outside when one or none does; two of four refuses the hypothesis.
 // The inside cells must make one polygon without holes; its corners are the
 // footprint.
 #pragma once

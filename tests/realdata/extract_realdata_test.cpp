@@ -127,5 +127,33 @@ TEST(RealData, Easy3dBuildingScanIsSegmented) {
   EXPECT_EQ(r.e.model.up, extract::UpAxis::Z);
 }
 
+// Footprints that are not rectangles, kept in the massing form (issue #14),
+// each over its polygon of so many corners: a plan with a shallow recess
+// and a hip roof, one with a wing whose junction wall runs on through the
+// plan, a chamfered corner, a 32-sided round tower.
+TEST(RealData, PolygonFootprintsAreKept) {
+  if (!HaveData()) return;
+  const struct {
+    const char* model;
+    size_t corners;
+    extract::RoofKind roof;
+  } cases[] = {{"flightgear/Office30x47.obj", 12, extract::RoofKind::Hip},
+               {"flightgear/PizzaHut22x20.obj", 10, extract::RoofKind::None},
+               {"flightgear/small-glass-office-building.obj", 5, extract::RoofKind::Flat},
+               {"flightgear/generic_skyscraper_08.obj", 32, extract::RoofKind::Flat}};
+  for (const auto& k : cases) {
+    extract::Extraction e;
+    std::string error;
+    const fs::path out = fs::path(testing::TempDir()) / "realdata_polygons" / fs::path(k.model).stem();
+    fs::remove_all(out);
+    const extract::ExtractOptions options;
+    const std::string path = (DataDir() / "meshes" / k.model).string();
+    ASSERT_TRUE(extract::Extract(path, out.string(), options, e, error)) << error;
+    ASSERT_TRUE(e.massing_kept) << k.model << ": " << e.stages.back().summary;
+    EXPECT_EQ(e.massing.outline.size(), k.corners) << k.model;
+    EXPECT_EQ(e.massing.roof, k.roof) << k.model;
+  }
+}
+
 }  // namespace
 }  // namespace sg
