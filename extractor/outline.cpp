@@ -347,6 +347,38 @@ void DropStraightCorners(std::vector<geo::Vec2>& hull, double flat) {
   }
 }
 
+// Per edge of a closed outline in plan (x, z), the area of the upright
+// triangles that lie in its vertical plane (within `flat`) and over it
+// (within `eps` of its ends), and the height they reach; each triangle goes
+// to the first such edge.
+void EdgeWalls(const Model& m, const std::vector<uint32_t>& upright, const std::vector<geo::Vec2>& hull, double eps,
+               double flat, std::vector<double>& area, std::vector<double>& top) {
+  const size_t n = hull.size();
+  area.assign(n, 0);
+  top.assign(n, -1e300);
+  for (uint32_t t : upright) {
+    const auto& tri = m.triangles[t];
+    for (size_t i = 0; i < n; ++i) {
+      const geo::Vec2 &a = hull[i], &b = hull[(i + 1) % n];
+      const double len = std::hypot(b.x - a.x, b.y - a.y);
+      bool in = true;
+      double hi = -1e300;
+      for (int k = 0; k < 3 && in; ++k) {
+        const Vec3& p = m.positions[tri[k]];
+        const double along = ((p.x - a.x) * (b.x - a.x) + (p.z - a.y) * (b.y - a.y)) / len;
+        const double off = ((b.x - a.x) * (p.z - a.y) - (b.y - a.y) * (p.x - a.x)) / len;
+        in = std::fabs(off) <= flat && along >= -eps && along <= len + eps;
+        hi = std::max(hi, p.y);
+      }
+      if (!in) continue;
+      area[i] += 0.5 * geo::Length(geo::Cross(m.positions[tri[1]] - m.positions[tri[0]],
+                                              m.positions[tri[2]] - m.positions[tri[0]]));
+      top[i] = std::max(top[i], hi);
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 bool FindConvexOutline(const Model& m, const Frame& heading, double eps, double flat, WallOutline& out, double& yaw) {
@@ -396,29 +428,8 @@ bool FindConvexOutline(const Model& m, const Frame& heading, double eps, double 
     return false;
   }
   std::rotate(hull.begin(), hull.begin() + static_cast<std::ptrdiff_t>(first), hull.end());
-  // Each upright triangle's area goes to the edge whose plane it lies in.
-  std::vector<double> area(n, 0), top(n, -1e300);
-  for (uint32_t t : upright) {
-    const auto& tri = m.triangles[t];
-    for (size_t i = 0; i < n; ++i) {
-      const geo::Vec2 &a = hull[i], &b = hull[(i + 1) % n];
-      const double len = std::hypot(b.x - a.x, b.y - a.y);
-      bool in = true;
-      double hi = -1e300;
-      for (int k = 0; k < 3 && in; ++k) {
-        const Vec3& p = m.positions[tri[k]];
-        const double along = ((p.x - a.x) * (b.x - a.x) + (p.z - a.y) * (b.y - a.y)) / len;
-        const double off = ((b.x - a.x) * (p.z - a.y) - (b.y - a.y) * (p.x - a.x)) / len;
-        in = std::fabs(off) <= flat && along >= -eps && along <= len + eps;
-        hi = std::max(hi, p.y);
-      }
-      if (!in) continue;
-      area[i] += 0.5 * geo::Length(geo::Cross(m.positions[tri[1]] - m.positions[tri[0]],
-                                              m.positions[tri[2]] - m.positions[tri[0]]));
-      top[i] = std::max(top[i], hi);
-      break;
-    }
-  }
+  std::vector<double> area, top;
+  EdgeWalls(m, upright, hull, eps, flat, area, top);
   double eave = 1e300;
   for (size_t i = 0; i < n; ++i) eave = std::min(eave, top[i]);
   const double height = eave - ground;

@@ -59,7 +59,7 @@ using geo::Vec3;
 
 constexpr double kContactFloor = 0.95;
 constexpr size_t kRowFloor = 31;  // of the 36 rows the models have
-// Seam points kept over all models: the figure reached (87.8 %), a floor
+// Seam points kept over all models: the figure reached (87.7 %), a floor
 // against regression; not a target met (an asset stretched whole, a roof
 // slab's ring or a hip's trapezoid, opens where rigid neighbours meet it).
 constexpr double kSeamFloor = 0.87;
@@ -214,6 +214,73 @@ struct Near {
   std::map<std::array<int64_t, 3>, std::vector<size_t>> grid_;
 };
 
+// Seams: the points along each matched instance's open edges that lie on
+// another instance at the original size (a roof plane against the next, a
+// panel against its wall), and how many still do when wide. A contact of one
+// point is kept by Touch even where the rest of the seam opens.
+void Seams(const std::vector<Instance>& ia, const std::vector<Instance>& ib, const std::vector<int64_t>& match,
+           double eps, size_t& seams, size_t& seams_kept) {
+  auto diagonal = [](const std::vector<Instance>& in) {
+    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+    for (const Instance& i : in) {
+      for (int j = 0; j < 3; ++j) lo[j] = std::min(lo[j], i.lo[j]), hi[j] = std::max(hi[j], i.hi[j]);
+    }
+    return geo::Length(hi - lo);
+  };
+  const Near near_a(ia, 0.02 * diagonal(ia)), near_b(ib, 0.02 * diagonal(ib));
+  for (size_t i = 0; i < ia.size(); ++i) {
+    if (match[i] < 0) continue;
+    const Instance& wide = ib[static_cast<size_t>(match[i])];
+    if (wide.triangles.size() != ia[i].triangles.size()) continue;
+    for (const auto& e : OpenEdges(ia[i])) {
+      const std::array<Vec3, 3> pa = EdgeSamples(ia[i], e), pb = EdgeSamples(wide, e);
+      for (size_t k = 0; k < 3; ++k) {
+        if (!near_a.Sealed(pa[k], i, eps)) continue;
+        ++seams;
+        const bool sealed = near_b.Sealed(pb[k], static_cast<size_t>(match[i]), 1.5 * eps);
+        seams_kept += sealed;
+        if (!sealed && std::getenv("RESIZE_VERBOSE"))
+          std::cout << fmt::format("  seam lost: {} at ({:.3g}, {:.3g}, {:.3g})\n", ia[i].rule, pa[k].x, pa[k].y, pa[k].z);
+      }
+    }
+  }
+}
+
+// The boxes of the original (alo, ahi) and the wide derivation: width,
+// height and depth as ratios, checked: 1.5 times as wide (2 %), no deeper,
+// and no higher but for pitched roof planes and gable ends (a roof
+// operation at its pitch rises over a wider footprint); nothing flat lies
+// above the original top (a slab or a flat roof that rose would be a part
+// flown off).
+void CheckBoxes(const std::vector<Instance>& ia, const std::vector<Instance>& ib, Vec3& alo, Vec3& ahi, double& w,
+                double& h, double& d) {
+  alo = {1e300, 1e300, 1e300};
+  ahi = {-1e300, -1e300, -1e300};
+  Vec3 blo = alo, bhi = ahi;
+  for (const Instance& i : ia) {
+    for (int j = 0; j < 3; ++j) alo[j] = std::min(alo[j], i.lo[j]), ahi[j] = std::max(ahi[j], i.hi[j]);
+  }
+  for (const Instance& i : ib) {
+    for (int j = 0; j < 3; ++j) blo[j] = std::min(blo[j], i.lo[j]), bhi[j] = std::max(bhi[j], i.hi[j]);
+  }
+  w = (bhi.x - blo.x) / std::max(ahi.x - alo.x, 1e-12);
+  h = (bhi.y - blo.y) / std::max(ahi.y - alo.y, 1e-12);
+  d = (bhi.z - blo.z) / std::max(ahi.z - alo.z, 1e-12);
+  EXPECT_NEAR(w, 1.5, 0.03);
+  EXPECT_LE(d, 1.0001);
+  EXPECT_GE(blo.y, alo.y - 1e-4 * (ahi.y - alo.y));
+  size_t flat_above = 0;
+  for (const Instance& i : ib) {
+    if (i.hi.y <= ahi.y + 1e-4 * (ahi.y - alo.y)) continue;
+    for (const auto& t : i.triangles) {
+      const Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]);
+      const double len = geo::Length(n);
+      if (len > 0 && std::fabs(n.y) > 0.999 * len && std::max({t[0].y, t[1].y, t[2].y}) > ahi.y) ++flat_above;
+    }
+  }
+  EXPECT_EQ(flat_above, 0u) << "flat triangles above the original top";
+}
+
 struct Row {
   std::string rule;
   int axis = 0;               // 0: along x (the widened axis), 2: along z
@@ -343,35 +410,9 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     // edge (a round tower's need not run along the world's x).
     const Vec3 ex = ScopeAxis(ScopeStart(*c.program, *sc));
     const std::vector<Instance> ia = Instances(InScope(a.mesh, ex)), ib = Instances(InScope(b.mesh, ex));
-    // Boxes.
-    Vec3 alo{1e300, 1e300, 1e300}, ahi{-1e300, -1e300, -1e300}, blo = alo, bhi = ahi;
-    for (const Instance& i : ia) {
-      for (int j = 0; j < 3; ++j) alo[j] = std::min(alo[j], i.lo[j]), ahi[j] = std::max(ahi[j], i.hi[j]);
-    }
-    for (const Instance& i : ib) {
-      for (int j = 0; j < 3; ++j) blo[j] = std::min(blo[j], i.lo[j]), bhi[j] = std::max(bhi[j], i.hi[j]);
-    }
-    const double w = (bhi.x - blo.x) / std::max(ahi.x - alo.x, 1e-12);
-    const double h = (bhi.y - blo.y) / std::max(ahi.y - alo.y, 1e-12);
-    const double d = (bhi.z - blo.z) / std::max(ahi.z - alo.z, 1e-12);
-    EXPECT_NEAR(w, 1.5, 0.03);
-    // No higher, but for a pitched roof: a roof operation at its pitch over a
-    // wider footprint rises (a hip's ridge with its shorter side). What lies
-    // above the original top must be sloped or upright (roof planes, gable
-    // ends), never flat: a slab or a flat roof that rose would be a part
-    // flown off.
-    EXPECT_GE(blo.y, alo.y - 1e-4 * (ahi.y - alo.y));
-    size_t flat_above = 0;
-    for (const Instance& i : ib) {
-      if (i.hi.y <= ahi.y + 1e-4 * (ahi.y - alo.y)) continue;
-      for (const auto& t : i.triangles) {
-        const Vec3 n = geo::Cross(t[1] - t[0], t[2] - t[0]);
-        const double len = geo::Length(n);
-        if (len > 0 && std::fabs(n.y) > 0.999 * len && std::max({t[0].y, t[1].y, t[2].y}) > ahi.y) ++flat_above;
-      }
-    }
-    EXPECT_EQ(flat_above, 0u) << "flat triangles above the original top";
-    EXPECT_LE(d, 1.0001);
+    Vec3 alo, ahi;
+    double w = 0, h = 0, d = 0;
+    CheckBoxes(ia, ib, alo, ahi, w, h, d);
     const double eps = 1e-3 * geo::Length(ahi - alo);
     // Rows: found again at the same rule, height and depth.
     // Rows along x gain instances at their spacing; rows along z keep
@@ -424,28 +465,8 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
         if (!still && std::getenv("RESIZE_VERBOSE")) std::cout << "  lost " << ia[i].rule << " - " << ia[j].rule << "\n";
       }
     }
-    // Seams: the points along each matched instance's open edges that lie
-    // on another instance at the original size (a roof plane against the
-    // next, a panel against its wall) and still do when wide. A contact of
-    // one point is kept by Touch even where the rest of the seam opens.
-    const Near near_a(ia, 0.02 * geo::Length(ahi - alo)), near_b(ib, 0.02 * geo::Length(bhi - blo));
     size_t seams = 0, seams_kept = 0;
-    for (size_t i = 0; i < ia.size(); ++i) {
-      if (match[i] < 0) continue;
-      const Instance& wide = ib[static_cast<size_t>(match[i])];
-      if (wide.triangles.size() != ia[i].triangles.size()) continue;
-      for (const auto& e : OpenEdges(ia[i])) {
-        const std::array<Vec3, 3> pa = EdgeSamples(ia[i], e), pb = EdgeSamples(wide, e);
-        for (size_t k = 0; k < 3; ++k) {
-          if (!near_a.Sealed(pa[k], i, eps)) continue;
-          ++seams;
-          const bool sealed = near_b.Sealed(pb[k], static_cast<size_t>(match[i]), 1.5 * eps);
-          seams_kept += sealed;
-          if (!sealed && std::getenv("RESIZE_VERBOSE"))
-            std::cout << fmt::format("  seam lost: {} at ({:.3g}, {:.3g}, {:.3g})\n", ia[i].rule, pa[k].x, pa[k].y, pa[k].z);
-        }
-      }
-    }
+    Seams(ia, ib, match, eps, seams, seams_kept);
     all_seams += seams;
     all_seams_kept += seams_kept;
     all_pairs += pairs;

@@ -333,6 +333,39 @@ void DerivesItsInput(const Extracted& x, const std::string& name) {
   EXPECT_LE(hausdorff, 1e-4) << name;
 }
 
+// The footprint found has the lot's corners (text "x,z ..."), each within
+// tol of one of its own, and as many.
+void HasTheLotsCorners(const Extracted& x, const std::string& lot_text, size_t count, double tol,
+                       const std::string& name) {
+  const auto corners = x.e.massing.Footprint();
+  ASSERT_EQ(corners.size(), count) << name;
+  StartShape lot;
+  std::string error;
+  ASSERT_TRUE(ParseLot(lot_text, {}, lot.footprint, error)) << error;
+  for (const geo::Vec3& p : lot.footprint) {
+    double nearest = 1e300;
+    for (const auto& c : corners) nearest = std::min(nearest, std::hypot(c[0] - p.x, c[1] - p.z));
+    EXPECT_LE(nearest, tol) << name << " corner " << p.x << "," << p.z;
+  }
+}
+
+// Widened by --scope: the extracted grammar on its scope 1.5 times as wide
+// (along its lot's first edge) against the source on the lot that gives
+// (the source's faces all alike, so the lot's first corner does not matter
+// to it).
+void WidenedLikeItsSource(const Extracted& x, const fs::path& dir, const std::string& name) {
+  std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
+  std::unique_ptr<ir::Program> src = Compile((dir / (name + "_source.sg")).string());
+  ASSERT_TRUE(ex && src) << name;
+  const std::optional<geo::Vec3> sc = RecordedScope(*ex);
+  ASSERT_TRUE(sc.has_value()) << name;
+  const StartShape wide = ScopeStart(*ex, {1.5 * sc->x, sc->y, sc->z});
+  StartShape wide_lot;
+  wide_lot.footprint = wide.footprint;
+  auto [chamfer, hausdorff] = Distance(DeriveOn(*src, wide_lot), DeriveOn(*ex, wide));
+  EXPECT_LE(hausdorff, 1e-3) << name << " widened";
+}
+
 constexpr const char* kBlockWall = "Wall --> split(y) { ~1 : Plaster. | 1 : t(0, 0, -0.2) Band. | ~1 : Plaster. }\n";
 
 // Blocks on rectilinear lots that are not rectangles (U, T, stepped, a
@@ -356,17 +389,8 @@ TEST(Footprints, RectilinearLotsComeBackAsTheirPolygon) {
   for (const Case& k : cases) {
     Extracted x = DeriveAndExtract(dir, k.name, block, k.lot);
     ASSERT_TRUE(x.e.massing_kept) << k.name << ": " << x.e.stages.back().summary;
-    const auto corners = x.e.massing.Footprint();
-    ASSERT_EQ(corners.size(), k.corners) << k.name;
     // Every corner of the lot is a corner of the footprint.
-    StartShape lot;
-    std::string error;
-    ASSERT_TRUE(ParseLot(k.lot, {}, lot.footprint, error)) << error;
-    for (const geo::Vec3& p : lot.footprint) {
-      double nearest = 1e300;
-      for (const auto& c : corners) nearest = std::min(nearest, std::hypot(c[0] - p.x, c[1] - p.z));
-      EXPECT_LE(nearest, 1e-6) << k.name << " corner " << p.x << "," << p.z;
-    }
+    HasTheLotsCorners(x, k.lot, k.corners, 1e-6, k.name);
     DerivesItsInput(x, k.name);
   }
   // An L whose inner face (its third edge's) has a door: that face and the
@@ -413,16 +437,7 @@ TEST(Footprints, FacesOfUnlikeWallsAreCutIntoThem) {
     EXPECT_EQ(e.path().filename().string().find("Facade"), std::string::npos) << e.path();
   }
   DerivesItsInput(x, "storeys");
-  std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
-  std::unique_ptr<ir::Program> src = Compile((dir / "storeys_source.sg").string());
-  ASSERT_TRUE(ex && src);
-  const std::optional<geo::Vec3> sc = RecordedScope(*ex);
-  ASSERT_TRUE(sc.has_value());
-  const StartShape wide = ScopeStart(*ex, {1.5 * sc->x, sc->y, sc->z});
-  StartShape wide_lot;
-  wide_lot.footprint = wide.footprint;
-  auto [chamfer, hausdorff] = Distance(DeriveOn(*src, wide_lot), DeriveOn(*ex, wide));
-  EXPECT_LE(hausdorff, 1e-3) << "widened";
+  WidenedLikeItsSource(x, dir, "storeys");
 }
 
 // A box standing on a flat roof with a sign on its side (its child in the
@@ -470,30 +485,9 @@ TEST(Footprints, ConvexLotsWithSlantedEdgesComeBackAsTheirPolygon) {
     Extracted x = DeriveAndExtract(dir, k.name, block, k.lot);
     ASSERT_TRUE(x.e.massing_kept) << k.name << ": " << x.e.stages.back().summary;
     EXPECT_EQ(x.e.massing.footprint, extract::Footprints::Convex) << k.name;
-    const auto corners = x.e.massing.Footprint();
-    ASSERT_EQ(corners.size(), k.corners) << k.name;
-    StartShape lot;
-    std::string error;
-    ASSERT_TRUE(ParseLot(k.lot, {}, lot.footprint, error)) << error;
-    for (const geo::Vec3& p : lot.footprint) {
-      double nearest = 1e300;
-      for (const auto& c : corners) nearest = std::min(nearest, std::hypot(c[0] - p.x, c[1] - p.z));
-      EXPECT_LE(nearest, 1e-4) << k.name << " corner " << p.x << "," << p.z;
-    }
+    HasTheLotsCorners(x, k.lot, k.corners, 1e-4, k.name);
     DerivesItsInput(x, k.name);
-    // Widened: the extracted grammar on its scope 1.5 times as wide, the
-    // source on the lot that gives (all its faces alike, so the lot's first
-    // corner does not matter to it).
-    std::unique_ptr<ir::Program> ex = Compile(x.grammar, true);
-    std::unique_ptr<ir::Program> src = Compile((dir / (std::string(k.name) + "_source.sg")).string());
-    ASSERT_TRUE(ex && src) << k.name;
-    const std::optional<geo::Vec3> sc = RecordedScope(*ex);
-    ASSERT_TRUE(sc.has_value()) << k.name;
-    const StartShape wide = ScopeStart(*ex, {1.5 * sc->x, sc->y, sc->z});
-    StartShape wide_lot;
-    wide_lot.footprint = wide.footprint;
-    auto [chamfer, hausdorff] = Distance(DeriveOn(*src, wide_lot), DeriveOn(*ex, wide));
-    EXPECT_LE(hausdorff, 1e-3) << k.name << " widened";
+    WidenedLikeItsSource(x, dir, k.name);
   }
 }
 
