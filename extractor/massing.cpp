@@ -716,8 +716,8 @@ std::vector<Massing> FindMassings(const Model& m, const Segmentation& seg, const
   f.SetYaw(WallHeading(m));
   // The polygon the walls enclose, when it is more than a rectangle (an L,
   // T or U block: its rectangle would leave the wings' inner walls and the
-  // roof as parts placed as they are), then the rectangle between the four
-  // sides' largest walls.
+  // roof as parts placed as they are), then a convex one with slanted edges,
+  // then the rectangle between the four sides' largest walls.
   Massing poly;
   auto asked = [which](Footprints k) { return which == Footprints::Any || which == k; };
   if (asked(Footprints::Polygon) && PolygonFootprint(m, f, eps, flat, poly) == Fit::Found && poly.outline.size() > 4 &&

@@ -7,11 +7,13 @@
 // of the vertical triangles' headings (modulo a quarter turn), each side's
 // wall is the plane with the most area facing that way, the footprint is the
 // rectangle between the four planes, and the eave is the lowest top of the
-// four walls. When the building reaches beyond that rectangle (an L, T or U
-// block), the second hypothesis is the rectilinear polygon the walls enclose:
-// every wall plane that stands on the ground and covers its stretch, the
-// plan cut into the cells of their lines, and a cell inside when the nearest
-// wall each way faces out of it (all four must agree). Every instance-tree node under the root is then a wall of one
+// four walls. Tried before it: the rectilinear polygon the walls enclose (an
+// L, T or U block): every wall plane that stands on the ground and covers
+// its stretch, the plan cut into the cells of their lines, and a cell inside
+// when the nearest wall three ways of four faces out of it (outline.h); then
+// a convex polygon whose edges leave the heading (a round tower, a slanted
+// side: the hull of the walls' feet). Every instance-tree node under the
+// root is then a wall of one
 // face (flat in its plane: the facade's background, derived as split cells),
 // a part of one face (within a depth band of its plane, inside it: cut into
 // the facade's splits), part of the roof (above the eave), or residual
