@@ -145,8 +145,12 @@ class Builder {
   std::string RoleName(const FacadeCell& cell) const;
   std::vector<ast::Element> WallBody() const;
   bool AllWalled(const MassingFace& face, const FacadeCell& cell) const;
-  // Whether a face's several walls look unlike one surface: neither one
-  // colour nor one projected texture shows them as they were.
+  // The look of some of a face's walls in its frame (a texture the grammar
+  // cannot name counts as none).
+  SurfaceLook WallLook(const MassingFace& face, const std::vector<int>& nodes);
+  // Whether neither one colour nor one projected texture shows a look as it was.
+  static bool NoOneLook(const SurfaceLook& look);
+  // Whether a face's several walls look unlike one surface (NoOneLook).
   bool UnlikeWalls(const MassingFace& face);
   ast::Part RunGroup(const MassingFace& face, const FacadeCell& split, const FacadeRun& run, int role);
   double RoundRatio(double r) const;

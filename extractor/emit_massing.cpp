@@ -121,12 +121,19 @@ bool Builder::Walled(const MassingFace& face, const FacadeCell& cell) const {
   return true;
 }
 
-bool Builder::UnlikeWalls(const MassingFace& face) {
-  if (face.walls.size() < 2) return false;
+SurfaceLook Builder::WallLook(const MassingFace& face, const std::vector<int>& nodes) {
   const geo::Scope scope = FrameScope(face.frame);
-  SurfaceLook look = LookOf(m_, seg_, d_, face.walls, &scope, cut_eps_);
+  SurfaceLook look = LookOf(m_, seg_, d_, nodes, &scope, cut_eps_);
   if (look.material >= 0 && TexturePath(look.material).empty()) look.material = -1;
+  return look;
+}
+
+bool Builder::NoOneLook(const SurfaceLook& look) {
   return look.found && !look.one_colour && (look.material < 0 || look.agreement < 0.99);
+}
+
+bool Builder::UnlikeWalls(const MassingFace& face) {
+  return face.walls.size() >= 2 && NoOneLook(WallLook(face, face.walls));
 }
 
 bool Builder::AllWalled(const MassingFace& face, const FacadeCell& cell) const {
@@ -643,12 +650,10 @@ EmitResult Builder::RunMassing(const Massing& ms) {
     // The wall's look: its colour, and a texture projected over the face.
     std::vector<int> wall_nodes = f.walls;
     wall_nodes.insert(wall_nodes.end(), f.shared_walls.begin(), f.shared_walls.end());
-    const geo::Scope face_scope = FrameScope(f.frame);
     SurfaceLook& look = looks[i];
-    look = LookOf(m_, seg_, d_, wall_nodes, &face_scope, cut_eps_);
-    if (look.material >= 0 && TexturePath(look.material).empty()) look.material = -1;
+    look = WallLook(f, wall_nodes);
     std::vector<ast::Element>& body = face_body[i];
-    if (trees[i].wall() && look.found && !look.one_colour && (look.material < 0 || look.agreement < 0.99)) {
+    if (trees[i].wall() && NoOneLook(look)) {
       // A whole-wall face that neither one colour nor one projected texture
       // shows as it was: the wall's own triangles, with their materials and
       // texture coordinates, as an asset the face stretches.

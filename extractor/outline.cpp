@@ -348,15 +348,16 @@ void DropStraightCorners(std::vector<geo::Vec2>& hull, double flat) {
 }
 
 // Per edge of a closed outline in plan (x, z), the area of the upright
-// triangles that lie in its vertical plane (within `flat`) and over it
+// triangles (index and area) that lie in its vertical plane (within `flat`) and over it
 // (within `eps` of its ends), and the height they reach; each triangle goes
 // to the first such edge.
-void EdgeWalls(const Model& m, const std::vector<uint32_t>& upright, const std::vector<geo::Vec2>& hull, double eps,
-               double flat, std::vector<double>& area, std::vector<double>& top) {
+void EdgeWalls(const Model& m, const std::vector<std::pair<uint32_t, double>>& upright,
+               const std::vector<geo::Vec2>& hull, double eps, double flat, std::vector<double>& area,
+               std::vector<double>& top) {
   const size_t n = hull.size();
   area.assign(n, 0);
   top.assign(n, -1e300);
-  for (uint32_t t : upright) {
+  for (const auto& [t, triangle_area] : upright) {
     const auto& tri = m.triangles[t];
     for (size_t i = 0; i < n; ++i) {
       const geo::Vec2 &a = hull[i], &b = hull[(i + 1) % n];
@@ -371,8 +372,7 @@ void EdgeWalls(const Model& m, const std::vector<uint32_t>& upright, const std::
         hi = std::max(hi, p.y);
       }
       if (!in) continue;
-      area[i] += 0.5 * geo::Length(geo::Cross(m.positions[tri[1]] - m.positions[tri[0]],
-                                              m.positions[tri[2]] - m.positions[tri[0]]));
+      area[i] += triangle_area;
       top[i] = std::max(top[i], hi);
       break;
     }
@@ -384,7 +384,7 @@ void EdgeWalls(const Model& m, const std::vector<uint32_t>& upright, const std::
 bool FindConvexOutline(const Model& m, const Frame& heading, double eps, double flat, WallOutline& out, double& yaw) {
   // The upright triangles (normal within about 10 degrees of level).
   const double level = std::sin(10 * kPi / 180);
-  std::vector<uint32_t> upright;
+  std::vector<std::pair<uint32_t, double>> upright;
   std::vector<geo::Vec2> plan;
   double ground = 1e300;
   for (const Vec3& p : m.positions) ground = std::min(ground, p.y);
@@ -393,7 +393,7 @@ bool FindConvexOutline(const Model& m, const Frame& heading, double eps, double 
     const Vec3 n = geo::Cross(m.positions[tri[1]] - m.positions[tri[0]], m.positions[tri[2]] - m.positions[tri[0]]);
     const double twice = geo::Length(n);
     if (twice <= 0 || std::fabs(n.y) > level * twice) continue;
-    upright.push_back(t);
+    upright.push_back({t, 0.5 * twice});
     // Where the walls stand: a band or a sill proud of its wall higher up
     // is no corner of the footprint.
     for (int k = 0; k < 3; ++k) {

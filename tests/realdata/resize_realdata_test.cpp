@@ -214,20 +214,27 @@ struct Near {
   std::map<std::array<int64_t, 3>, std::vector<size_t>> grid_;
 };
 
+// The box of a derivation's instances.
+struct Box {
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  double Diagonal() const { return geo::Length(hi - lo); }
+};
+
+Box BoxOf(const std::vector<Instance>& in) {
+  Box b;
+  for (const Instance& i : in) {
+    for (int j = 0; j < 3; ++j) b.lo[j] = std::min(b.lo[j], i.lo[j]), b.hi[j] = std::max(b.hi[j], i.hi[j]);
+  }
+  return b;
+}
+
 // Seams: the points along each matched instance's open edges that lie on
 // another instance at the original size (a roof plane against the next, a
 // panel against its wall), and how many still do when wide. A contact of one
 // point is kept by Touch even where the rest of the seam opens.
-void Seams(const std::vector<Instance>& ia, const std::vector<Instance>& ib, const std::vector<int64_t>& match,
-           double eps, size_t& seams, size_t& seams_kept) {
-  auto diagonal = [](const std::vector<Instance>& in) {
-    Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
-    for (const Instance& i : in) {
-      for (int j = 0; j < 3; ++j) lo[j] = std::min(lo[j], i.lo[j]), hi[j] = std::max(hi[j], i.hi[j]);
-    }
-    return geo::Length(hi - lo);
-  };
-  const Near near_a(ia, 0.02 * diagonal(ia)), near_b(ib, 0.02 * diagonal(ib));
+void Seams(const std::vector<Instance>& ia, const std::vector<Instance>& ib, const Box& a, const Box& b,
+           const std::vector<int64_t>& match, double eps, size_t& seams, size_t& seams_kept) {
+  const Near near_a(ia, 0.02 * a.Diagonal()), near_b(ib, 0.02 * b.Diagonal());
   for (size_t i = 0; i < ia.size(); ++i) {
     if (match[i] < 0) continue;
     const Instance& wide = ib[static_cast<size_t>(match[i])];
@@ -246,23 +253,14 @@ void Seams(const std::vector<Instance>& ia, const std::vector<Instance>& ib, con
   }
 }
 
-// The boxes of the original (alo, ahi) and the wide derivation: width,
+// The boxes of the original (a) and the wide derivation (b): width,
 // height and depth as ratios, checked: 1.5 times as wide (2 %), no deeper,
 // and no higher but for pitched roof planes and gable ends (a roof
 // operation at its pitch rises over a wider footprint); nothing flat lies
 // above the original top (a slab or a flat roof that rose would be a part
 // flown off).
-void CheckBoxes(const std::vector<Instance>& ia, const std::vector<Instance>& ib, Vec3& alo, Vec3& ahi, double& w,
-                double& h, double& d) {
-  alo = {1e300, 1e300, 1e300};
-  ahi = {-1e300, -1e300, -1e300};
-  Vec3 blo = alo, bhi = ahi;
-  for (const Instance& i : ia) {
-    for (int j = 0; j < 3; ++j) alo[j] = std::min(alo[j], i.lo[j]), ahi[j] = std::max(ahi[j], i.hi[j]);
-  }
-  for (const Instance& i : ib) {
-    for (int j = 0; j < 3; ++j) blo[j] = std::min(blo[j], i.lo[j]), bhi[j] = std::max(bhi[j], i.hi[j]);
-  }
+void CheckBoxes(const std::vector<Instance>& ib, const Box& a, const Box& b, double& w, double& h, double& d) {
+  const Vec3 &alo = a.lo, &ahi = a.hi, &blo = b.lo, &bhi = b.hi;
   w = (bhi.x - blo.x) / std::max(ahi.x - alo.x, 1e-12);
   h = (bhi.y - blo.y) / std::max(ahi.y - alo.y, 1e-12);
   d = (bhi.z - blo.z) / std::max(ahi.z - alo.z, 1e-12);
@@ -410,10 +408,10 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
     // edge (a round tower's need not run along the world's x).
     const Vec3 ex = ScopeAxis(ScopeStart(*c.program, *sc));
     const std::vector<Instance> ia = Instances(InScope(a.mesh, ex)), ib = Instances(InScope(b.mesh, ex));
-    Vec3 alo, ahi;
+    const Box box_a = BoxOf(ia), box_b = BoxOf(ib);
     double w = 0, h = 0, d = 0;
-    CheckBoxes(ia, ib, alo, ahi, w, h, d);
-    const double eps = 1e-3 * geo::Length(ahi - alo);
+    CheckBoxes(ib, box_a, box_b, w, h, d);
+    const double eps = 1e-3 * box_a.Diagonal();
     // Rows: found again at the same rule, height and depth.
     // Rows along x gain instances at their spacing; rows along z keep
     // their count (their span does not change) and spacing.
@@ -422,7 +420,7 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
       const std::vector<Row> ra = Rows(ia, eps, axis), rb = Rows(ib, 1.5 * eps, axis);
       rows_here += ra.size();
       for (const Row& r : ra) {
-        const Row* w = Widened(r, ra, rb, 1.5 * eps, alo.x);
+        const Row* w = Widened(r, ra, rb, 1.5 * eps, box_a.lo.x);
         const double s = r.Spacing();
         bool ok = w != nullptr && (axis == 0 ? w->at.size() >= r.at.size()
                                              : w->at.size() + 1 >= r.at.size() && w->at.size() <= r.at.size() + 1);
@@ -466,7 +464,7 @@ TEST(ResizeWider, EveryRealModelKeepsItsBoxRowSpacingAndContacts) {
       }
     }
     size_t seams = 0, seams_kept = 0;
-    Seams(ia, ib, match, eps, seams, seams_kept);
+    Seams(ia, ib, box_a, box_b, match, eps, seams, seams_kept);
     all_seams += seams;
     all_seams_kept += seams_kept;
     all_pairs += pairs;
