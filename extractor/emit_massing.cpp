@@ -368,14 +368,16 @@ ast::Part Builder::RunGroup(const MassingFace& face, const FacadeCell& split, co
   const char* about = floors   ? "height of a storey (a repeat: a taller facade gets more)"
                       : k == 0 ? "width of a bay (a repeat: a wider facade gets more)"
                                : "height of a row (a repeat)";
-  if (run.span > 1) {
+  // A storey of several parts (a band of windows and its ledge) is still a
+  // storey.
+  if (run.span > 1 && !floors) {
     attr = k == 0 ? "unit_width" : "unit_height";
     about = k == 0 ? "width of a unit of several parts (a repeat: a wider facade gets more)"
                    : "height of a unit of several parts (a repeat: a taller facade gets more)";
   }
   const std::string step = AddAttr(attr, value, about);
   ast::Part tile = Sized(ast::SizeKind::Floating, Name(step), {});
-  const std::string tile_rule = run.span > 1 ? "Unit" : floors ? "Floor" : k == 0 ? "Bay" : "Row";
+  const std::string tile_rule = floors ? "Floor" : run.span > 1 ? "Unit" : k == 0 ? "Bay" : "Row";
   std::vector<ast::Element> body = TileOf(face, split, run, role);
   const bool call = body.size() == 1 && body[0].kind == ast::ElementKind::Call && body[0].args.empty() &&
                     !body[0].has_block && !body[0].leaf;

@@ -431,7 +431,11 @@ void ClassifyNodes(const Model& m, const Segmentation& seg, const Discovery& d, 
     for (size_t i = 0; i < ms.faces.size(); ++i) {
       const MassingFace& face = ms.faces[i];
       const geo::Bounds b = PartBounds(m, c, face.frame);
-      const bool inside = b.min.x >= -eps && b.max.x <= face.frame.size.x + eps && b.min.y >= -eps &&
+      // A solid standing out from the wall may reach past the face's ends by
+      // as far as it stands out (a ledge or fin that meets its neighbour at
+      // the corner); a sheet (a fascia board) may not.
+      const double reach = b.max.z - b.min.z > flat ? std::max(eps, b.max.z) : eps;
+      const bool inside = b.min.x >= -reach && b.max.x <= face.frame.size.x + reach && b.min.y >= -eps &&
                           b.max.y <= height + eps && b.min.z >= -band && b.max.z <= band;
       const double centre = std::fabs(0.5 * (b.min.z + b.max.z));
       if (inside && centre < best_depth) {
@@ -607,6 +611,10 @@ Fit RectangleFootprint(const Model& m, const Frame& f, double eps, double flat, 
     ground = std::min(ground, p.bottom);
     eave = std::min(eave, p.top);
   }
+  // The building stands on the ground, as over the other footprints: a
+  // ground floor of shop windows set back behind its columns is part of the
+  // facade, not a plinth under a mass that starts above it.
+  for (const Vec3& p : m.positions) ground = std::min(ground, p.y);
   const double w = x1 - x0, depth = z1 - z0, height = eave - ground;
   if (w <= eps || depth <= eps || height <= eps) {
     ms.why = "the walls enclose no volume";

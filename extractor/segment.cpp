@@ -1,16 +1,16 @@
 #include "extractor/segment.h"
 
-#include "runtime/mesh/texture.h"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <numeric>
+#include <set>
 #include <unordered_map>
 
 #include "extractor/verify.h"
 #include "runtime/geometry/polygons.h"
+#include "runtime/mesh/texture.h"
 
 namespace sg::extract {
 
@@ -20,6 +20,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+// Solids whose corners lie this close (of the diagonal: a float's rounding in
+// a derived or exported mesh) meet; welded farther, they are joined.
+constexpr double kMeetNoise = 1e-6;
 
 struct CellKey {
   uint32_t part;
@@ -39,8 +42,11 @@ struct CellHash {
 // Welded vertex id of each triangle corner: vertices of one file part closer
 // than `cell` to each other are one vertex (transitively: a chain of close
 // vertices is one vertex); with `cell` 0, only equal positions are. Returns a
-// position index per welded id.
-std::vector<uint32_t> Weld(const Model& m, double cell, std::vector<std::array<uint32_t, 3>>& tris) {
+// position index per welded id; `exact` says, per welded id, whether all the
+// vertices welded into it lie within `noise` of its position (one position
+// but for rounding).
+std::vector<uint32_t> Weld(const Model& m, double cell, std::vector<std::array<uint32_t, 3>>& tris, double noise = 0,
+                           std::vector<char>* exact = nullptr) {
   // Distinct (part, position index) pairs first.
   std::unordered_map<uint64_t, uint32_t> by_index;
   std::vector<std::pair<uint32_t, uint32_t>> vertex;  // (part, position index) per distinct vertex
@@ -106,6 +112,14 @@ std::vector<uint32_t> Weld(const Model& m, double cell, std::vector<std::array<u
   for (auto& t : tris) {
     for (uint32_t& v : t) v = id[v];
   }
+  if (exact != nullptr) {
+    exact->assign(rep.size(), 1);
+    for (uint32_t i = 0; i < vertex.size(); ++i) {
+      const Vec3& p = m.positions[vertex[i].second];
+      const Vec3& q = m.positions[rep[id[i]]];
+      if (geo::Length(p - q) > noise) (*exact)[id[i]] = 0;
+    }
+  }
   return rep;
 }
 
@@ -120,6 +134,158 @@ Vec3 TriNormal(const Model& m, uint32_t t, double* area = nullptr) {
 uint64_t EdgeKey(uint32_t a, uint32_t b) {
   if (a > b) std::swap(a, b);
   return (static_cast<uint64_t>(a) << 32) | b;
+}
+
+// Around an edge that more than two triangles share (closed solids meeting
+// along it), which triangles bound one solid: sorted by their angle round the
+// edge, each triangle whose outward normal faces back along the turn opens a
+// solid's wedge and the next one closes it. Returns the pairs, or nothing
+// when the triangles do not alternate so (a soup whose windings disagree):
+// then the edge joins them all, as a shared vertex does.
+std::vector<std::pair<uint32_t, uint32_t>> SolidPairs(const Model& m, const std::vector<uint32_t>& rep,
+                                                      const std::vector<std::array<uint32_t, 3>>& welded, uint32_t a,
+                                                      uint32_t b, const std::vector<uint32_t>& tris) {
+  const Vec3 pa = m.positions[rep[a]];
+  const Vec3 d = geo::Normalized(m.positions[rep[b]] - pa);
+  const Vec3 u = geo::Normalized(std::fabs(d.x) < 0.9 ? geo::Cross(d, Vec3{1, 0, 0}) : geo::Cross(d, Vec3{0, 1, 0}));
+  const Vec3 w = geo::Cross(d, u);
+  struct Side {
+    long long angle;  // in steps of 1e-7 rad
+    bool closes;
+    uint32_t tri;
+  };
+  std::vector<Side> sides;
+  for (uint32_t t : tris) {
+    const auto& v = welded[t];
+    const uint32_t c = v[0] != a && v[0] != b ? v[0] : v[1] != a && v[1] != b ? v[1] : v[2];
+    Vec3 r = m.positions[rep[c]] - pa;
+    r = r - d * geo::Dot(r, d);
+    const Vec3 n =
+        geo::Cross(m.positions[rep[v[1]]] - m.positions[rep[v[0]]], m.positions[rep[v[2]]] - m.positions[rep[v[0]]]);
+    const double turn = geo::Dot(n, geo::Cross(d, r));
+    if (geo::Length(r) <= 0 || std::fabs(turn) <= 1e-12 * geo::Length(n) * geo::Length(r)) return {};
+    // In [0, 2 pi) steps, so that atan2's -pi and pi (a signed zero) are one.
+    double angle = std::atan2(geo::Dot(r, w), geo::Dot(r, u));
+    if (angle < 0) angle += 2 * kPi;
+    long long step = std::llround(angle * 1e7);
+    if (step >= std::llround(2 * kPi * 1e7)) step = 0;
+    sides.push_back({step, turn > 0, t});
+  }
+  // At one angle (faces of two solids laid on each other), closers first.
+  std::sort(sides.begin(), sides.end(),
+            [](const Side& x, const Side& y) { return x.angle != y.angle ? x.angle < y.angle : x.closes > y.closes; });
+  const size_t n = sides.size();
+  if (n % 2 != 0) return {};
+  const size_t first = sides[0].closes ? 1 : 0;
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;
+  for (size_t k = 0; k < n; k += 2) {
+    const Side& open = sides[(first + k) % n];
+    const Side& close = sides[(first + k + 1) % n];
+    if (open.closes || !close.closes) return {};
+    pairs.push_back({open.tri, close.tri});
+  }
+  return pairs;
+}
+
+// The connected parts of the welded triangles. Triangles join across shared
+// vertices (so a mesh with T-junctions, whose faces meet at corners but not
+// along whole edges, stays one part), except where closed solids meet: at
+// either end of an edge that more than two triangles share (two boxes set
+// corner to corner, as ledges at a building's corner are, or side by side,
+// as neighbouring fins are), the triangles round the vertex join only across
+// edges, and across that edge only those that bound one solid (SolidPairs),
+// so each solid is a part of its own. Only where the solids meet (within
+// kMeetNoise): vertices that welding joined across a gap (`exact` false)
+// join all, as the weld asked.
+std::vector<std::vector<uint32_t>> ConnectedParts(const Model& m, const std::vector<uint32_t>& rep,
+                                                  const std::vector<char>& exact,
+                                                  const std::vector<std::array<uint32_t, 3>>& welded) {
+  std::unordered_map<uint64_t, std::vector<uint32_t>> edge_tris;
+  uint32_t vertices = 0;
+  for (uint32_t t = 0; t < welded.size(); ++t) {
+    const auto& w = welded[t];
+    for (int k = 0; k < 3; ++k) {
+      vertices = std::max(vertices, w[k] + 1);
+      if (w[k] != w[(k + 1) % 3]) edge_tris[EdgeKey(w[k], w[(k + 1) % 3])].push_back(t);
+    }
+  }
+  std::vector<char> junction(vertices, 0);
+  // Which triangles each shared edge joins: both of a two-triangle edge, the
+  // pairs of one solid at a junction edge.
+  std::unordered_map<uint64_t, std::vector<std::pair<uint32_t, uint32_t>>> joins;
+  std::vector<uint64_t> junction_edges;
+  for (const auto& [key, tris] : edge_tris) {
+    if (tris.size() > 2 && exact[key >> 32] && exact[key & 0xffffffffu]) junction_edges.push_back(key);
+  }
+  std::sort(junction_edges.begin(), junction_edges.end());
+  for (uint64_t key : junction_edges) {
+    const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
+    junction[a] = junction[b] = 1;
+    const std::vector<uint32_t>& tris = edge_tris[key];
+    std::vector<std::pair<uint32_t, uint32_t>> pairs = SolidPairs(m, rep, welded, a, b, tris);
+    if (pairs.empty()) {
+      for (size_t j = 1; j < tris.size(); ++j) pairs.push_back({tris[0], tris[j]});
+    }
+    joins[key] = std::move(pairs);
+  }
+  // Each triangle corner's id: its welded vertex, or at a junction vertex,
+  // one id per fan of triangles round it joined across edges.
+  std::vector<uint32_t> corner(3 * welded.size());
+  std::unordered_map<uint32_t, std::vector<uint32_t>> at_junction;  // vertex -> corners
+  for (uint32_t t = 0; t < welded.size(); ++t) {
+    for (int k = 0; k < 3; ++k) {
+      corner[3 * t + k] = welded[t][k];
+      if (junction[welded[t][k]]) at_junction[welded[t][k]].push_back(3 * t + k);
+    }
+  }
+  uint32_t next_id = vertices;
+  std::vector<uint32_t> order;
+  for (const auto& entry : at_junction) order.push_back(entry.first);
+  std::sort(order.begin(), order.end());
+  for (uint32_t v : order) {
+    const std::vector<uint32_t>& corners = at_junction[v];
+    std::unordered_map<uint32_t, uint32_t> index_of_tri;
+    for (uint32_t i = 0; i < corners.size(); ++i) index_of_tri[corners[i] / 3] = i;
+    UnionFind fans(corners.size());
+    std::set<uint32_t> ends;
+    for (uint32_t c : corners) {
+      const auto& w = welded[c / 3];
+      const int k = static_cast<int>(c % 3);
+      ends.insert(w[(k + 1) % 3]);
+      ends.insert(w[(k + 2) % 3]);
+    }
+    ends.erase(v);
+    for (uint32_t other : ends) {
+      const uint64_t key = EdgeKey(v, other);
+      auto j = joins.find(key);
+      if (j == joins.end()) {
+        const std::vector<uint32_t>& tris = edge_tris[key];
+        for (size_t q = 1; q < tris.size(); ++q) fans.Unite(index_of_tri[tris[0]], index_of_tri[tris[q]]);
+      } else {
+        for (const auto& [x, y] : j->second) fans.Unite(index_of_tri[x], index_of_tri[y]);
+      }
+    }
+    std::unordered_map<uint32_t, uint32_t> fan_id;
+    for (uint32_t i = 0; i < corners.size(); ++i) {
+      auto [it, fresh] = fan_id.emplace(fans.Find(i), next_id);
+      if (fresh) ++next_id;
+      corner[corners[i]] = it->second;
+    }
+  }
+  UnionFind uf(next_id);
+  for (uint32_t t = 0; t < welded.size(); ++t) {
+    uf.Unite(corner[3 * t], corner[3 * t + 1]);
+    uf.Unite(corner[3 * t + 1], corner[3 * t + 2]);
+  }
+  std::unordered_map<uint32_t, uint32_t> part_of_root;
+  std::vector<std::vector<uint32_t>> parts;
+  for (uint32_t t = 0; t < welded.size(); ++t) {
+    const uint32_t r = uf.Find(corner[3 * t]);
+    auto [it, fresh] = part_of_root.emplace(r, static_cast<uint32_t>(parts.size()));
+    if (fresh) parts.emplace_back();
+    parts[it->second].push_back(t);
+  }
+  return parts;
 }
 
 // Region growing on one connected part: seeds in order of decreasing area,
@@ -523,29 +689,14 @@ double TopologicalDistance(const Descriptor& a, const Descriptor& b) {
 Segmentation Segment(const Model& m, const Params& params) {
   Segmentation out;
   std::vector<std::array<uint32_t, 3>> welded;
-  Weld(m, params[ParamId::Weld] * m.diagonal, welded);
+  std::vector<char> exact;
+  const std::vector<uint32_t> rep =
+      Weld(m, params[ParamId::Weld] * m.diagonal, welded, kMeetNoise * m.diagonal, &exact);
   std::vector<uint32_t> corner(3 * welded.size());
-  uint32_t max_id = 0;
   for (size_t t = 0; t < welded.size(); ++t) {
-    for (int k = 0; k < 3; ++k) {
-      corner[3 * t + k] = welded[t][k];
-      max_id = std::max(max_id, welded[t][k]);
-    }
+    for (int k = 0; k < 3; ++k) corner[3 * t + k] = welded[t][k];
   }
-  // Connected parts over shared welded vertices.
-  UnionFind uf(static_cast<size_t>(max_id) + 1);
-  for (const auto& w : welded) {
-    uf.Unite(w[0], w[1]);
-    uf.Unite(w[1], w[2]);
-  }
-  std::unordered_map<uint32_t, uint32_t> part_of_root;
-  std::vector<std::vector<uint32_t>> parts;
-  for (uint32_t t = 0; t < welded.size(); ++t) {
-    uint32_t r = uf.Find(welded[t][0]);
-    auto [it, fresh] = part_of_root.emplace(r, static_cast<uint32_t>(parts.size()));
-    if (fresh) parts.emplace_back();
-    parts[it->second].push_back(t);
-  }
+  std::vector<std::vector<uint32_t>> parts = ConnectedParts(m, rep, exact, welded);
   out.connected_parts = parts.size();
   const double grow_diag = params[ParamId::Num] * m.diagonal;
   const double min_area = params[ParamId::Den] * m.area;

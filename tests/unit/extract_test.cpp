@@ -246,6 +246,47 @@ void Finish(extract::Model& m) {
   }
 }
 
+// Boxes written as one part of the file (one mesh, welded together).
+extract::Model OneMeshOfBoxes(const std::vector<std::pair<Vec3, Vec3>>& boxes) {
+  extract::Model m;
+  for (const auto& [size, at] : boxes) AddBox(m, size, 0, at, false, false);
+  m.part_names = {"boxes"};
+  m.triangle_part.assign(m.triangles.size(), 0);
+  Finish(m);
+  return m;
+}
+
+size_t ComponentsOf(const extract::Model& m, double weld = -1) {
+  extract::Params p;
+  p[extract::ParamId::Num] = 1.5;  // no region growing
+  if (weld >= 0) p[extract::ParamId::Weld] = weld;
+  return extract::Segment(m, p).components.size();
+}
+
+// Closed solids that meet along an edge (ledges at a building's corner) or a
+// face (fins side by side) are parts of their own, though welding gives them
+// common vertices; a weld wide enough to close a gap between two still joins
+// them, and triangles that share one corner (no solid met) stay one part.
+TEST(ExtractSegment, SolidsThatMeetAreSeparateParts) {
+  const Vec3 unit{1, 1, 1};
+  EXPECT_EQ(ComponentsOf(OneMeshOfBoxes({{unit, {0, 0, 0}}, {unit, {1, 0, 1}}})), 2u);  // along an edge
+  EXPECT_EQ(ComponentsOf(OneMeshOfBoxes({{unit, {0, 0, 0}}, {unit, {1, 0, 0}}})), 2u);  // face to face
+  EXPECT_EQ(ComponentsOf(OneMeshOfBoxes({{unit, {0, 0, 0}}, {unit, {1, 0, 0}}, {unit, {2, 0, 0}}})), 3u);
+  // Sharing one corner and no edge, they join there as any shared vertex does.
+  EXPECT_EQ(ComponentsOf(OneMeshOfBoxes({{unit, {0, 0, 0}}, {unit, {1, 1, 1}}})), 1u);
+  const extract::Model gap = OneMeshOfBoxes({{unit, {0, 0, 0}}, {unit, {1.0001, 0, 0}}});
+  EXPECT_EQ(ComponentsOf(gap), 2u);
+  EXPECT_EQ(ComponentsOf(gap, 1e-4), 1u);  // welded across the gap: joined, as the weld asks
+  // A bow tie: two triangles sharing one vertex.
+  extract::Model tie;
+  tie.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {-1, 0, 0}, {0, -1, 0}};
+  tie.triangles = {{0, 1, 2}, {0, 3, 4}};
+  tie.part_names = {"tie"};
+  tie.triangle_part = {0, 0};
+  Finish(tie);
+  EXPECT_EQ(ComponentsOf(tie), 1u);
+}
+
 TEST(ExtractSegment, LabelsIgnorePlacementYawAndTriangulation) {
   extract::Model m;
   AddBox(m, {1.2, 2.0, 0.3}, 0, {0, 0, 0}, false, false);
@@ -348,20 +389,33 @@ TEST(ExtractSynthetic, LargerStartShapeGivesMoreWindowsNotWiderOnes) {
   DiagnosticEngine diags;
   Compilation c = CompileFile(grammar, diags);
   ASSERT_FALSE(diags.has_errors());
-  ASSERT_TRUE(c.program->start_scope.has_value());
-  auto count = [&](Vec3 box) {
-    StartShape s;
-    s.box = box;
+  // The tower is a massing: its lot is the start shape, the height an attr.
+  ASSERT_FALSE(c.program->start_lot.empty());
+  std::string text;
+  {
+    std::ifstream in(grammar);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    text = ss.str();
+  }
+  const std::string key = "attr wall_height = ";
+  const size_t at = text.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const double wall_height = std::stod(text.substr(at + key.size()));
+  const std::optional<Vec3> sc = RecordedScope(*c.program);
+  ASSERT_TRUE(sc.has_value());
+  auto count = [&](Vec3 box, double height_scale) {
+    StartShape s = ScopeStart(*c.program, box);
+    s.attrs.push_back({"wall_height", ir::Value::Float(wall_height * height_scale)});
     DeriveResult r = Derive(*c.program, {s}, {});
     EXPECT_TRUE(r.ok());
     MeshSummary sum = Summarize(r.mesh);
     return test::Terminals(sum, "Glass") + test::Terminals(sum, "Glass2");
   };
-  const auto& sc = *c.program->start_scope;
-  uint64_t base = count({sc[0], sc[1], sc[2]});
+  uint64_t base = count(*sc, 1);
   EXPECT_EQ(base, 476u);
   // Half as wide again and a third taller: more tiles and floors.
-  uint64_t bigger = count({sc[0] * 1.5, sc[1] * 1.33, sc[2]});
+  uint64_t bigger = count({sc->x * 1.5, sc->y, sc->z}, 1.33);
   EXPECT_GT(bigger, base + 100);
 }
 
@@ -814,8 +868,8 @@ TEST(Roundtrip, HandEditFailsTheGateAndUndoPassesIt) {
                      " --max-chamfer 0.01% --max-hausdorff 0.01% --min-fscore 0.999 --samples 50000";
   std::string out = RunBinary(gate, dir, code);
   EXPECT_EQ(code, 0) << out;
-  // Edit: the windows of the long facades 0.5 m wider.
-  const std::string key = "attr glass_width = ";
+  // Edit: the storeys 0.5 m taller.
+  const std::string key = "attr floor_height = ";
   size_t at = original.find(key);
   ASSERT_NE(at, std::string::npos);
   size_t end = original.find('\n', at);
@@ -958,6 +1012,9 @@ TEST(Guided, ApproximationEqualsTheWrittenGrammarsValues) {
     std::string glb = DeriveExample(name, {lot}, dir);
     for (int k = 0; k < 5; ++k) {
       extract::ExtractOptions o;
+      // The approximation is of the placement form's values (the instance
+      // tree's grammar), which a massing the tower has would replace.
+      o.massing = false;
       for (int i = 0; k > 0 && i < extract::kParamCount; ++i) {
         // A Halton point of the box (base 2 and 3 alternating), as the coarse search samples it.
         const extract::ParamInfo& info = extract::InfoOf(static_cast<extract::ParamId>(i));
@@ -990,6 +1047,9 @@ TEST(Guided, FindsAReachableTarget) {
   ASSERT_TRUE(o.params.Set("geo=0.3", error));
   ASSERT_TRUE(o.params.Set("box=0.3", error));
   ASSERT_TRUE(o.params.Set("pat=4", error));
+  // Values of the placement form, which the search approximates (the tower's
+  // massing form would replace them).
+  o.massing = false;
   Extraction wanted = ExtractFile(glb, dir / "wanted", o);
   extract::Target target;
   target.value = {wanted.values.alphabet, wanted.values.nonterminals, wanted.values.repetitions, wanted.values.components};
@@ -1003,6 +1063,7 @@ TEST(Guided, FindsAReachableTarget) {
   // The grammar written with Θ' has the values f promised.
   extract::ExtractOptions found;
   found.params = g.params;
+  found.massing = false;
   Extraction e = ExtractFile(glb, dir / "found", found);
   EXPECT_DOUBLE_EQ(e.values.alphabet, wanted.values.alphabet);
   EXPECT_DOUBLE_EQ(e.values.components, wanted.values.components);
