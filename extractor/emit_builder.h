@@ -140,6 +140,10 @@ class Builder {
   std::string NewRuleName(const std::string& base);
   ast::Decl Rule(const std::string& name, std::vector<ast::Element> body);
   std::vector<ast::Element> CellBody(const MassingFace& face, const FacadeCell& cell, int role);
+  std::vector<ast::Element> PlaceItems(const MassingFace& face, const FacadeCell& cell, const std::vector<int>& items);
+  std::vector<std::vector<ast::Element>> PlacedItems(const MassingFace& face, const FacadeCell& cell,
+                                                     const std::vector<int>& items);
+  bool OverlaidCell(const MassingFace& face, const FacadeCell& cell, int role, std::vector<ast::Element>& body);
   ast::Element SplitOf(const MassingFace& face, const FacadeCell& cell, int role);
   bool Walled(const MassingFace& face, const FacadeCell& cell) const;
   std::string RoleName(const FacadeCell& cell) const;

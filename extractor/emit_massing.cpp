@@ -155,12 +155,30 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
     body.push_back(SplitOf(face, cell, role));
     return body;
   }
+  if (OverlaidCell(face, cell, role, body)) return body;
+  return PlaceItems(face, cell, cell.items);
+}
+
+// The face's items `items` placed in a leaf cell's scope, each pushed when
+// there are several.
+std::vector<ast::Element> Builder::PlaceItems(const MassingFace& face, const FacadeCell& cell,
+                                              const std::vector<int>& items) {
+  std::vector<std::vector<ast::Element>> placed = PlacedItems(face, cell, items);
+  if (placed.size() == 1) return std::move(placed[0]);
+  std::vector<ast::Element> body;
+  for (std::vector<ast::Element>& one : placed) body.push_back(Push(std::move(one)));
+  return body;
+}
+
+// Each of the face's items `items` placed in a leaf cell's scope.
+std::vector<std::vector<ast::Element>> Builder::PlacedItems(const MassingFace& face, const FacadeCell& cell,
+                                                            const std::vector<int>& items) {
   Frame f = face.frame;
   f.origin = face.frame.ToWorld({cell.lo[0], cell.lo[1], 0});
   const Vec3 scope{cell.Size(0), cell.Size(1), 0};
   std::vector<int> nodes;
   std::vector<geo::Bounds> boxes;
-  for (int index : cell.items) {
+  for (int index : items) {
     const FacadeItem& item = face.items[static_cast<size_t>(index)];
     geo::Bounds box = NodeBox(item.node, f);
     // Cut to the cell (the face's rectangle clamps what crosses its edge).
@@ -171,10 +189,77 @@ std::vector<ast::Element> Builder::CellBody(const MassingFace& face, const Facad
     nodes.push_back(item.node);
     boxes.push_back(box);
   }
-  std::vector<std::vector<ast::Element>> placed = PlaceIn(nodes, f, scope, boxes, 1);
-  if (placed.size() == 1) return std::move(placed[0]);
-  for (std::vector<ast::Element>& one : placed) body.push_back(Push(std::move(one)));
-  return body;
+  return PlaceIn(nodes, f, scope, boxes, 1);
+}
+
+namespace {
+
+// A cell tree cut over a sub-rectangle, moved by (dx, dy) and its items
+// renumbered through `index`.
+void MoveCells(FacadeCell& c, double dx, double dy, const std::vector<int>& index) {
+  c.lo[0] += dx;
+  c.hi[0] += dx;
+  c.lo[1] += dy;
+  c.hi[1] += dy;
+  for (int& i : c.items) i = index[static_cast<size_t>(i)];
+  for (FacadeCell& p : c.parts) MoveCells(p, dx, dy, index);
+}
+
+}  // namespace
+
+// A leaf whose parts no line separates because some stand out in front of
+// the others across their cuts (a balcony's slab and railing before its door
+// and the wall beside it, a column before a window): the fewest of the parts
+// standing out farthest are pushed so that the cell is cut again without
+// them, and the wall behind them is derived as wall. A CGA writer puts a
+// balcony so: `[ BalconySlab ] split(x) { ... }`. A cell of parts that all
+// stand out (the railing's side) before wall gets the wall behind them.
+// False when neither holds or the face has no wall there.
+bool Builder::OverlaidCell(const MassingFace& face, const FacadeCell& cell, int role, std::vector<ast::Element>& body) {
+  if (wall_terminal_.empty()) return false;
+  // The parts standing out, farthest first.
+  std::vector<std::pair<double, int>> out;
+  for (int index : cell.items) {
+    const geo::Bounds b = NodeBox(face.items[static_cast<size_t>(index)].node, face.frame);
+    // Out of the wall for the most part (a capital sunk a little into it).
+    if (b.max.z > cut_eps_ && b.min.z + b.max.z > 0) out.push_back({-Round(b.max.z), index});
+  }
+  if (out.empty()) return false;
+  std::stable_sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto push_front = [&](const std::vector<int>& front) {
+    for (std::vector<ast::Element>& one : PlacedItems(face, cell, front)) body.push_back(Push(std::move(one)));
+  };
+  for (size_t k = 1; k < cell.items.size() && k <= out.size(); ++k) {
+    std::vector<int> front, rest;
+    for (size_t i = 0; i < k; ++i) front.push_back(out[i].second);
+    for (int index : cell.items) {
+      if (std::find(front.begin(), front.end(), index) == front.end()) rest.push_back(index);
+    }
+    std::vector<FacadeItem> sub;
+    for (int index : rest) {
+      FacadeItem item = face.items[static_cast<size_t>(index)];
+      for (int a = 0; a < 2; ++a) {
+        item.lo[a] = std::max(0.0, item.lo[a] - cell.lo[a]);
+        item.hi[a] = std::min(cell.Size(a), item.hi[a] - cell.lo[a]);
+      }
+      sub.push_back(item);
+    }
+    FacadeCell behind = SplitFacade(sub, cell.Size(0), cell.Size(1), cut_eps_, 1);
+    if (behind.axis < 0) continue;
+    MoveCells(behind, cell.lo[0], cell.lo[1], rest);
+    bool walled = false;
+    ForEachCell(behind, [&](const FacadeCell& c) { walled |= c.wall() && Walled(face, c); });
+    if (!walled) continue;
+    push_front(front);
+    body.push_back(SplitOf(face, behind, role));
+    return true;
+  }
+  if (out.size() < cell.items.size() || !Walled(face, cell)) return false;
+  std::vector<int> front;
+  for (const auto& [depth, index] : out) front.push_back(index);
+  push_front(front);
+  for (ast::Element& e : WallBody()) body.push_back(std::move(e));
+  return true;
 }
 
 // A wall cell's body: the face's wall terminal, or NIL for a face with none.

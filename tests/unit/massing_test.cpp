@@ -308,7 +308,7 @@ struct Extracted {
 };
 
 Extracted DeriveAndExtract(const fs::path& dir, const std::string& name, const std::string& text,
-                           const std::string& lot) {
+                           const std::string& lot, const extract::ExtractOptions& options = {}) {
   Extracted out;
   const std::string source = (dir / (name + "_source.sg")).string();
   std::ofstream(source) << text;
@@ -320,7 +320,7 @@ Extracted DeriveAndExtract(const fs::path& dir, const std::string& name, const s
   out.input = DeriveOn(*p, start);
   const std::string glb = (dir / (name + ".glb")).string();
   EXPECT_TRUE(WriteMesh(out.input, glb, MeshFormat::Glb, error)) << error;
-  EXPECT_TRUE(extract::Extract(glb, (dir / name).string(), extract::ExtractOptions(), out.e, error)) << error;
+  EXPECT_TRUE(extract::Extract(glb, (dir / name).string(), options, out.e, error)) << error;
   out.grammar = (dir / name / (name + ".sg")).string();
   return out;
 }
@@ -459,6 +459,41 @@ TEST(Footprints, APartOnTheRoofIsPlacedOnceWithItsChildren) {
   ASSERT_TRUE(ex);
   EXPECT_EQ(DeriveOn(*ex, RecordedStart(*ex)).triangle_count(), x.input.triangle_count());
   DerivesItsInput(x, "plant");
+}
+
+// A block with a balcony before a recessed door on each upper storey, whose slab
+// and railing stand out across the door and the wall beside it, and a ledge
+// round the building on each storey that meets its neighbours at the
+// corners: the ledges are parts of their faces, not rings round the mass; the
+// balcony is pushed before a split of the door and the wall beside it, so
+// the wall behind the railing is derived; and the grammar derives the block
+// again. (The massing form is asked for: its derivation welds the railing's
+// three sides, which the input has apart, so extracting it again does not
+// give the same values, and `auto` keeps the placement form. Nor does it
+// widen like its source yet: the railing's sides, edge-on to the face, pin
+// the cells beside the balcony to fixed widths.)
+TEST(Footprints, PartsStandingOutBeforeTheWallAreLaidOverIt) {
+  const fs::path dir = TestDir();
+  const std::string block =
+      "@StartRule\nLot --> extrude(9) comp(f) { front : Front | side : Wall | top : Roof. | bottom : NIL }\n"
+      "Wall --> split(y) { { ~3 : Storey }* }\n"
+      "Storey --> split(y) { ~1 : Plaster. | 0.3 : extrude(0.25) Ledge. }\n"
+      "Front --> split(y) { 3 : Storey | { ~3 : FrontStorey }* }\n"
+      "FrontStorey --> split(y) { ~1 : split(x) { ~1 : Plaster. | 3 : Balcony | ~1 : Plaster. } | 0.3 : extrude(0.25) "
+      "Ledge. }\n"
+      "Balcony --> [ s('1, 1.1, 1.2) primitiveCube() split(y) { 0.15 : Slab. | ~1 : comp(f) { front : Rail. | left : "
+      "Rail. | right : Rail. | all : NIL } } ] split(x) { ~1 : Plaster. | 1.1 : split(y) { 2.2 : t(0, 0, -0.1) Door. | "
+      "~1 : Plaster. } | ~1 : Plaster. }\n";
+  extract::ExtractOptions options;
+  options.massing_force = true;
+  Extracted x = DeriveAndExtract(dir, "balcony", block, "0,0 14,0 14,10 0,10", options);
+  ASSERT_TRUE(x.e.massing_kept) << x.e.stages.back().summary;
+  EXPECT_TRUE(x.e.massing.residual.empty()) << x.e.massing.residual.size() << " parts placed as they are";
+  std::ifstream in(x.grammar);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // The slab pushed, then the door split between walls.
+  EXPECT_TRUE(std::regex_search(text, std::regex("Slab \\][^|]*split\\(x\\) \\{"))) << text;
+  DerivesItsInput(x, "balcony");
 }
 
 // Blocks on convex lots with slanted edges (a regular octagon, a long
