@@ -187,6 +187,68 @@ std::vector<std::pair<uint32_t, uint32_t>> SolidPairs(const Model& m, const std:
   return pairs;
 }
 
+using EdgeTriangles = std::unordered_map<uint64_t, std::vector<uint32_t>>;
+using Joins = std::unordered_map<uint64_t, std::vector<std::pair<uint32_t, uint32_t>>>;
+
+// Which triangles each junction edge (more than two triangles, both ends
+// where solids meet within kMeetNoise) joins: the pairs of one solid, or all
+// of them where SolidPairs finds none. Marks the edges' ends in `junction`.
+Joins JunctionJoins(const Model& m, const std::vector<uint32_t>& rep, const std::vector<char>& exact,
+                    const std::vector<std::array<uint32_t, 3>>& welded, const EdgeTriangles& edge_tris,
+                    std::vector<char>& junction) {
+  std::vector<uint64_t> keys;
+  for (const auto& [key, tris] : edge_tris) {
+    if (tris.size() > 2 && exact[key >> 32] && exact[key & 0xffffffffu]) keys.push_back(key);
+  }
+  std::sort(keys.begin(), keys.end());
+  Joins joins;
+  for (uint64_t key : keys) {
+    const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
+    junction[a] = junction[b] = 1;
+    const std::vector<uint32_t>& tris = edge_tris.at(key);
+    std::vector<std::pair<uint32_t, uint32_t>> pairs = SolidPairs(m, rep, welded, a, b, tris);
+    if (pairs.empty()) {
+      for (size_t j = 1; j < tris.size(); ++j) pairs.push_back({tris[0], tris[j]});
+    }
+    joins[key] = std::move(pairs);
+  }
+  return joins;
+}
+
+// The corners (3 t + k) round junction vertex v get one new id per fan of
+// triangles joined across its edges (all of an edge's triangles, or the
+// pairs `joins` keeps), numbered from next_id on.
+void SplitFans(uint32_t v, const std::vector<uint32_t>& corners, const std::vector<std::array<uint32_t, 3>>& welded,
+               const EdgeTriangles& edge_tris, const Joins& joins, std::vector<uint32_t>& corner, uint32_t& next_id) {
+  std::unordered_map<uint32_t, uint32_t> index_of_tri;
+  for (uint32_t i = 0; i < corners.size(); ++i) index_of_tri[corners[i] / 3] = i;
+  UnionFind fans(corners.size());
+  std::set<uint32_t> ends;
+  for (uint32_t c : corners) {
+    const auto& w = welded[c / 3];
+    const int k = static_cast<int>(c % 3);
+    ends.insert(w[(k + 1) % 3]);
+    ends.insert(w[(k + 2) % 3]);
+  }
+  ends.erase(v);
+  for (uint32_t other : ends) {
+    const uint64_t key = EdgeKey(v, other);
+    auto j = joins.find(key);
+    if (j == joins.end()) {
+      const std::vector<uint32_t>& tris = edge_tris.at(key);
+      for (size_t q = 1; q < tris.size(); ++q) fans.Unite(index_of_tri[tris[0]], index_of_tri[tris[q]]);
+    } else {
+      for (const auto& [x, y] : j->second) fans.Unite(index_of_tri[x], index_of_tri[y]);
+    }
+  }
+  std::unordered_map<uint32_t, uint32_t> fan_id;
+  for (uint32_t i = 0; i < corners.size(); ++i) {
+    auto [it, fresh] = fan_id.emplace(fans.Find(i), next_id);
+    if (fresh) ++next_id;
+    corner[corners[i]] = it->second;
+  }
+}
+
 // The connected parts of the welded triangles. Triangles join across shared
 // vertices (so a mesh with T-junctions, whose faces meet at corners but not
 // along whole edges, stays one part), except where closed solids meet: at
@@ -200,7 +262,7 @@ std::vector<std::pair<uint32_t, uint32_t>> SolidPairs(const Model& m, const std:
 std::vector<std::vector<uint32_t>> ConnectedParts(const Model& m, const std::vector<uint32_t>& rep,
                                                   const std::vector<char>& exact,
                                                   const std::vector<std::array<uint32_t, 3>>& welded) {
-  std::unordered_map<uint64_t, std::vector<uint32_t>> edge_tris;
+  EdgeTriangles edge_tris;
   uint32_t vertices = 0;
   for (uint32_t t = 0; t < welded.size(); ++t) {
     const auto& w = welded[t];
@@ -210,26 +272,9 @@ std::vector<std::vector<uint32_t>> ConnectedParts(const Model& m, const std::vec
     }
   }
   std::vector<char> junction(vertices, 0);
-  // Which triangles each shared edge joins: both of a two-triangle edge, the
-  // pairs of one solid at a junction edge.
-  std::unordered_map<uint64_t, std::vector<std::pair<uint32_t, uint32_t>>> joins;
-  std::vector<uint64_t> junction_edges;
-  for (const auto& [key, tris] : edge_tris) {
-    if (tris.size() > 2 && exact[key >> 32] && exact[key & 0xffffffffu]) junction_edges.push_back(key);
-  }
-  std::sort(junction_edges.begin(), junction_edges.end());
-  for (uint64_t key : junction_edges) {
-    const uint32_t a = static_cast<uint32_t>(key >> 32), b = static_cast<uint32_t>(key & 0xffffffffu);
-    junction[a] = junction[b] = 1;
-    const std::vector<uint32_t>& tris = edge_tris[key];
-    std::vector<std::pair<uint32_t, uint32_t>> pairs = SolidPairs(m, rep, welded, a, b, tris);
-    if (pairs.empty()) {
-      for (size_t j = 1; j < tris.size(); ++j) pairs.push_back({tris[0], tris[j]});
-    }
-    joins[key] = std::move(pairs);
-  }
+  const Joins joins = JunctionJoins(m, rep, exact, welded, edge_tris, junction);
   // Each triangle corner's id: its welded vertex, or at a junction vertex,
-  // one id per fan of triangles round it joined across edges.
+  // its fan's (SplitFans).
   std::vector<uint32_t> corner(3 * welded.size());
   std::unordered_map<uint32_t, std::vector<uint32_t>> at_junction;  // vertex -> corners
   for (uint32_t t = 0; t < welded.size(); ++t) {
@@ -238,40 +283,11 @@ std::vector<std::vector<uint32_t>> ConnectedParts(const Model& m, const std::vec
       if (junction[welded[t][k]]) at_junction[welded[t][k]].push_back(3 * t + k);
     }
   }
-  uint32_t next_id = vertices;
   std::vector<uint32_t> order;
   for (const auto& entry : at_junction) order.push_back(entry.first);
   std::sort(order.begin(), order.end());
-  for (uint32_t v : order) {
-    const std::vector<uint32_t>& corners = at_junction[v];
-    std::unordered_map<uint32_t, uint32_t> index_of_tri;
-    for (uint32_t i = 0; i < corners.size(); ++i) index_of_tri[corners[i] / 3] = i;
-    UnionFind fans(corners.size());
-    std::set<uint32_t> ends;
-    for (uint32_t c : corners) {
-      const auto& w = welded[c / 3];
-      const int k = static_cast<int>(c % 3);
-      ends.insert(w[(k + 1) % 3]);
-      ends.insert(w[(k + 2) % 3]);
-    }
-    ends.erase(v);
-    for (uint32_t other : ends) {
-      const uint64_t key = EdgeKey(v, other);
-      auto j = joins.find(key);
-      if (j == joins.end()) {
-        const std::vector<uint32_t>& tris = edge_tris[key];
-        for (size_t q = 1; q < tris.size(); ++q) fans.Unite(index_of_tri[tris[0]], index_of_tri[tris[q]]);
-      } else {
-        for (const auto& [x, y] : j->second) fans.Unite(index_of_tri[x], index_of_tri[y]);
-      }
-    }
-    std::unordered_map<uint32_t, uint32_t> fan_id;
-    for (uint32_t i = 0; i < corners.size(); ++i) {
-      auto [it, fresh] = fan_id.emplace(fans.Find(i), next_id);
-      if (fresh) ++next_id;
-      corner[corners[i]] = it->second;
-    }
-  }
+  uint32_t next_id = vertices;
+  for (uint32_t v : order) SplitFans(v, at_junction[v], welded, edge_tris, joins, corner, next_id);
   UnionFind uf(next_id);
   for (uint32_t t = 0; t < welded.size(); ++t) {
     uf.Unite(corner[3 * t], corner[3 * t + 1]);
