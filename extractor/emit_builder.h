@@ -73,6 +73,12 @@ class Builder {
   // cut into splits with repeats, the roof operation, and the parts no face
   // or roof took placed in the mass's scope.
   EmitResult RunMassing(const Massing& ms);
+  // RunMassing's stages (emit_massing.cpp).
+  std::vector<FacadeCell> CutFaces(std::vector<MassingFace>& face_of);
+  std::vector<int> PlacedLabels(const Massing& ms, const std::vector<MassingFace>& face_of);
+  void ImposeStoreys(const std::vector<MassingFace>& face_of, std::vector<FacadeCell>& trees);
+  void FacadeRules(const std::vector<MassingFace>& face_of, const std::vector<FacadeCell>& trees, ast::Element& comp);
+  std::vector<ast::Element> RoofBody(const Massing& ms);
 
  private:
   // One asset per surface (labels whose representatives are one surface

@@ -629,13 +629,11 @@ void Builder::GroupFaces(const std::vector<MassingFace>& faces, ast::Element& co
   for (size_t i = faces.size(); i < parts.size(); ++i) comp.parts.push_back(std::move(parts[i]));
 }
 
-EmitResult Builder::RunMassing(const Massing& ms) {
-  cut_eps_ = std::max(1e-4 * m_.diagonal, 4 * seg_.noise);
-  // The faces cut into splits; recurring cells counted first, so that the
-  // second use of a cell finds the rule the first made.
-  const size_t faces = ms.faces.size();
+// The faces cut into splits (face_of: the massing's faces, whose walls may
+// become parts).
+std::vector<FacadeCell> Builder::CutFaces(std::vector<MassingFace>& face_of) {
+  const size_t faces = face_of.size();
   std::vector<FacadeCell> trees(faces);
-  std::vector<MassingFace> face_of = ms.faces;
   for (size_t i = 0; i < faces; ++i) {
     MassingFace& f = face_of[i];
     trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
@@ -663,8 +661,12 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       trees[i] = SplitFacade(f.items, f.frame.size.x, f.frame.size.y, cut_eps_, 1);
     }
   }
-  // The labels placed (the faces' parts as cut, and the residual) and those
-  // their rules place in turn, with their assets.
+  return trees;
+}
+
+// The labels placed (the faces' parts as cut, and the residual) and those
+// their rules place in turn, with their assets and rule names.
+std::vector<int> Builder::PlacedLabels(const Massing& ms, const std::vector<MassingFace>& face_of) {
   std::vector<int> used;
   for (const MassingFace& f : face_of) {
     for (const FacadeItem& it : f.items) used.push_back(d_.nodes[static_cast<size_t>(it.node)].label);
@@ -674,9 +676,14 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   MakeAssets(labels);
   for (int l : labels) rule_names_.insert(d_.rules[static_cast<size_t>(l)].name);
   for (const char* n : {"Lot", "Mass", "Roof"}) rule_names_.insert(n);
-  // Storey lines from the face with the longest run of storeys; a face with
-  // none (its ground floor differs and one storey is above it) is cut along
-  // them, and its storeys above the ground floor are a run even when one.
+  return labels;
+}
+
+// Storey lines from the face with the longest run of storeys; a face with
+// none (its ground floor differs and one storey is above it) is cut along
+// them, and its storeys above the ground floor are a run even when one.
+void Builder::ImposeStoreys(const std::vector<MassingFace>& face_of, std::vector<FacadeCell>& trees) {
+  const size_t faces = face_of.size();
   std::vector<double> floor_lines;
   size_t most = 1;
   for (const FacadeCell& t : trees) {
@@ -702,15 +709,13 @@ EmitResult Builder::RunMassing(const Massing& ms) {
       floors_imposed_[i] = 1;
     }
   }
-  for (const FacadeCell& t : trees) {
-    ForEachCell(t, [&](const FacadeCell& c) {
-      if (!c.wall()) ++cell_uses_[c.signature];
-    });
-  }
-  TileSteps(trees.data(), trees.size());
-  // Facades: one rule per distinct face (its cuts and its wall).
-  std::vector<ast::Element> mass;
-  ast::Element comp = Block("comp", {"f"});
+}
+
+// Facades: one rule per distinct face (its cuts and its wall), each face's
+// part of the mass's comp(f) in `comp`.
+void Builder::FacadeRules(const std::vector<MassingFace>& face_of, const std::vector<FacadeCell>& trees,
+                          ast::Element& comp) {
+  const size_t faces = face_of.size();
   // Faces of one cut, wall and projection (within a thousandth of its size:
   // a round tower's faces measure their texture's offset apart by 1e-4) are
   // one facade rule.
@@ -771,67 +776,88 @@ EmitResult Builder::RunMassing(const Massing& ms) {
   for (size_t i = 0; i < faces; ++i) {
     comp.parts.push_back(Sized(ast::SizeKind::Absolute, Num(face_of[i].index + 1), std::move(face_body[i])));
   }
-  // The roof.
-  {
-    std::vector<ast::Element> body;
-    if (ms.roof != RoofKind::None) {
-      std::vector<ast::Element> roof;
-      std::string surface =
-          ms.roof_label >= 0 ? NameBase(d_.rules[static_cast<size_t>(ms.roof_label)].name) : "RoofSurface";
-      // A flat roof is the top face itself: its texture may be one projection
-      // over that face's scope, set up before the roof's surface applies it.
-      SurfaceLook roof_look;
-      if (ms.roof == RoofKind::Flat) {
-        const geo::Scope top = TopFaceScope(ms);
-        roof_look = LookOf(m_, seg_, d_, ms.roof_nodes, &top, cut_eps_);
-        if (roof_look.material >= 0 && (roof_look.agreement < 0.99 || TexturePath(roof_look.material).empty())) {
-          // Not reproduced by the projection: its colour only.
-          roof_look = LookOf(m_, seg_, d_, ms.roof_nodes, nullptr, cut_eps_);
-        }
-        if (roof_look.material >= 0) roof.push_back(Projection(roof_look));
-      } else {
-        // The sloped planes only: the gable ends have a look of their own.
-        roof_look = LookOf(m_, seg_, d_, ms.roof_nodes, nullptr, cut_eps_, 2e-3, [&](uint32_t t) { return !Vertical(t); });
+}
+
+// The top face's body: the roof operation and its surface's rules, or NIL.
+std::vector<ast::Element> Builder::RoofBody(const Massing& ms) {
+  std::vector<ast::Element> body;
+  if (ms.roof != RoofKind::None) {
+    std::vector<ast::Element> roof;
+    std::string surface =
+        ms.roof_label >= 0 ? NameBase(d_.rules[static_cast<size_t>(ms.roof_label)].name) : "RoofSurface";
+    // A flat roof is the top face itself: its texture may be one projection
+    // over that face's scope, set up before the roof's surface applies it.
+    SurfaceLook roof_look;
+    if (ms.roof == RoofKind::Flat) {
+      const geo::Scope top = TopFaceScope(ms);
+      roof_look = LookOf(m_, seg_, d_, ms.roof_nodes, &top, cut_eps_);
+      if (roof_look.material >= 0 && (roof_look.agreement < 0.99 || TexturePath(roof_look.material).empty())) {
+        // Not reproduced by the projection: its colour only.
+        roof_look = LookOf(m_, seg_, d_, ms.roof_nodes, nullptr, cut_eps_);
       }
-      surface = Looked(surface, roof_look);
-      if (ms.roof != RoofKind::Flat) {
-        std::vector<ast::ExprPtr> args;
-        args.push_back(Name(AddAttr("roof_angle", ms.roof_angle, "pitch of the roof, degrees")));
-        if (ms.roof == RoofKind::Shed) args.push_back(Num(ms.roof_edge));
-        roof.push_back(Op(RoofName(ms.roof), std::move(args)));
-      }
-      if (ms.gable_label >= 0) {
-        ast::Element split = Block("comp", {"f"});
-        std::vector<ast::Element> gable, all;
-        const std::string gable_name = NameBase(d_.rules[static_cast<size_t>(ms.gable_label)].name);
-        // The gable ends: the upright triangles above the eave, in the roof's
-        // parts or welded to a wall.
-        std::vector<int> gable_nodes = ms.roof_nodes;
-        gable_nodes.insert(gable_nodes.end(), ms.roof_end_label_nodes.begin(), ms.roof_end_label_nodes.end());
-        const double eave = ms.lot.origin.y + ms.lot.size.y - cut_eps_;
-        const std::string gable_rule =
-            Looked(gable_name, LookOf(m_, seg_, d_, gable_nodes, nullptr, cut_eps_, 2e-3, [&](uint32_t t) {
-                     if (!Vertical(t)) return false;
-                     for (uint32_t v : m_.triangles[t]) {
-                       if (m_.positions[v].y < eave) return false;
-                     }
-                     return true;
-                   }));
-        gable.push_back(Successor(gable_rule, !look_key_.count(gable_rule)));
-        all.push_back(Successor(surface, !look_key_.count(surface)));
-        split.parts.push_back(Sized(ast::SizeKind::Absolute, Name("vertical"), std::move(gable)));
-        split.parts.push_back(Sized(ast::SizeKind::Absolute, Name("all"), std::move(all)));
-        roof.push_back(std::move(split));
-      } else {
-        roof.push_back(Successor(surface, !look_key_.count(surface)));
-      }
-      rules_.push_back(Rule("Roof", std::move(roof)));
-      body.push_back(Successor("Roof"));
+      if (roof_look.material >= 0) roof.push_back(Projection(roof_look));
     } else {
-      body.push_back(Nil());
+      // The sloped planes only: the gable ends have a look of their own.
+      roof_look = LookOf(m_, seg_, d_, ms.roof_nodes, nullptr, cut_eps_, 2e-3, [&](uint32_t t) { return !Vertical(t); });
     }
-    comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name("top"), std::move(body)));
+    surface = Looked(surface, roof_look);
+    if (ms.roof != RoofKind::Flat) {
+      std::vector<ast::ExprPtr> args;
+      args.push_back(Name(AddAttr("roof_angle", ms.roof_angle, "pitch of the roof, degrees")));
+      if (ms.roof == RoofKind::Shed) args.push_back(Num(ms.roof_edge));
+      roof.push_back(Op(RoofName(ms.roof), std::move(args)));
+    }
+    if (ms.gable_label >= 0) {
+      ast::Element split = Block("comp", {"f"});
+      std::vector<ast::Element> gable, all;
+      const std::string gable_name = NameBase(d_.rules[static_cast<size_t>(ms.gable_label)].name);
+      // The gable ends: the upright triangles above the eave, in the roof's
+      // parts or welded to a wall.
+      std::vector<int> gable_nodes = ms.roof_nodes;
+      gable_nodes.insert(gable_nodes.end(), ms.roof_end_label_nodes.begin(), ms.roof_end_label_nodes.end());
+      const double eave = ms.lot.origin.y + ms.lot.size.y - cut_eps_;
+      const std::string gable_rule =
+          Looked(gable_name, LookOf(m_, seg_, d_, gable_nodes, nullptr, cut_eps_, 2e-3, [&](uint32_t t) {
+                   if (!Vertical(t)) return false;
+                   for (uint32_t v : m_.triangles[t]) {
+                     if (m_.positions[v].y < eave) return false;
+                   }
+                   return true;
+                 }));
+      gable.push_back(Successor(gable_rule, !look_key_.count(gable_rule)));
+      all.push_back(Successor(surface, !look_key_.count(surface)));
+      split.parts.push_back(Sized(ast::SizeKind::Absolute, Name("vertical"), std::move(gable)));
+      split.parts.push_back(Sized(ast::SizeKind::Absolute, Name("all"), std::move(all)));
+      roof.push_back(std::move(split));
+    } else {
+      roof.push_back(Successor(surface, !look_key_.count(surface)));
+    }
+    rules_.push_back(Rule("Roof", std::move(roof)));
+    body.push_back(Successor("Roof"));
+  } else {
+    body.push_back(Nil());
   }
+  return body;
+}
+
+EmitResult Builder::RunMassing(const Massing& ms) {
+  cut_eps_ = std::max(1e-4 * m_.diagonal, 4 * seg_.noise);
+  // The faces cut into splits; recurring cells counted first, so that the
+  // second use of a cell finds the rule the first made.
+  std::vector<MassingFace> face_of = ms.faces;
+  std::vector<FacadeCell> trees = CutFaces(face_of);
+  std::vector<int> labels = PlacedLabels(ms, face_of);
+  ImposeStoreys(face_of, trees);
+  for (const FacadeCell& t : trees) {
+    ForEachCell(t, [&](const FacadeCell& c) {
+      if (!c.wall()) ++cell_uses_[c.signature];
+    });
+  }
+  TileSteps(trees.data(), trees.size());
+  std::vector<ast::Element> mass;
+  ast::Element comp = Block("comp", {"f"});
+  FacadeRules(face_of, trees, comp);
+  comp.parts.push_back(Sized(ast::SizeKind::Absolute, Name("top"), RoofBody(ms)));
   {
     std::vector<ast::Element> body;
     if (ms.bottom_label >= 0) {
