@@ -7,6 +7,7 @@ add_library(sg_extractor STATIC
   discover.cpp
   emit.cpp
   emit_massing.cpp
+  emit_facade.cpp
   emit_rules.cpp
   attach.cpp
   emit_follow.cpp

@@ -23,6 +23,10 @@ namespace sg::extract::detail {
 
 namespace fs = std::filesystem;
 using geo::Vec3;
+
+// Where a facade cell is cut (emit_facade.cpp): the face itself (its cut
+// across y is storeys), or a cell inside it.
+enum Role { kFacade = 0, kInner = 1 };
 // CamelCase as snake_case: a word starts at a capital after a lower-case
 // letter, or at the last capital of a run before a lower-case letter
 // (`OFFRoot` is `off_root`); none after a digit (`Floor2Bay` is `floor2bay`).
