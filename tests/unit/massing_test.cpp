@@ -308,7 +308,7 @@ struct Extracted {
 };
 
 Extracted DeriveAndExtract(const fs::path& dir, const std::string& name, const std::string& text,
-                           const std::string& lot, const extract::ExtractOptions& options = {}) {
+                           const std::string& lot, const extract::ExtractOptions& options) {
   Extracted out;
   const std::string source = (dir / (name + "_source.sg")).string();
   std::ofstream(source) << text;
@@ -323,6 +323,12 @@ Extracted DeriveAndExtract(const fs::path& dir, const std::string& name, const s
   EXPECT_TRUE(extract::Extract(glb, (dir / name).string(), options, out.e, error)) << error;
   out.grammar = (dir / name / (name + ".sg")).string();
   return out;
+}
+
+Extracted DeriveAndExtract(const fs::path& dir, const std::string& name, const std::string& text,
+                           const std::string& lot) {
+  const extract::ExtractOptions defaults;
+  return DeriveAndExtract(dir, name, text, lot, defaults);
 }
 
 // The extracted grammar derives its input again (Hausdorff in % of the diagonal).
