@@ -122,6 +122,9 @@ std::vector<std::vector<ast::Element>> Builder::PlacedItems(const MassingFace& f
 
 namespace {
 
+// How many depths of parts standing out OverlaidCell tries to lift off a cell.
+constexpr size_t kMaxOverlayTiers = 8;
+
 // A cell tree cut over a sub-rectangle, moved by (dx, dy) and its items
 // renumbered through `index`.
 void MoveCells(FacadeCell& c, double dx, double dy, const std::vector<int>& index) {
@@ -137,9 +140,9 @@ void MoveCells(FacadeCell& c, double dx, double dy, const std::vector<int>& inde
 
 // A leaf whose parts no line separates because some stand out in front of
 // the others across their cuts (a balcony's slab and railing before its door
-// and the wall beside it, a column before a window): the fewest of the parts
-// standing out farthest are pushed so that the cell is cut again without
-// them, and the wall behind them is derived as wall. A CGA writer puts a
+// and the wall beside it, a column before a window): the parts standing out
+// farthest (those out at least as far as the fewest depths that do) are
+// pushed so that the cell is cut again without them, and the wall behind them is derived as wall. A CGA writer puts a
 // balcony so: `[ BalconySlab ] split(x) { ... }`. A cell of parts that all
 // stand out (the railing's side) before wall gets the wall behind them.
 // False when neither holds or the face has no wall there.
@@ -157,7 +160,15 @@ bool Builder::OverlaidCell(const MassingFace& face, const FacadeCell& cell, int 
   auto push_front = [&](const std::vector<int>& front) {
     for (std::vector<ast::Element>& one : PlacedItems(face, cell, front)) body.push_back(Push(std::move(one)));
   };
-  for (size_t k = 1; k < cell.items.size() && k <= out.size(); ++k) {
+  // The parts standing out at least as far as each depth in turn, nearest
+  // the front first (a few depths at most: the cuts are tried that often).
+  std::vector<size_t> tiers;
+  for (size_t k = 1; k <= out.size(); ++k) {
+    if (k == out.size() || out[k].first != out[k - 1].first) tiers.push_back(k);
+  }
+  if (tiers.size() > kMaxOverlayTiers) tiers.resize(kMaxOverlayTiers);
+  for (size_t k : tiers) {
+    if (k >= cell.items.size()) break;
     std::vector<int> front, rest;
     for (size_t i = 0; i < k; ++i) front.push_back(out[i].second);
     for (int index : cell.items) {
