@@ -391,13 +391,7 @@ TEST(ExtractSynthetic, LargerStartShapeGivesMoreWindowsNotWiderOnes) {
   ASSERT_FALSE(diags.has_errors());
   // The tower is a massing: its lot is the start shape, the height an attr.
   ASSERT_FALSE(c.program->start_lot.empty());
-  std::string text;
-  {
-    std::ifstream in(grammar);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
+  const std::string text = test::ReadText(grammar);
   const std::string key = "attr wall_height = ";
   const size_t at = text.find(key);
   ASSERT_NE(at, std::string::npos);

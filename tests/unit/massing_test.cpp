@@ -495,8 +495,7 @@ TEST(Footprints, PartsStandingOutBeforeTheWallAreLaidOverIt) {
   Extracted x = DeriveAndExtract(dir, "balcony", block, "0,0 14,0 14,10 0,10", options);
   ASSERT_TRUE(x.e.massing_kept) << x.e.stages.back().summary;
   EXPECT_TRUE(x.e.massing.residual.empty()) << x.e.massing.residual.size() << " parts placed as they are";
-  std::ifstream in(x.grammar);
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = test::ReadText(x.grammar);
   // The slab pushed, then the door split between walls.
   EXPECT_TRUE(std::regex_search(text, std::regex("Slab \\][^|]*split\\(x\\) \\{"))) << text;
   DerivesItsInput(x, "balcony");
